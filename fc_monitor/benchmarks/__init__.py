@@ -1,0 +1,1 @@
+"""Benchmarks run by ``fc-monitor bench``: figures for BENCHMARKS.md, never timed tests."""

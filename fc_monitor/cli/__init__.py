@@ -1,0 +1,1 @@
+"""The ``fc-monitor`` command line: thin adapters over the model and decision cores."""

@@ -1,0 +1,50 @@
+"""``fc-monitor bench``: benchmarks of this machine, as ratios to baselines."""
+
+import argparse
+from typing import Any, Dict
+
+from fc_monitor.benchmarks import model as model_bench
+from fc_monitor.cli.common import print_json
+
+
+def add_parser(sub: Any) -> None:
+    """Register the sub-command."""
+    p = sub.add_parser('bench', help='benchmarks of this machine (see BENCHMARKS.md)',
+                       description='Time the model core against baselines measured in the '
+                                   'same run: a bare scipy.linalg.eig(C, M), one recompute.')
+    p.add_argument('--config', metavar='PATH', help='model file (default: the paper\'s)')
+    p.add_argument('--quick', action='store_true', help='fewer repeats (about 5 s)')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run and print."""
+    figures = model_bench.run(quick=args.quick, model_path=args.config)
+    if args.json:
+        print_json(figures)
+    else:
+        print(format_report(figures))
+    return 0
+
+
+def format_report(f: Dict[str, Any]) -> str:
+    """The human-readable benchmark report."""
+    mach, rec, swp = f['machine'], f['recompute'], f['sweep']
+    verdict = {True: 'meets', False: 'misses'}
+    return '\n'.join([
+        f'machine: {mach["machine"]}, {mach["cpus"]} cpus, Python {mach["python"]}, '
+        f'numpy {mach["numpy"]}, scipy {mach["scipy"]}'
+        + (' (quick run)' if f['quick'] else ''),
+        '',
+        f'one recompute (configuration -> labelled modes): {rec["median_s"] * 1e6:8.1f} us',
+        f'bare scipy.linalg.eig(C, M), same matrices:      '
+        f'{rec["bare_eig_median_s"] * 1e6:8.1f} us',
+        f'  ratio {rec["ratio_to_bare_eig"]:.2f} (median of {rec["repeats"]} interleaved '
+        f'repeats; goal <= {rec["goal_ratio"]:g}: '
+        f'{verdict[rec["ratio_to_bare_eig"] <= rec["goal_ratio"]]} it)',
+        f'{swp["angles"]}-angle tracked sweep, per configuration: '
+        f'{swp["per_configuration_s"] * 1e6:8.1f} us',
+        f'  ratio to one recompute {swp["ratio_to_recompute"]:.2f} (goal <= '
+        f'{swp["goal_ratio"]:g}: {verdict[swp["ratio_to_recompute"] <= swp["goal_ratio"]]} it)',
+    ])

@@ -1,0 +1,51 @@
+"""Options and output helpers shared by the sub-commands."""
+
+import argparse
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from fc_monitor.model import CraneModel, FORMULATIONS, load_model
+
+
+def add_model_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--config`` and ``--formulation``, used by every command that solves."""
+    parser.add_argument('--config', metavar='PATH',
+                        help='model file (YAML); default: the paper\'s example, '
+                             'config/omae2011_barge.yaml')
+    parser.add_argument('--formulation', choices=FORMULATIONS, default='paper',
+                        help='stiffness: the paper\'s non-symmetric eqs. 33-38 (default) '
+                             'or their symmetric part')
+
+
+def model_from(args: argparse.Namespace) -> CraneModel:
+    """Load the model named by ``--config`` (or the default)."""
+    return load_model(args.config)
+
+
+def boom_direction(slew_deg: float) -> str:
+    """Say where the boom points, for people: 'over the stern', 'over port', ..."""
+    names = ('over the bow', 'over port bow', 'over port', 'over port quarter',
+             'over the stern', 'over starboard quarter', 'over starboard',
+             'over starboard bow')
+    return names[int(math.floor(((slew_deg % 360.0) + 22.5) / 45.0)) % 8]
+
+
+def to_jsonable(value: Any) -> Any:
+    """Turn numpy arrays and scalars (nested in dicts and lists) into plain JSON types."""
+    if isinstance(value, dict):
+        return {k: to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def print_json(value: Any) -> None:
+    """Print one JSON object (numpy values converted) on standard output."""
+    print(json.dumps(to_jsonable(value), indent=2))

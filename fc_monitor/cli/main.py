@@ -1,0 +1,59 @@
+"""
+Entry point of ``fc-monitor``: one sub-command per task.
+
+Every sub-command has ``--help``, prints for people by default and for
+machines with ``--json``. A bad argument, model file or configuration ends
+the program with exit code 2 and one sentence on standard error, never a
+traceback.
+"""
+
+import argparse
+import sys
+from typing import List, Optional
+
+from fc_monitor import __version__
+from fc_monitor.cli import bench, modes, sweep
+from fc_monitor.errors import FcMonitorError
+
+#: exit code for bad input (arguments, files, configurations), as argparse uses
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one sentence, like the rest of the CLI."""
+
+    def error(self, message: str) -> None:  # noqa: D102 - argparse's hook
+        self.exit(EXIT_BAD_INPUT,
+                  f'{self.prog}: error: {message} (see {self.prog} --help)\n')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the parser of ``fc-monitor`` and its sub-commands."""
+    parser = _Parser(
+        prog='fc-monitor',
+        description='Onboard resonance monitor for floating cranes (OMAE2011-49303 model).')
+    parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
+    sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
+    sub.required = True
+    for module in (modes, sweep, bench):
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run ``fc-monitor`` with ``argv`` (default: the process arguments)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args) or 0
+    except FcMonitorError as err:
+        print(f'fc-monitor {args.command}: error: {err}', file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:  # e.g. `fc-monitor sweep | head`
+        sys.stderr.close()
+        return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""
+``fc-monitor modes``: natural frequencies and modes at one crane configuration.
+
+Answers the lift engineer's question "what are the natural periods at this
+slew angle and wire length?".
+"""
+
+import argparse
+from typing import Any, Dict
+
+from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
+from fc_monitor.model import Configuration, CraneModel, DOF_NAMES, ModalResult, solve
+
+
+def add_parser(sub: Any) -> None:
+    """Register the sub-command."""
+    p = sub.add_parser('modes', help='natural frequencies and modes at one configuration',
+                       description='Natural frequencies, periods and mode shapes of the '
+                                   'barge + wire + load system at one crane configuration.')
+    add_model_options(p)
+    p.add_argument('--slew', type=float, default=180.0, metavar='DEG',
+                   help='slew angle, deg: 0 = boom over the bow, 90 = over port '
+                        '(default 180, over the stern)')
+    p.add_argument('--wire-length', type=float, metavar='M',
+                   help='wire paid out from boom tip to hook, m (default: the model\'s)')
+    p.add_argument('--immersion', type=float, metavar='M',
+                   help='immersed length of the load, m (default: from geometry)')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve and print."""
+    model = model_from(args)
+    result = solve(model, Configuration(args.slew, args.wire_length, args.immersion),
+                   args.formulation)
+    if args.json:
+        print_json(result_to_dict(model, result))
+    else:
+        print(format_table(model, result, immersion_given=args.immersion is not None))
+    return 0
+
+
+def result_to_dict(model: CraneModel, result: ModalResult) -> Dict[str, Any]:
+    """The JSON contract of ``fc-monitor modes --json`` (SI units)."""
+    return {
+        'model': model.name,
+        'model_file': model.source,
+        'formulation': result.formulation,
+        'slew_deg': result.slew_deg,
+        'wire_length_m': result.wire_length_m,
+        'immersion_m': result.immersion_m,
+        'rigid_body_modes': result.rigid_body_modes,
+        'dof_order': list(DOF_NAMES),
+        'modes': [{
+            'omega_rad_s': m.omega_rad_s,
+            'period_s': m.period_s,
+            'zeta': m.zeta,
+            'label': m.label,
+            'dominant_dofs': list(m.dominant_dofs),
+            'barge_energy_fraction': m.barge_energy_fraction,
+            'shape': m.shape,
+        } for m in result.modes],
+        'inputs': result.inputs,
+    }
+
+
+def format_table(model: CraneModel, result: ModalResult, immersion_given: bool = False) -> str:
+    """The human-readable table of ``fc-monitor modes``."""
+    if immersion_given or model.immersion_override_m is not None:
+        immersion = 'given'
+    else:
+        immersion = 'from geometry'
+    lines = [
+        f'{model.name}',
+        f'slew {result.slew_deg:g} deg (boom {boom_direction(result.slew_deg)}), '
+        f'wire {result.wire_length_m:g} m, load immersed {result.immersion_m:.2f} m '
+        f'({immersion}), {result.formulation} formulation',
+        f'{len(result.modes)} natural modes; {result.rigid_body_modes} rigid-body modes '
+        f'(omega = 0) not listed',
+        '',
+        f'{"mode":>4}  {"omega rad/s":>11}  {"period s":>8}  {"zeta":>5}  '
+        f'{"label":<38}  dominant motion',
+    ]
+    for i, m in enumerate(result.modes, 1):
+        lines.append(f'{i:>4}  {m.omega_rad_s:>11.4f}  {m.period_s:>8.2f}  {m.zeta:>5.3f}  '
+                     f'{m.label:<38}  {", ".join(m.dominant_dofs)}')
+    return '\n'.join(lines)

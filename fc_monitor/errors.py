@@ -1,0 +1,31 @@
+"""The package's exceptions: one base type, one subclass per layer.
+
+Each subclass also derives from the built-in type a caller would expect
+(``ValueError``), so ``except ValueError`` keeps working for code that does
+not know fc_monitor.  Messages name the value, what was expected and where
+it came from (file and key, topic, bag).
+"""
+
+
+class FcMonitorError(Exception):
+    """Base of every error fc_monitor raises on purpose."""
+
+
+class ModelFileError(FcMonitorError, ValueError):
+    """A model file is missing, unreadable or holds a bad value."""
+
+
+class ConfigurationError(FcMonitorError, ValueError):
+    """A crane configuration (slew, wire, immersion) the model cannot represent."""
+
+
+class SolverError(FcMonitorError, ArithmeticError):
+    """The eigenproblem gave a result the model does not admit (e.g. instability)."""
+
+
+class SpectrumError(FcMonitorError, ValueError):
+    """A wave spectrum that is malformed or physically impossible."""
+
+
+class AssessmentError(FcMonitorError, ValueError):
+    """Modes, thresholds or times the resonance assessment cannot work with."""

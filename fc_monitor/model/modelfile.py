@@ -1,0 +1,281 @@
+"""The model file: a validated YAML description of barge, crane, wire and load.
+
+The file is read once, checked key by key, and turned into a frozen
+:class:`CraneModel`. Every problem raises :class:`ModelFileError` with the file,
+the key, the value found and what was expected, so an engineer can fix it
+without reading code. The format is described in the README ("Model file").
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Optional, Tuple, Union
+
+import numpy as np
+import yaml
+
+from fc_monitor.errors import ModelFileError
+
+#: The model shipped with the package: the paper's example.
+DEFAULT_MODEL_NAME = 'omae2011_barge.yaml'
+
+
+@dataclass(frozen=True)
+class CraneModel:
+    """Everything about one crane barge and its load that the eigenproblem needs.
+
+    Matrices are 6x6 in the DOF order [surge, sway, heave, roll, pitch, yaw];
+    vectors are in the barge frame (x forward, y to port, z up), SI units.
+    """
+
+    name: str
+    hardware_id: str
+    source: str                       # where the model came from (file path or 'dict')
+    water_density_kg_m3: float
+    gravity_m_s2: float
+    barge_mass_matrix: np.ndarray     # (6, 6) M^C, own + A_inf, about CG^C
+    barge_stiffness_matrix: np.ndarray  # (6, 6) C^C, hydrostatic + mooring
+    cg_height_above_water_m: float    # z of CG^C above still water
+    slew_axis_m: np.ndarray           # (2,) slew axis (x, y) relative to CG^C
+    tip_radius_m: float               # slew axis -> boom tip, horizontal
+    tip_height_m: float               # boom tip above CG^C
+    default_wire_length_m: float
+    load_mass_kg: float
+    load_length_m: float
+    load_mass_matrix: np.ndarray      # (6, 6) M^L, own + A_inf, about CG^L
+    hook_offset_m: np.ndarray         # (3,) p^L, hook relative to CG^L
+    load_heave_stiffness_n_m: float   # rho g A_WL
+    damping_ratio: Tuple[float, ...]  # one value, or one per non-zero mode (ascending)
+    immersion_override_m: Optional[float] = None
+    buoyancy_override_n: Optional[float] = None
+    centre_of_buoyancy_override_m: Optional[np.ndarray] = None  # (3,) p^LB
+
+    def zeta(self, n_modes: int) -> np.ndarray:
+        """Return the damping ratio of each of ``n_modes`` ascending non-zero modes."""
+        if len(self.damping_ratio) == 1:
+            return np.full(n_modes, self.damping_ratio[0])
+        if len(self.damping_ratio) != n_modes:
+            raise ModelFileError(
+                f'{self.source}: damping_ratio has {len(self.damping_ratio)} values but the '
+                f'model has {n_modes} non-zero modes; give one value or {n_modes}')
+        return np.asarray(self.damping_ratio, dtype=float)
+
+
+def default_model_path() -> Path:
+    """Return the path of the shipped default model (the paper's example).
+
+    Looks in the source tree's ``config/`` and in the ament share directory,
+    so it works from a checkout, an editable install and a colcon install.
+    """
+    here = Path(__file__).resolve().parent.parent.parent
+    candidates = [here / 'config' / DEFAULT_MODEL_NAME]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        share = Path(get_package_share_directory('fc_monitor'))
+        candidates.append(share / 'config' / DEFAULT_MODEL_NAME)
+    except Exception:  # noqa: B902 - not installed as an ament package: source tree only
+        pass
+    for path in candidates:
+        if path.is_file():
+            return path
+    raise ModelFileError(
+        f'default model {DEFAULT_MODEL_NAME} not found (looked in '
+        f'{", ".join(str(p.parent) for p in candidates)}); pass --config PATH')
+
+
+def load_model(path: Union[str, Path, None] = None) -> CraneModel:
+    """Read and validate a model file; ``None`` reads the shipped default model.
+
+    Raises
+    ------
+    ModelFileError
+        The file is missing, is not YAML, or a key is missing or holds a bad value.
+    """
+    path = Path(path) if path is not None else default_model_path()
+    try:
+        text = path.read_text(encoding='utf-8')
+    except OSError as err:
+        raise ModelFileError(f'{path}: cannot read the model file ({err.strerror})') from err
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        raise ModelFileError(f'{path}: not valid YAML{where}') from err
+    return model_from_dict(data, source=str(path))
+
+
+def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
+    """Validate a parsed model file (nested dicts) and build a :class:`CraneModel`."""
+    r = _Reader(source)
+    top = r.mapping(data, '', required={'barge', 'crane', 'wire', 'load'},
+                    optional={'name', 'hardware_id', 'source', 'environment',
+                              'damping_ratio', 'overrides'})
+    env = r.mapping(top.get('environment', {}), 'environment', required=set(),
+                    optional={'water_density_kg_m3', 'gravity_m_s2'})
+    barge = r.mapping(top['barge'], 'barge',
+                      required={'total_mass_matrix', 'stiffness_matrix',
+                                'cg_height_above_water_m'})
+    crane = r.mapping(top['crane'], 'crane',
+                      required={'slew_axis_m', 'tip_radius_m', 'tip_height_m'})
+    wire = r.mapping(top['wire'], 'wire', required={'default_length_m'})
+    load = r.mapping(top['load'], 'load',
+                     required={'mass_kg', 'length_m', 'total_mass_matrix', 'hook_offset_m'},
+                     optional={'heave_waterplane_stiffness_n_m', 'waterplane_area_m2'})
+    over = r.mapping(top.get('overrides', {}), 'overrides', required=set(),
+                     optional={'immersion_m', 'buoyancy_n', 'centre_of_buoyancy_m'})
+
+    rho = r.number(env.get('water_density_kg_m3', 1025.0), 'environment.water_density_kg_m3',
+                   low=1.0)
+    g = r.number(env.get('gravity_m_s2', 9.81), 'environment.gravity_m_s2', low=0.1)
+    load_length = r.number(load['length_m'], 'load.length_m', low=0.0, strict=True)
+
+    if ('heave_waterplane_stiffness_n_m' in load) == ('waterplane_area_m2' in load):
+        raise ModelFileError(
+            f'{source}: load needs exactly one of heave_waterplane_stiffness_n_m (N/m) and '
+            f'waterplane_area_m2 (m^2)')
+    if 'waterplane_area_m2' in load:
+        area = r.number(load['waterplane_area_m2'], 'load.waterplane_area_m2', low=0.0)
+        heave_stiffness = rho * g * area
+    else:
+        heave_stiffness = r.number(load['heave_waterplane_stiffness_n_m'],
+                                   'load.heave_waterplane_stiffness_n_m', low=0.0)
+
+    zeta_raw = top.get('damping_ratio', 0.02)
+    zeta_list = zeta_raw if isinstance(zeta_raw, list) else [zeta_raw]
+    if not zeta_list:
+        raise ModelFileError(f'{source}: damping_ratio is an empty list; give one value or '
+                             f'one per non-zero mode')
+    zeta = tuple(r.number(z, f'damping_ratio[{i}]' if isinstance(zeta_raw, list)
+                          else 'damping_ratio', low=0.0, high=1.0, strict_high=True)
+                 for i, z in enumerate(zeta_list))
+
+    immersion = None
+    if over.get('immersion_m') is not None:
+        immersion = r.number(over['immersion_m'], 'overrides.immersion_m', low=0.0,
+                             high=load_length)
+    buoyancy = None
+    if over.get('buoyancy_n') is not None:
+        buoyancy = r.number(over['buoyancy_n'], 'overrides.buoyancy_n', low=0.0)
+    centre = None
+    if over.get('centre_of_buoyancy_m') is not None:
+        centre = r.vector(over['centre_of_buoyancy_m'], 'overrides.centre_of_buoyancy_m', 3)
+
+    return CraneModel(
+        name=r.text(top.get('name', Path(source).stem), 'name'),
+        hardware_id=r.text(top.get('hardware_id', 'none'), 'hardware_id'),
+        source=source,
+        water_density_kg_m3=rho,
+        gravity_m_s2=g,
+        barge_mass_matrix=r.mass_matrix(barge['total_mass_matrix'],
+                                        'barge.total_mass_matrix'),
+        barge_stiffness_matrix=r.matrix(barge['stiffness_matrix'], 'barge.stiffness_matrix',
+                                        (6, 6)),
+        cg_height_above_water_m=r.number(barge['cg_height_above_water_m'],
+                                         'barge.cg_height_above_water_m'),
+        slew_axis_m=r.vector(crane['slew_axis_m'], 'crane.slew_axis_m', 2),
+        tip_radius_m=r.number(crane['tip_radius_m'], 'crane.tip_radius_m', low=0.0),
+        tip_height_m=r.number(crane['tip_height_m'], 'crane.tip_height_m'),
+        default_wire_length_m=r.number(wire['default_length_m'], 'wire.default_length_m',
+                                       low=0.0, strict=True),
+        load_mass_kg=r.number(load['mass_kg'], 'load.mass_kg', low=0.0, strict=True),
+        load_length_m=load_length,
+        load_mass_matrix=r.mass_matrix(load['total_mass_matrix'], 'load.total_mass_matrix'),
+        hook_offset_m=r.vector(load['hook_offset_m'], 'load.hook_offset_m', 3),
+        load_heave_stiffness_n_m=heave_stiffness,
+        damping_ratio=zeta,
+        immersion_override_m=immersion,
+        buoyancy_override_n=buoyancy,
+        centre_of_buoyancy_override_m=centre,
+    )
+
+
+class _Reader:
+    """Typed access to parsed YAML that raises one clear error per bad value."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str, value: Any, expected: str) -> ModelFileError:
+        shown = repr(value)
+        if len(shown) > 60:
+            shown = shown[:57] + '...'
+        where = f'key {key!r}' if key else 'the top level'
+        return ModelFileError(f'{self.source}: {where} is {shown}; expected {expected}')
+
+    def mapping(self, value: Any, key: str, required: set,
+                optional: frozenset = frozenset()) -> Mapping[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(key, value, 'a mapping of keys')
+        prefix = f'{key}.' if key else ''
+        missing = sorted(required - set(value))
+        if missing:
+            raise ModelFileError(f'{self.source}: missing key {prefix}{missing[0]!r}')
+        unknown = sorted(set(map(str, value)) - required - set(optional))
+        if unknown:
+            known = ', '.join(sorted(required | set(optional)))
+            raise ModelFileError(f'{self.source}: unknown key {prefix}{unknown[0]!r} '
+                                 f'(expected one of: {known})')
+        return value
+
+    def number(self, value: Any, key: str, low: Optional[float] = None,
+               high: Optional[float] = None, strict: bool = False,
+               strict_high: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            # YAML 1.1 reads '1e6' (no dot) as a string: accept a string that is a number
+            if isinstance(value, str):
+                try:
+                    value = float(value)
+                except ValueError:
+                    raise self.fail(key, value, 'a number') from None
+            else:
+                raise self.fail(key, value, 'a number')
+        x = float(value)
+        if not np.isfinite(x):
+            raise self.fail(key, value, 'a finite number')
+        if low is not None and (x < low or (strict and x == low)):
+            raise self.fail(key, value, f'a number {">" if strict else ">="} {low:g}')
+        if high is not None and (x > high or (strict_high and x == high)):
+            raise self.fail(key, value, f'a number {"<" if strict_high else "<="} {high:g}')
+        return x
+
+    def text(self, value: Any, key: str) -> str:
+        if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+            raise self.fail(key, value, 'a text')
+        return str(value)
+
+    def vector(self, value: Any, key: str, n: int) -> np.ndarray:
+        if not isinstance(value, list) or len(value) != n:
+            raise self.fail(key, value, f'a list of {n} numbers')
+        return np.array([self.number(v, f'{key}[{i}]') for i, v in enumerate(value)])
+
+    def matrix(self, value: Any, key: str, shape: Tuple[int, int]) -> np.ndarray:
+        rows, cols = shape
+        if not isinstance(value, list) or len(value) != rows:
+            n = len(value) if isinstance(value, list) else 'not a list'
+            raise ModelFileError(f'{self.source}: key {key!r} has {n} rows; expected a '
+                                 f'{rows}x{cols} matrix (a list of {rows} rows)')
+        out = np.empty(shape)
+        for i, row in enumerate(value):
+            if not isinstance(row, list) or len(row) != cols:
+                n = len(row) if isinstance(row, list) else 'not a list'
+                raise ModelFileError(f'{self.source}: key {key!r} row {i} has {n} entries; '
+                                     f'expected {cols} numbers')
+            for j, v in enumerate(row):
+                out[i, j] = self.number(v, f'{key}[{i}][{j}]')
+        return out
+
+    def mass_matrix(self, value: Any, key: str) -> np.ndarray:
+        m = self.matrix(value, key, (6, 6))
+        scale = np.abs(m).max()
+        i, j = np.unravel_index(np.argmax(np.abs(m - m.T)), m.shape)
+        if abs(m[i, j] - m[j, i]) > 1e-9 * scale:
+            raise ModelFileError(
+                f'{self.source}: key {key!r} is not symmetric: [{i}][{j}] = {m[i, j]:g} but '
+                f'[{j}][{i}] = {m[j, i]:g}; a mass matrix must be symmetric')
+        eig = np.linalg.eigvalsh(m)
+        if eig[0] <= 1e-12 * max(scale, 1e-300):
+            raise ModelFileError(
+                f'{self.source}: key {key!r} is not positive definite (smallest eigenvalue '
+                f'{eig[0]:.3g}); a mass matrix must have positive kinetic energy for every '
+                f'motion')
+        return m

@@ -1,0 +1,32 @@
+"""Build and install fc_monitor (ament_python: colcon, or pip in a virtual environment)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'fc_monitor'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    # Runtime dependencies are declared in package.xml (rosdep) and pinned for pip in
+    # requirements.txt; they are not repeated here so colcon builds need no PyPI.
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='fc_monitor maintainers',
+    maintainer_email='maintainers@fc-monitor.invalid',
+    description='Onboard resonance monitor for floating cranes (OMAE2011-49303 model).',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+            'fc-monitor = fc_monitor.cli.main:main',
+        ],
+    },
+)
