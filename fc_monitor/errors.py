@@ -1,4 +1,5 @@
-"""The package's exceptions: one base type, one subclass per layer.
+"""
+The package's exceptions: one base type, one subclass per layer.
 
 Each subclass also derives from the built-in type a caller would expect
 (``ValueError``), so ``except ValueError`` keeps working for code that does

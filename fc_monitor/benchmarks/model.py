@@ -16,12 +16,11 @@ import statistics
 import time
 from typing import Any, Callable, Dict
 
+from fc_monitor.model import Configuration, load_model, solve
+from fc_monitor.model.tracking import sweep
 import numpy as np
 import scipy
 import scipy.linalg
-
-from fc_monitor.model import Configuration, load_model, solve
-from fc_monitor.model.tracking import sweep
 
 SWEEP_ANGLES = 3600
 

@@ -12,7 +12,7 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser('bench', help='benchmarks of this machine (see BENCHMARKS.md)',
                        description='Time the model core against baselines measured in the '
                                    'same run: a bare scipy.linalg.eig(C, M), one recompute.')
-    p.add_argument('--config', metavar='PATH', help='model file (default: the paper\'s)')
+    p.add_argument('--config', metavar='PATH', help="model file (default: the paper's)")
     p.add_argument('--quick', action='store_true', help='fewer repeats (about 5 s)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def format_report(f: Dict[str, Any]) -> str:
-    """The human-readable benchmark report."""
+    """Format the benchmark figures for people."""
     mach, rec, swp = f['machine'], f['recompute'], f['sweep']
     verdict = {True: 'meets', False: 'misses'}
     return '\n'.join([

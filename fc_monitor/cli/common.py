@@ -5,18 +5,17 @@ import json
 import math
 from typing import Any
 
-import numpy as np
-
 from fc_monitor.model import CraneModel, FORMULATIONS, load_model
+import numpy as np
 
 
 def add_model_options(parser: argparse.ArgumentParser) -> None:
     """Add ``--config`` and ``--formulation``, used by every command that solves."""
     parser.add_argument('--config', metavar='PATH',
-                        help='model file (YAML); default: the paper\'s example, '
+                        help="model file (YAML); default: the paper's example, "
                              'config/omae2011_barge.yaml')
     parser.add_argument('--formulation', choices=FORMULATIONS, default='paper',
-                        help='stiffness: the paper\'s non-symmetric eqs. 33-38 (default) '
+                        help="stiffness: the paper's non-symmetric eqs. 33-38 (default) "
                              'or their symmetric part')
 
 

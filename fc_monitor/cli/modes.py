@@ -22,7 +22,7 @@ def add_parser(sub: Any) -> None:
                    help='slew angle, deg: 0 = boom over the bow, 90 = over port '
                         '(default 180, over the stern)')
     p.add_argument('--wire-length', type=float, metavar='M',
-                   help='wire paid out from boom tip to hook, m (default: the model\'s)')
+                   help="wire paid out from boom tip to hook, m (default: the model's)")
     p.add_argument('--immersion', type=float, metavar='M',
                    help='immersed length of the load, m (default: from geometry)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def result_to_dict(model: CraneModel, result: ModalResult) -> Dict[str, Any]:
-    """The JSON contract of ``fc-monitor modes --json`` (SI units)."""
+    """Return the JSON object of ``fc-monitor modes --json`` (SI units)."""
     return {
         'model': model.name,
         'model_file': model.source,
@@ -66,7 +66,7 @@ def result_to_dict(model: CraneModel, result: ModalResult) -> Dict[str, Any]:
 
 
 def format_table(model: CraneModel, result: ModalResult, immersion_given: bool = False) -> str:
-    """The human-readable table of ``fc-monitor modes``."""
+    """Format the modes as the table ``fc-monitor modes`` prints."""
     if immersion_given or model.immersion_override_m is not None:
         immersion = 'given'
     else:

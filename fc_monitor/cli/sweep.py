@@ -11,11 +11,10 @@ import math
 import sys
 from typing import Any, Dict
 
-import numpy as np
-
 from fc_monitor.cli.common import add_model_options, model_from, print_json
 from fc_monitor.errors import ConfigurationError
-from fc_monitor.model.tracking import MAC_WARNING, sweep, Sweep
+from fc_monitor.model.tracking import MAC_WARNING, Sweep, sweep
+import numpy as np
 
 #: more angles than this is a typo, not a sweep (memory grows with it)
 MAX_ANGLES = 100_000
@@ -34,7 +33,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--step', type=float, default=5.0, metavar='S',
                    help='slew step, deg, > 0 (default 5)')
     p.add_argument('--wire-length', type=float, metavar='M',
-                   help='wire paid out from boom tip to hook, m (default: the model\'s)')
+                   help="wire paid out from boom tip to hook, m (default: the model's)")
     p.add_argument('--immersion', type=float, metavar='M',
                    help='immersed length of the load, m (default: from geometry)')
     out = p.add_mutually_exclusive_group()
@@ -72,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def sweep_to_dict(result: Sweep) -> Dict[str, Any]:
-    """The JSON contract of ``fc-monitor sweep --json``."""
+    """Return the JSON object of ``fc-monitor sweep --json``."""
     return {
         'slew_deg': result.slew_deg,
         'wire_length_m': float(result.wire_length_m[0]),

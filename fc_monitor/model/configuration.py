@@ -1,4 +1,5 @@
-"""Crane configuration (slew, wire length, immersion) to the paper's position vectors.
+"""
+Crane configuration (slew, wire length, immersion) to the paper's position vectors.
 
 The crane's state at sea is two numbers, the slew angle and the paid-out wire
 length; the position vectors p^C, p^W, p^L, p^LB and the load's weight and
@@ -10,15 +11,15 @@ path serves a single recompute and a sweep of thousands of angles.
 from dataclasses import dataclass
 from typing import Optional
 
-import numpy as np
-
 from fc_monitor.errors import ConfigurationError
 from fc_monitor.model.modelfile import CraneModel
+import numpy as np
 
 
 @dataclass(frozen=True)
 class Configuration:
-    """One crane configuration, as an operator would state it.
+    """
+    One crane configuration, as an operator would state it.
 
     Attributes
     ----------
@@ -30,6 +31,7 @@ class Configuration:
     immersion_m : float or None
         Immersed length of the load, m; None = from geometry (or the model's
         override).
+
     """
 
     slew_deg: float = 180.0
@@ -39,7 +41,8 @@ class Configuration:
 
 @dataclass(frozen=True)
 class Geometry:
-    """The paper's position vectors and forces for a batch of N configurations.
+    """
+    The paper's position vectors and forces for a batch of N configurations.
 
     All arrays have a leading batch axis of length N; vectors are (N, 3) in the
     barge frame relative to the point named in model.md.
@@ -62,11 +65,13 @@ class Geometry:
 
 def geometry(model: CraneModel, slew_deg, wire_length_m=None,
              immersion_m: Optional[float] = None) -> Geometry:
-    """Position vectors and forces of the load for a batch of configurations.
+    """
+    Position vectors and forces of the load for a batch of configurations.
 
     Parameters
     ----------
     model : CraneModel
+        Barge, crane and load.
     slew_deg : array_like, shape (N,) or scalar
         Slew angles, degrees (0 = bow, 90 = port).
     wire_length_m : array_like, shape (N,), scalar or None
@@ -82,6 +87,7 @@ def geometry(model: CraneModel, slew_deg, wire_length_m=None,
         A slew or wire length that is not finite, a wire that is not positive or
         that would put the hook under still water, an immersion outside [0, L], or
         a load whose buoyancy reaches its weight (the wire would go slack).
+
     """
     slew = np.array(slew_deg, dtype=float, ndmin=1)
     if wire_length_m is None:
@@ -152,7 +158,7 @@ def geometry(model: CraneModel, slew_deg, wire_length_m=None,
     if slack.any():
         i = int(np.argmax(slack))
         raise ConfigurationError(
-            f'the load\'s buoyancy {F_LB0[i, 2]:.4g} N at immersion {d[i]:.2f} m reaches its '
+            f"the load's buoyancy {F_LB0[i, 2]:.4g} N at immersion {d[i]:.2f} m reaches its "
             f'weight {-G_L[i, 2]:.4g} N: the wire would go slack')
 
     return Geometry(slew_deg=slew, wire_length_m=wire, immersion_m=d, p_C=p_C,

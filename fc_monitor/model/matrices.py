@@ -1,4 +1,5 @@
-"""Mass and stiffness matrices of the linearized barge + wire + load system.
+"""
+Mass and stiffness matrices of the linearized barge + wire + load system.
 
 The generalized displacement has 12 entries (OMAE2011-49303, eq. 1)::
 
@@ -13,10 +14,9 @@ axis of N configurations.
 
 from typing import Optional
 
-import numpy as np
-
 from fc_monitor.model.configuration import Geometry
 from fc_monitor.model.modelfile import CraneModel
+import numpy as np
 
 #: Names of the 12 generalized coordinates, in order.
 DOF_NAMES = (
@@ -43,7 +43,8 @@ def skew(p: np.ndarray) -> np.ndarray:
 
 
 def moment_stiffness(f: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """K(f, p) = [f]x (-[p]x): the moment of a force f whose arm p turns by a.
+    """
+    K(f, p) = [f]x (-[p]x): the moment of a force f whose arm p turns by a.
 
     K(f, p) a = f x (a x p) = ((f . p) I - p f^T) a  (model.md, eqs. 33-38).
     Shapes (..., 3) in, (..., 3, 3) out. Not symmetric unless f and p are parallel.
@@ -59,7 +60,8 @@ _LOAD_TRANSFORM_CONSTANT[0, 3:6, 9:12] = _EYE3
 
 
 def load_transform(geo: Geometry) -> np.ndarray:
-    """T_L, shape (N, 6, 12): the load's (x^L, alpha^L) from delta (eq. 2).
+    """
+    T_L, shape (N, 6, 12): the load's (x^L, alpha^L) from delta (eq. 2).
 
     x^L = x^C - [p^C]x alpha^C - [p^W]x alpha^W + [p^L]x alpha^L.
     """
@@ -72,7 +74,8 @@ def load_transform(geo: Geometry) -> np.ndarray:
 
 def mass_matrix(model: CraneModel, geo: Geometry,
                 t_l: Optional[np.ndarray] = None) -> np.ndarray:
-    """M = T_C^T M^C T_C + T_L^T M^L T_L, shape (N, 12, 12), symmetric (eqs. 21, 23-32).
+    """
+    M = T_C^T M^C T_C + T_L^T M^L T_L, shape (N, 12, 12), symmetric (eqs. 21, 23-32).
 
     T_C picks the barge's six coordinates; M^C and M^L are the total (own +
     A_inf) mass matrices of barge and load. ``t_l``: :func:`load_transform` of
@@ -86,7 +89,8 @@ def mass_matrix(model: CraneModel, geo: Geometry,
 
 
 def stiffness_matrix(model: CraneModel, geo: Geometry, symmetric: bool = False) -> np.ndarray:
-    """Stiffness C, shape (N, 12, 12), the paper's eqs. (22), (33)-(38).
+    """
+    Stiffness C, shape (N, 12, 12), the paper's eqs. (22), (33)-(38).
 
     With F = G^L + F^LB,0 (weight plus initial buoyancy of the load)::
 

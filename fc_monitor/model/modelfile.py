@@ -1,4 +1,5 @@
-"""The model file: a validated YAML description of barge, crane, wire and load.
+"""
+The model file: a validated YAML description of barge, crane, wire and load.
 
 The file is read once, checked key by key, and turned into a frozen
 :class:`CraneModel`. Every problem raises :class:`ModelFileError` with the file,
@@ -10,10 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Optional, Tuple, Union
 
+from fc_monitor.errors import ModelFileError
 import numpy as np
 import yaml
-
-from fc_monitor.errors import ModelFileError
 
 #: The model shipped with the package: the paper's example.
 DEFAULT_MODEL_NAME = 'omae2011_barge.yaml'
@@ -21,7 +21,8 @@ DEFAULT_MODEL_NAME = 'omae2011_barge.yaml'
 
 @dataclass(frozen=True)
 class CraneModel:
-    """Everything about one crane barge and its load that the eigenproblem needs.
+    """
+    Everything about one crane barge and its load that the eigenproblem needs.
 
     Matrices are 6x6 in the DOF order [surge, sway, heave, roll, pitch, yaw];
     vectors are in the barge frame (x forward, y to port, z up), SI units.
@@ -61,7 +62,8 @@ class CraneModel:
 
 
 def default_model_path() -> Path:
-    """Return the path of the shipped default model (the paper's example).
+    """
+    Return the path of the shipped default model (the paper's example).
 
     Looks in the source tree's ``config/`` and in the ament share directory,
     so it works from a checkout, an editable install and a colcon install.
@@ -83,12 +85,14 @@ def default_model_path() -> Path:
 
 
 def load_model(path: Union[str, Path, None] = None) -> CraneModel:
-    """Read and validate a model file; ``None`` reads the shipped default model.
+    """
+    Read and validate a model file; ``None`` reads the shipped default model.
 
     Raises
     ------
     ModelFileError
         The file is missing, is not YAML, or a key is missing or holds a bad value.
+
     """
     path = Path(path) if path is not None else default_model_path()
     try:
@@ -209,11 +213,11 @@ class _Reader:
         prefix = f'{key}.' if key else ''
         missing = sorted(required - set(value))
         if missing:
-            raise ModelFileError(f'{self.source}: missing key {prefix}{missing[0]!r}')
+            raise ModelFileError(f"{self.source}: missing key '{prefix}{missing[0]}'")
         unknown = sorted(set(map(str, value)) - required - set(optional))
         if unknown:
             known = ', '.join(sorted(required | set(optional)))
-            raise ModelFileError(f'{self.source}: unknown key {prefix}{unknown[0]!r} '
+            raise ModelFileError(f"{self.source}: unknown key '{prefix}{unknown[0]}' "
                                  f'(expected one of: {known})')
         return value
 

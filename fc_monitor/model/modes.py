@@ -1,31 +1,34 @@
-"""Natural frequencies and mode shapes: the eigenproblem C phi = omega^2 M phi.
+"""
+Natural frequencies and mode shapes: the eigenproblem C phi = omega^2 M phi.
 
 C is not symmetric in the paper's formulation, so a general eigensolver is used
 on M^-1 C (M is symmetric positive definite), batched over configurations with
 numpy. Rigid-body modes (omega = 0: barge surge, sway and yaw without mooring,
-the load's yaw) are separated by :data:`RIGID_BODY_TOLERANCE`. Each remaining
+the load's yaw) are separated by :data:`RIGID_BODY_PERIOD_S`. Each remaining
 mode gets a unit-norm real shape and a label from where its kinetic energy sits.
 """
 
 from dataclasses import dataclass
 from typing import NamedTuple, Optional, Tuple
 
-import numpy as np
-
 from fc_monitor.errors import SolverError
 from fc_monitor.model.configuration import Configuration, Geometry, geometry
 from fc_monitor.model.matrices import (ACTIVE_DOFS, DOF_NAMES, load_transform, mass_matrix,
                                        stiffness_matrix)
 from fc_monitor.model.modelfile import CraneModel
+import numpy as np
 
-#: A mode is rigid-body when |omega^2| <= RIGID_BODY_TOLERANCE * max |omega^2| of its
-#: configuration, i.e. omega below 1 % of the fastest mode's. In the paper's formulation
-#: the zero modes come out at round-off (1e-17 of the largest eigenvalue on the example);
-#: the symmetric formulation turns the barge's free yaw into a near-zero mode of about
-#: 3e-5 of it (model.md: the two differ in the near-zero modes). A mooring's slow-drift
-#: modes slower than this (periods above about 190 s on the example) count as rigid-body:
-#: they are far from any wave period.
-RIGID_BODY_TOLERANCE = 1e-4
+#: A mode is rigid-body (free drift) when its period is longer than this, i.e. when
+#: |omega^2| < (2 pi / RIGID_BODY_PERIOD_S)^2; omega^2 below minus that is an
+#: instability. Waves carry their energy at periods of about 3 to 30 s, so nothing
+#: slower matters for resonance. In the paper's formulation the zero modes come out at
+#: round-off (omega^2 ~ 1e-17 (rad/s)^2 on the example); the symmetric formulation
+#: turns the barge's free yaw into a slightly negative omega^2 (about -3e-4 at slew
+#: 180 deg, model.md: the two differ in the near-zero modes), which this floor
+#: (9.9e-4) also holds. A mooring's slow-drift modes slower than 200 s count as
+#: rigid-body. A threshold relative to the largest eigenvalue would not do: a stiff
+#: barge would then swallow a long pendulum.
+RIGID_BODY_PERIOD_S = 200.0
 #: Imaginary parts of omega^2 beyond this fraction of max |omega^2| are not round-off.
 IMAGINARY_TOLERANCE = 1e-8
 
@@ -76,7 +79,8 @@ class ModalResult:
 
 @dataclass(frozen=True)
 class ModeBatch:
-    """The modes of N configurations solved together (arrays, no per-mode objects).
+    """
+    The modes of N configurations solved together (arrays, no per-mode objects).
 
     k is the number of non-zero modes, the same for every configuration.
     """
@@ -97,7 +101,7 @@ class ModeBatch:
         return self.omega_rad_s.shape[0]
 
     def result(self, i: int = 0) -> ModalResult:
-        """The :class:`ModalResult` of configuration ``i``, with labelled modes."""
+        """Return the :class:`ModalResult` of configuration ``i``, with labelled modes."""
         geo, model = self.geometry, self.model
         m = self.mass_matrix[i]
         phi = self.shapes[i][:, ACTIVE_DOFS]                 # (k, 11)
@@ -134,16 +138,19 @@ class ModeBatch:
 
 def solve(model: CraneModel, configuration: Optional[Configuration] = None,
           formulation: str = 'paper') -> ModalResult:
-    """Natural frequencies and labelled modes of one crane configuration.
+    """
+    Natural frequencies and labelled modes of one crane configuration.
 
     Parameters
     ----------
     model : CraneModel
+        Barge, crane and load.
     configuration : Configuration, optional
         Slew, wire length, immersion; default slew 180 deg (boom over the stern)
         with the model's default wire length.
     formulation : {'paper', 'symmetric'}
         The paper's non-symmetric stiffness (default) or its symmetric part.
+
     """
     configuration = configuration or Configuration()
     geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
@@ -152,7 +159,8 @@ def solve(model: CraneModel, configuration: Optional[Configuration] = None,
 
 
 def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') -> ModeBatch:
-    """Solve the eigenproblem for every configuration of ``geo`` at once.
+    """
+    Solve the eigenproblem for every configuration of ``geo`` at once.
 
     Raises
     ------
@@ -162,6 +170,7 @@ def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') ->
         across the batch.
     ValueError
         An unknown formulation.
+
     """
     if formulation not in FORMULATIONS:
         raise ValueError(f'formulation {formulation!r} is not one of {FORMULATIONS}')
@@ -186,16 +195,18 @@ def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') ->
 
 
 def _count_rigid_body_modes(lam: np.ndarray, vec: np.ndarray, geo: Geometry) -> int:
-    """Check sorted eigenvalues omega^2 (N, 11) and count the zero ones.
+    """
+    Check sorted eigenvalues omega^2 (N, 11) and count the zero ones.
 
     ``vec`` (N, 11, 11) holds the eigenvectors as rows, in the same order.
 
     Raises SolverError for complex or negative omega^2 beyond round-off, and when
     the count differs across the batch.
     """
-    tol = RIGID_BODY_TOLERANCE * np.abs(lam).max(axis=1, keepdims=True)
+    tol = (2.0 * np.pi / RIGID_BODY_PERIOD_S) ** 2
     if np.iscomplexobj(lam):
-        complex_ = np.abs(lam.imag) > (IMAGINARY_TOLERANCE / RIGID_BODY_TOLERANCE) * tol
+        scale = np.abs(lam).max(axis=1, keepdims=True)
+        complex_ = np.abs(lam.imag) > np.maximum(IMAGINARY_TOLERANCE * scale, tol)
         if complex_.any():
             i, j = np.argwhere(complex_)[0]
             raise SolverError(
@@ -203,7 +214,7 @@ def _count_rigid_body_modes(lam: np.ndarray, vec: np.ndarray, geo: Geometry) -> 
                 f'{geo.slew_deg[i]:g} deg, wire {geo.wire_length_m[i]:g} m: the stiffness '
                 f'is not conservative enough for free vibration; try --formulation symmetric')
         lam = lam.real
-    if lam[:, 0].min() < -tol.min():
+    if lam[:, 0].min() < -tol:
         unstable = lam < -tol
         if unstable.any():
             i, j = np.argwhere(unstable)[0]
@@ -234,7 +245,8 @@ def _real_unit_shapes(vec: np.ndarray) -> np.ndarray:
 
 
 def _labels(model: CraneModel, t_l: np.ndarray, shapes: np.ndarray):
-    """Label codes (N, k) and barge kinetic-energy fraction (N, k) of each mode.
+    """
+    Label codes (N, k) and barge kinetic-energy fraction (N, k) of each mode.
 
     The barge's share of the kinetic energy q_C^T M^C q_C against the load's
     q_L^T M^L q_L decides between a barge mode (named after the barge
@@ -256,7 +268,7 @@ def _labels(model: CraneModel, t_l: np.ndarray, shapes: np.ndarray):
     longitudinal = e_long >= e_trans
     wire = np.where(longitudinal, shapes[..., 7], shapes[..., 6])   # about y / about x
     load = np.where(longitudinal, shapes[..., 10], shapes[..., 9])
-    counter = (wire * load < 0.0) & (np.abs(load) > 0.1 * np.abs(wire))
+    counter = (wire * load < 0.0) & (np.abs(load) > 1e-3 * np.abs(wire))   # a point mass: no tilt
     swing_e = np.maximum(e_long, e_trans)
     codes = 8 + 2 * counter + ~longitudinal                 # the swings
     codes[e[..., 2] > swing_e] = 7                           # load heave

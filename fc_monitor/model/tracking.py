@@ -1,4 +1,5 @@
-"""Sweeps: the modes across many configurations, each mode followed by its shape.
+"""
+Sweeps: the modes across many configurations, each mode followed by its shape.
 
 Sorting frequencies at every step mixes two modes where their frequencies cross
 or nearly touch. Instead each step's modes are matched to the previous step's
@@ -13,13 +14,12 @@ one-to-one matching is taken. One column of the result is then one physical mode
 from dataclasses import dataclass
 from typing import Tuple
 
-import numpy as np
-from scipy.optimize import linear_sum_assignment
-
 from fc_monitor.model.configuration import geometry
 from fc_monitor.model.matrices import ACTIVE_DOFS
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import LABELS, ModeBatch, solve_batch
+import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 #: Below this MAC between consecutive steps a match is doubtful: the step is too
 #: coarse for the modes to be followed (reported in :attr:`Sweep.min_mac`).
@@ -47,13 +47,18 @@ class Sweep:
         return 2.0 * np.pi / self.omega_rad_s
 
     def labels_along(self, j: int) -> Tuple[str, ...]:
-        """The label of mode ``j`` at every step: a mode can change character along a
-        sweep where it veers away from a close neighbour and the two exchange shapes."""
+        """
+        Return the label of mode ``j`` at every step.
+
+        A mode can change character along a sweep where it veers away from a close
+        neighbour and the two exchange shapes.
+        """
         return tuple(LABELS[c] for c in self.label_codes[:, j])
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """Mass-weighted MAC between the shapes of two steps.
+    """
+    Mass-weighted MAC between the shapes of two steps.
 
     Parameters
     ----------
@@ -66,6 +71,7 @@ def mac_matrix(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> np.ndarray:
     -------
     ndarray, shape (N, k, k)
         ``mac[n, i, j]`` between mode i of ``a[n]`` and mode j of ``b[n]``.
+
     """
     am = a @ mass
     cross = am @ np.swapaxes(b, 1, 2)
@@ -75,7 +81,8 @@ def mac_matrix(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> np.ndarray:
 
 
 def track(batch: ModeBatch) -> Tuple[np.ndarray, float]:
-    """Follow each mode through the batch's configurations by shape.
+    """
+    Follow each mode through the batch's configurations by shape.
 
     Returns
     -------
@@ -84,6 +91,7 @@ def track(batch: ModeBatch) -> Tuple[np.ndarray, float]:
         the j-th lowest at step 0).
     min_mac : float
         The worst MAC of the matches made (1.0 for a single step).
+
     """
     n, k = batch.omega_rad_s.shape
     order = np.empty((n, k), dtype=int)
@@ -107,16 +115,22 @@ def track(batch: ModeBatch) -> Tuple[np.ndarray, float]:
 
 def sweep(model: CraneModel, slew_deg, wire_length_m=None, immersion_m=None,
           formulation: str = 'paper') -> Sweep:
-    """Solve and track the modes over slew angles (and/or wire lengths) in one batch.
+    """
+    Solve and track the modes over slew angles (and/or wire lengths) in one batch.
 
     Parameters
     ----------
+    model : CraneModel
+        Barge, crane and load.
     slew_deg : array_like, shape (N,)
         Slew angles, degrees, in the order to follow the modes.
     wire_length_m : array_like, shape (N,), scalar or None
         Wire lengths; None = the model's default.
     immersion_m : float or None
         Fixed immersion override; None = from geometry.
+    formulation : {'paper', 'symmetric'}
+        The stiffness formulation, as for :func:`fc_monitor.model.solve`.
+
     """
     geo = geometry(model, slew_deg, wire_length_m, immersion_m)
     batch = solve_batch(model, geo, formulation)

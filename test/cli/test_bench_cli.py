@@ -1,0 +1,20 @@
+"""
+``fc-monitor bench`` runs and reports its figures.
+
+Their values are not checked here: speed is measured by benchmarks, never by timed
+tests.
+"""
+
+import json
+
+
+def test_quick_bench_reports_ratios(fc_monitor):
+    out = fc_monitor('bench', '--quick', '--json', timeout=300)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    rec, swp = doc['recompute'], doc['sweep']
+    assert rec['median_s'] > 0 and rec['bare_eig_median_s'] > 0
+    assert rec['ratio_to_bare_eig'] == rec['ratio_to_bare_eig']          # not NaN
+    assert swp['angles'] == 3600 and swp['per_configuration_s'] > 0
+    assert doc['machine']['cpus'] >= 1
+    assert doc['quick'] is True

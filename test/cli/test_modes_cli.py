@@ -1,0 +1,95 @@
+"""``fc-monitor modes``: the table, the JSON contract and one-sentence errors."""
+
+import json
+
+import numpy as np
+import pytest
+
+TABLE_1_STERN = [0.338, 0.342, 0.679, 0.836, 0.867, 3.223, 3.254]
+TABLE_2_PORT = [0.332, 0.341, 0.679, 0.836, 0.867, 3.227, 3.254]
+
+
+def test_json_contract(fc_monitor):
+    out = fc_monitor('modes', '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['slew_deg'] == 180.0
+    assert doc['wire_length_m'] == 12.837
+    assert doc['immersion_m'] == pytest.approx(13.4)
+    assert doc['rigid_body_modes'] == 4
+    omegas = [m['omega_rad_s'] for m in doc['modes']]
+    assert omegas == sorted(omegas)
+    np.testing.assert_allclose(omegas, TABLE_1_STERN, rtol=0.03)
+    for mode in doc['modes']:
+        assert set(mode) >= {'omega_rad_s', 'period_s', 'zeta', 'label', 'shape'}
+        assert len(mode['shape']) == 12
+        assert mode['period_s'] == pytest.approx(2 * np.pi / mode['omega_rad_s'])
+        assert isinstance(mode['label'], str) and mode['label']
+    inputs = doc['inputs']
+    for key in ('M_C', 'C_C', 'M_L'):
+        assert np.shape(inputs[key]) == (6, 6)
+    assert np.shape(inputs['C_L11']) == (3, 3)
+    for key in ('p_C', 'p_W', 'p_L', 'p_LB', 'G_L', 'F_LB0'):
+        assert np.shape(inputs[key]) == (3,)
+    np.testing.assert_allclose(inputs['p_C'], [-56.888, 0.0, 99.297], atol=1e-9)
+    np.testing.assert_allclose(inputs['p_W'], [0.0, 0.0, -12.837])
+    np.testing.assert_allclose(inputs['F_LB0'], [0.0, 0.0, 3.1e4 * 13.4])
+
+
+def test_options_reach_the_model(fc_monitor):
+    doc = json.loads(fc_monitor('modes', '--slew', '90', '--wire-length', '14',
+                                '--immersion', '10', '--formulation', 'symmetric',
+                                '--json').stdout)
+    assert (doc['slew_deg'], doc['wire_length_m'], doc['immersion_m']) == (90.0, 14.0, 10.0)
+    assert doc['formulation'] == 'symmetric'
+    np.testing.assert_allclose(doc['inputs']['p_C'], [-28.888, 28.0, 99.297], atol=1e-9)
+
+
+def test_table_for_people(fc_monitor):
+    out = fc_monitor('modes', '--slew', '90')
+    assert out.returncode == 0
+    text = out.stdout
+    assert 'boom over port' in text
+    assert 'load pendulum, transverse' in text and 'barge heave' in text
+    rows = [line.split() for line in text.splitlines() if line[:4].strip().isdigit()]
+    assert len(rows) == 7
+    np.testing.assert_allclose([float(r[1]) for r in rows], TABLE_2_PORT, rtol=0.03)
+
+
+BAD = [
+    (['--slew', 'nan'], 'slew angle nan deg is not a finite number'),
+    (['--slew', 'abc'], "argument --slew: invalid float value: 'abc'"),
+    (['--wire-length', '-3'], 'wire length -3 m is not positive'),
+    (['--wire-length', '120'], 'under still water'),
+    (['--immersion', '200'], 'is outside 0 to 100 m'),
+    (['--config', '/nonexistent/crane.yaml'], 'cannot read the model file'),
+    (['--formulation', 'exact'], "argument --formulation: invalid choice: 'exact'"),
+    (['--wire-length', '45'], 'statically unstable'),
+]
+
+
+@pytest.mark.parametrize('args, words', BAD, ids=[' '.join(a) for a, _ in BAD])
+def test_bad_input_is_one_sentence_and_exit_2(fc_monitor, args, words):
+    out = fc_monitor('modes', *args)
+    assert out.returncode == 2
+    assert out.stdout == ''
+    assert words in out.stderr
+    assert 'Traceback' not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+def test_bad_model_file_from_the_cli(fc_monitor, tmp_path):
+    path = tmp_path / 'crane.yaml'
+    path.write_text('barge: {}\n', encoding='utf-8')
+    out = fc_monitor('modes', '--config', path)
+    assert out.returncode == 2
+    assert f"{path}: missing key 'crane'" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_help_and_version(fc_monitor):
+    assert 'natural frequencies' in fc_monitor('--help').stdout
+    assert '--wire-length' in fc_monitor('modes', '--help').stdout
+    assert fc_monitor('--version').stdout.startswith('fc-monitor ')
+    missing = fc_monitor()
+    assert missing.returncode == 2 and 'Traceback' not in missing.stderr
