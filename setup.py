@@ -23,10 +23,13 @@ setup(
     maintainer_email='maintainers@fc-monitor.invalid',
     description='Onboard resonance monitor for floating cranes (OMAE2011-49303 model).',
     license='Apache-2.0',
-    extras_require={'test': ['pytest']},
+    # `pip install .[hydro]`: Capytaine for `fc-monitor hydro` (the rest never imports it)
+    extras_require={'test': ['pytest'],
+                    'hydro': ['capytaine==3.0.0', 'xarray==2026.9.0']},
     entry_points={
         'console_scripts': [
             'fc-monitor = fc_monitor.cli.main:main',
+            'monitor = fc_monitor.ros.node:main',
         ],
     },
 )

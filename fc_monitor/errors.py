@@ -30,3 +30,15 @@ class SpectrumError(FcMonitorError, ValueError):
 
 class AssessmentError(FcMonitorError, ValueError):
     """Modes, thresholds or times the resonance assessment cannot work with."""
+
+
+class InputError(FcMonitorError, ValueError):
+    """A message from the crane or the wave sensor that cannot be used."""
+
+
+class LogError(FcMonitorError, OSError):
+    """The decision log cannot be created, written or read (folder, disk, file format)."""
+
+
+class HydroError(FcMonitorError, ValueError):
+    """BEM data (a file, a dataset, a mesh request) that cannot be mapped to the time domain."""

@@ -1,0 +1,23 @@
+# Parameters of the fc_monitor node:
+#   ros2 run fc_monitor monitor --ros-args --params-file config/fc_monitor.yaml
+# Every value here is the default; the README ("ROS interface") says what each means.
+fc_monitor:
+  ros__parameters:
+    model_file: ''                 # empty: the paper's example (config/omae2011_barge.yaml)
+    formulation: paper             # or symmetric
+    slew_joint: slew               # JointState joint of the slew, rad (0 = bow, +90 deg = port)
+    hoist_joint: hoist             # JointState joint of the hoist, m of wire; '' for none
+    slew_deadband_deg: 0.5         # smaller slew changes do not recompute the modes
+    wire_deadband_m: 0.05          # smaller wire changes do not recompute the modes
+    diagnostics_period_s: 1.0      # /diagnostics and the staleness check
+    joint_state_max_age_s: 2.0     # older joint states make the alert STALE
+    spectrum_max_age_s: 300.0      # an older wave spectrum makes the alert STALE
+    min_hs_m: 0.25                 # below this Hs nothing alarms
+    hs_deadband_m: 0.05
+    warn_amplification: 2.5        # effective spectral amplification that warns
+    error_amplification: 5.0
+    amplification_deadband: 0.25
+    warn_band_energy: 0.1          # share of the wave energy near a mode that warns
+    error_band_energy: 0.25
+    band_energy_deadband: 0.02
+    off_delay_s: 60.0              # metrics must stay low this long before the level falls

@@ -1,0 +1,126 @@
+"""
+Checking and reading the monitor's two inputs, independent of how they arrive.
+
+The ROS node and bag replay both hand over the fields of a message
+(``sensor_msgs/JointState``: names and positions; ``std_msgs/Float64MultiArray``:
+layout and data). A message that cannot be used raises :class:`InputError` with
+one sentence saying what is wrong; the caller counts it and keeps its last good
+state.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Optional, Sequence, Tuple
+
+from fc_monitor.assessment.spectrum import LAYOUT_HZ, LAYOUT_OMEGA, MAX_BINS, WaveSpectrum
+from fc_monitor.errors import InputError, SpectrumError
+import numpy as np
+
+
+@dataclass(frozen=True)
+class JointReading:
+    """The crane configuration read from one joint-state message."""
+
+    slew_deg: float                   # degrees, 0 = boom over the bow, 90 = over port
+    wire_length_m: Optional[float]    # None when the message has no hoist joint
+
+
+def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_joint: str,
+                     hoist_joint: str = '') -> JointReading:
+    """
+    Read slew (rad) and hoist (m of wire) from the fields of a joint-state message.
+
+    Parameters
+    ----------
+    names, positions : sequence
+        ``JointState.name`` and ``JointState.position``; other joints are ignored.
+    slew_joint : str
+        Name of the slew joint (required in every message).
+    hoist_joint : str
+        Name of the hoist joint; '' when the crane publishes none. A message
+        without it leaves the wire length as it was.
+
+    Returns
+    -------
+    JointReading
+
+    Raises
+    ------
+    InputError
+        An empty message, names and positions of different lengths, no slew
+        joint, or a position that is not a finite number.
+
+    """
+    if len(names) == 0 and len(positions) == 0:
+        raise InputError('empty joint-state message (no names, no positions)')
+    if len(names) != len(positions):
+        raise InputError(f'joint-state message has {len(names)} names but {len(positions)} '
+                         f'positions')
+    index = {name: i for i, name in enumerate(names)}
+    if slew_joint not in index:
+        shown = ', '.join(repr(n) for n in list(names)[:5])
+        raise InputError(f'joint-state message has no slew joint {slew_joint!r} '
+                         f'(joints: {shown})')
+    slew_rad = float(positions[index[slew_joint]])
+    if not math.isfinite(slew_rad):
+        raise InputError(f'slew joint {slew_joint!r} position {slew_rad} is not a finite '
+                         f'number')
+    wire = None
+    if hoist_joint and hoist_joint in index:
+        wire = float(positions[index[hoist_joint]])
+        if not math.isfinite(wire) or wire <= 0.0:
+            raise InputError(f'hoist joint {hoist_joint!r} position {wire} m is not a '
+                             f'positive finite wire length')
+    return JointReading(slew_deg=math.degrees(slew_rad), wire_length_m=wire)
+
+
+def read_spectrum(dims: Sequence[Tuple[str, int, int]], data: Sequence[float],
+                  source: str = 'wave_spectrum') -> WaveSpectrum:
+    """
+    Read a wave spectrum from the layout and data of a ``Float64MultiArray``.
+
+    Parameters
+    ----------
+    dims : sequence of (label, size, stride)
+        ``layout.dim``: dim[0] = ('omega_rad_s;S_m2s_rad' or 'f_hz;S_m2_hz', 2, 2N),
+        dim[1] = ('bin', N, N).
+    data : sequence of float
+        N frequencies then N densities.
+    source : str
+        Where the message came from, named in errors.
+
+    Returns
+    -------
+    WaveSpectrum
+
+    Raises
+    ------
+    InputError
+        A layout that is not the documented one, a data length that does not
+        match it, more than 4096 bins, or any problem of the values (unsorted,
+        negative, not finite), with the bin named.
+
+    """
+    if len(data) == 0:
+        raise InputError(f'{source}: empty spectrum message')
+    if len(dims) != 2:
+        raise InputError(
+            f'{source}: layout has {len(dims)} dimensions; expected 2: '
+            f"[{LAYOUT_OMEGA!r} or {LAYOUT_HZ!r}, size 2] and ['bin', size N]")
+    label, size0, _ = dims[0]
+    bins = int(dims[1][1])
+    if label not in (LAYOUT_OMEGA, LAYOUT_HZ):
+        raise InputError(f'{source}: layout dim[0] label {label!r} is not {LAYOUT_OMEGA!r} '
+                         f'or {LAYOUT_HZ!r}')
+    if size0 != 2:
+        raise InputError(f'{source}: layout dim[0] size is {size0}; expected 2 '
+                         f'(frequencies and densities)')
+    if bins > MAX_BINS:
+        raise InputError(f'{source}: {bins} bins is more than {MAX_BINS}')
+    if len(data) != 2 * bins:
+        raise InputError(f'{source}: data has {len(data)} values; the layout says 2 x {bins}')
+    values = np.asarray(data, dtype=float)
+    try:
+        return WaveSpectrum.from_layout(label, values[:bins], values[bins:], source)
+    except SpectrumError as err:
+        raise InputError(str(err)) from err

@@ -1,0 +1,1 @@
+"""The ROS 2 adapters: the live node and the message conversions (rclpy only here)."""

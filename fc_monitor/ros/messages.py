@@ -1,0 +1,55 @@
+"""Conversions between the pure core's records and ROS 2 messages."""
+
+from typing import Iterable, Sequence, Tuple
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fc_monitor.model import ModalResult
+from fc_monitor.monitor.core import Status
+import numpy as np
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+#: layout labels of the outputs, for other ship systems
+FREQUENCIES_LABEL = 'mode (omega_rad_s, ascending)'
+SHAPES_LABELS = ('mode', 'dof (x^C, alpha^C, alpha^W, alpha^L)')
+
+
+def float64_array(data: np.ndarray, labels: Sequence[str]) -> Float64MultiArray:
+    """Return a row-major ``Float64MultiArray`` of ``data`` with one dim per label."""
+    data = np.ascontiguousarray(data, dtype=float)
+    msg = Float64MultiArray()
+    stride = data.size
+    for label, size in zip(labels, data.shape):
+        msg.layout.dim.append(MultiArrayDimension(label=label, size=size, stride=stride))
+        stride //= max(size, 1)
+    msg.data = data.ravel().tolist()
+    return msg
+
+
+def frequencies_message(modes: ModalResult) -> Float64MultiArray:
+    """Return ``~/natural_frequencies``: the non-zero natural frequencies, rad/s."""
+    return float64_array(np.array([m.omega_rad_s for m in modes.modes]), [FREQUENCIES_LABEL])
+
+
+def shapes_message(modes: ModalResult) -> Float64MultiArray:
+    """Return ``~/mode_shapes``: n_modes x 12, DOF order [x^C, alpha^C, alpha^W, alpha^L]."""
+    return float64_array(np.array([m.shape for m in modes.modes]), SHAPES_LABELS)
+
+
+def status_message(status: Status) -> DiagnosticStatus:
+    """Return a ``DiagnosticStatus``; the level as the byte constant rclpy uses."""
+    return DiagnosticStatus(
+        level=bytes([int(status.level)]), name=status.name, message=status.message,
+        hardware_id=status.hardware_id,
+        values=[KeyValue(key=k, value=v) for k, v in status.values])
+
+
+def diagnostics_message(statuses: Iterable[Status], stamp) -> DiagnosticArray:
+    """Return a ``DiagnosticArray`` of ``statuses`` stamped ``stamp``."""
+    msg = DiagnosticArray(status=[status_message(s) for s in statuses])
+    msg.header.stamp = stamp
+    return msg
+
+
+def layout_dims(msg: Float64MultiArray) -> Tuple[Tuple[str, int, int], ...]:
+    """Return the layout of a ``Float64MultiArray`` as (label, size, stride) tuples."""
+    return tuple((d.label, int(d.size), int(d.stride)) for d in msg.layout.dim)
