@@ -1,5 +1,6 @@
 """Resonance assessment: wave spectrum and modes to an operator's decision (pure core)."""
 
+from fc_monitor.assessment.advice import Advice, advise, Refusal, REFUSED
 from fc_monitor.assessment.alarm import (
     AlarmState, AlarmThresholds, Level, mode_levels, stale_inputs, update_alarm)
 from fc_monitor.assessment.decision import (
@@ -12,10 +13,10 @@ from fc_monitor.assessment.spectrum import (
     summarize, WaveSpectrum)
 
 __all__ = [
-    'AlarmState', 'AlarmThresholds', 'assess', 'barge_transfer', 'Decision',
+    'Advice', 'advise', 'AlarmState', 'AlarmThresholds', 'assess', 'barge_transfer', 'Decision',
     'default_omega_grid', 'jonswap', 'key_values', 'LAYOUT_HZ', 'LAYOUT_OMEGA', 'Level',
     'MetricArrays', 'MetricSettings', 'mode_levels', 'mode_metric_arrays', 'mode_metrics',
-    'ModeMetrics', 'operator_message', 'pierson_moskowitz', 'response_squared',
-    'SpectrumSummary', 'stale_inputs', 'summarize', 'update_alarm', 'WaveSpectrum',
-    'with_advice',
+    'ModeMetrics', 'operator_message', 'pierson_moskowitz', 'REFUSED', 'Refusal',
+    'response_squared', 'SpectrumSummary', 'stale_inputs', 'summarize', 'update_alarm',
+    'WaveSpectrum', 'with_advice',
 ]

@@ -1,0 +1,276 @@
+"""
+``fc-monitor assess``: one resonance assessment of a crane configuration in a given sea.
+
+Answers the lift engineer's and the operator's question "is a mode of the crane
+in the energetic part of this sea, and what would move it out?".  A one-shot
+assessment: time 0, inputs fresh, no alarm history.  The spectrum file is read
+here; the decision is the pure core's (:mod:`fc_monitor.assessment`).
+"""
+
+import argparse
+import csv
+from pathlib import Path
+import re
+from typing import Any, Dict, List, Optional
+
+from fc_monitor.assessment import (
+    Advice, advise, AlarmThresholds, assess, Decision, jonswap, LAYOUT_HZ, LAYOUT_OMEGA, Level,
+    mode_levels, REFUSED, WaveSpectrum, with_advice)
+from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
+from fc_monitor.errors import SpectrumError
+from fc_monitor.model import Configuration, solve
+import numpy as np
+
+#: CSV headers of a spectrum file and the topic layout label each stands for.
+CSV_HEADERS = {
+    ('omega_rad_s', 'S_m2s_rad'): LAYOUT_OMEGA,
+    ('f_hz', 'S_m2_hz'): LAYOUT_HZ,
+}
+
+_METRICS = ('frequency_ratio', 'band_energy_fraction', 'amplification', 'barge_transfer',
+            'effective_band_energy_fraction', 'effective_amplification')
+
+DESCRIPTION = """\
+Assess the natural modes of one crane configuration against a wave spectrum:
+the alert level (OK, WARN, ERROR), the sentence for the operator, every mode's
+metrics, and which slew sectors and wire lengths would move the crane out of
+resonance. A one-shot assessment: time 0, fresh inputs, no alarm history."""
+
+SPECTRUM_HELP = """\
+spectrum file (CSV): a header line naming the units, then one frequency and one
+density per line, frequencies strictly increasing, 3 to 4096 lines:
+  omega_rad_s,S_m2s_rad   angular frequency [rad/s], density [m^2 s/rad], or
+  f_hz,S_m2_hz            frequency [Hz], density [m^2/Hz].
+Blank lines and lines starting with # are skipped."""
+
+
+def add_parser(sub: Any) -> None:
+    """Register the sub-command."""
+    p = sub.add_parser(
+        'assess', help='resonance assessment of one configuration in a given sea',
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=DESCRIPTION,
+        epilog=SPECTRUM_HELP)
+    add_model_options(p)
+    p.add_argument('--slew', type=float, default=180.0, metavar='DEG',
+                   help='slew angle, deg: 0 = boom over the bow, 90 = over port '
+                        '(default 180, over the stern)')
+    p.add_argument('--wire-length', type=float, metavar='M',
+                   help="wire paid out from boom tip to hook, m (default: the model's)")
+    sea = p.add_mutually_exclusive_group(required=True)
+    sea.add_argument('--hs', type=float, metavar='M',
+                     help='significant wave height of a JONSWAP sea, m (needs --tp)')
+    sea.add_argument('--spectrum', metavar='FILE.csv', help='measured or forecast spectrum '
+                                                            '(format below)')
+    p.add_argument('--tp', type=float, metavar='S', help='peak period of the JONSWAP sea, s')
+    p.add_argument('--gamma', type=float, metavar='G',
+                   help='JONSWAP peak enhancement, 1 (Pierson-Moskowitz) to 7 (default 3.3)')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Assess and print."""
+    spectrum = spectrum_from(args)
+    model = model_from(args)
+    result = solve(model, Configuration(args.slew, args.wire_length), args.formulation)
+    thresholds = AlarmThresholds()
+    decision, _ = assess(result.omega_rad_s, [m.zeta for m in result.modes],
+                         [m.label for m in result.modes], spectrum, thresholds, None, 0.0,
+                         slew_deg=result.slew_deg, wire_length_m=result.wire_length_m)
+    advice = advise(model, spectrum, result.slew_deg, result.wire_length_m, thresholds,
+                    formulation=args.formulation,
+                    alarm_level=decision.level)
+    if decision.level in (Level.WARN, Level.ERROR):
+        decision = with_advice(decision, advice.sentence, thresholds)
+    if args.json:
+        print_json(decision_to_dict(decision, advice, thresholds, model.name, spectrum.source))
+    else:
+        print(format_report(decision, advice, thresholds, model.name, spectrum.source))
+    return 0
+
+
+def spectrum_from(args: argparse.Namespace) -> WaveSpectrum:
+    """Build the sea from ``--hs/--tp/--gamma`` or read it from ``--spectrum``."""
+    if args.spectrum is not None:
+        if args.tp is not None or args.gamma is not None:
+            raise SpectrumError('--tp and --gamma describe a JONSWAP sea; give them with '
+                                '--hs, not with --spectrum')
+        return read_spectrum_csv(args.spectrum)
+    if args.tp is None:
+        raise SpectrumError('--hs needs --tp, the peak period of the sea in s')
+    return jonswap(args.hs, args.tp, 3.3 if args.gamma is None else args.gamma)
+
+
+def read_spectrum_csv(path: str) -> WaveSpectrum:
+    """
+    Read a spectrum file (``omega_rad_s,S_m2s_rad`` or ``f_hz,S_m2_hz`` columns).
+
+    Raises SpectrumError naming the file and the line for a malformed file, and
+    the line of the bin for a spectrum the core rejects.
+    """
+    try:
+        text = Path(path).read_text(encoding='utf-8-sig')
+    except (OSError, UnicodeDecodeError) as err:
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise SpectrumError(f'cannot read the spectrum file {path}: {reason}') from err
+    layout: Optional[str] = None
+    lines: List[int] = []
+    frequencies: List[float] = []
+    densities: List[float] = []
+    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
+        cells = [cell.strip() for cell in row]
+        if not any(cells) or cells[0].startswith('#'):
+            continue
+        if layout is None:
+            layout = CSV_HEADERS.get(tuple(cells))
+            if layout is None:
+                raise SpectrumError(
+                    f'{path} line {number}: header {",".join(cells)!r} is not '
+                    f"'omega_rad_s,S_m2s_rad' (rad/s, m^2 s/rad) or 'f_hz,S_m2_hz' "
+                    '(Hz, m^2/Hz)')
+            continue
+        if len(cells) != 2:
+            raise SpectrumError(
+                f'{path} line {number}: expected 2 columns (frequency, density), '
+                f'got {len(cells)}')
+        values = []
+        for cell in cells:
+            try:
+                values.append(float(cell))
+            except ValueError as err:
+                raise SpectrumError(
+                    f'{path} line {number}: {cell!r} is not a number') from err
+        frequencies.append(values[0])
+        densities.append(values[1])
+        lines.append(number)
+    if layout is None:
+        raise SpectrumError(f"{path}: no header line ('omega_rad_s,S_m2s_rad' or "
+                            "'f_hz,S_m2_hz') and no data")
+    try:
+        return WaveSpectrum.from_layout(layout, frequencies, densities, source=path)
+    except SpectrumError as err:
+        match = re.search(r'\bbin (\d+)\b', str(err))
+        if match and int(match.group(1)) < len(lines):
+            raise SpectrumError(f'{err} (bin {match.group(1)} is line '
+                                f'{lines[int(match.group(1))]})') from err
+        raise
+
+
+def decision_to_dict(decision: Decision, advice: Advice, thresholds: AlarmThresholds,
+                     model_name: str, spectrum_source: str) -> Dict[str, Any]:
+    """Return the JSON object of ``fc-monitor assess --json`` (SI units)."""
+    sea = decision.spectrum
+    levels = _mode_levels(decision, thresholds)
+    return {
+        'level': decision.level.name,
+        'message': decision.message,
+        'critical_mode': decision.critical_mode,
+        'time_s': decision.time_s,
+        'model': model_name,
+        'slew_deg': decision.slew_deg,
+        'wire_length_m': decision.wire_length_m,
+        'spectrum': {
+            'source': spectrum_source,
+            'hs_m': sea.hs_m, 'tp_s': sea.tp_s, 'omega_peak_rad_s': sea.omega_peak_rad_s,
+            'tz_s': sea.tz_s, 'spectral_width': sea.spectral_width, 'm0': sea.m0,
+        },
+        'modes': [{
+            'label': mode.label,
+            'omega_rad_s': mode.omega_rad_s,
+            'period_s': mode.period_s,
+            'zeta': mode.zeta,
+            **{key: getattr(mode, key) for key in _METRICS},
+            'level': Level(int(level)).name,
+        } for mode, level in zip(decision.modes, levels)],
+        'advice': {
+            'sentence': advice.sentence,
+            'current_level': advice.current_level.name,
+            'alarm_level': advice.alarm_level.name,
+            'sector_slew_deg': advice.sector_slew_deg,
+            'sector_levels': _level_names(advice.sector_levels),
+            'wire_lengths_m': advice.wire_lengths_m,
+            'wire_levels': _level_names(advice.wire_levels),
+            'refused': [{'slew_deg': r.slew_deg, 'wire_length_m': r.wire_length_m,
+                         'reason': r.reason, 'detail': r.detail} for r in advice.refusals],
+        },
+    }
+
+
+def format_report(decision: Decision, advice: Advice, thresholds: AlarmThresholds,
+                  model_name: str, spectrum_source: str) -> str:
+    """Format the decision for people: level, sentence, the modes' metrics, the advice."""
+    sea = decision.spectrum
+    lines = [
+        f'{decision.level.name}: {decision.message}',
+        '',
+        f'{model_name}',
+        f'slew {decision.slew_deg:g} deg (boom {boom_direction(decision.slew_deg)}), '
+        f'wire {decision.wire_length_m:g} m',
+        f'sea: Hs {sea.hs_m:.2f} m, peak period {sea.tp_s:.2f} s '
+        f'(omega {sea.omega_peak_rad_s:.4f} rad/s), Tz {sea.tz_s:.2f} s, '
+        f'width {sea.spectral_width:.2f}; {spectrum_source}',
+        '',
+        f'{"mode":>5}  {"period s":>8}  {"omega/wp":>8}  {"band":>5}  {"ampl":>5}  '
+        f'{"T_B":>4}  {"eff band":>8}  {"eff ampl":>8}  {"level":<5}  label',
+    ]
+    for i, (mode, level) in enumerate(zip(decision.modes, _mode_levels(decision, thresholds))):
+        mark = '*' if i == decision.critical_mode else ' '
+        lines.append(
+            f'{mark}{i + 1:>4}  {mode.period_s:>8.2f}  {mode.frequency_ratio:>8.3f}  '
+            f'{mode.band_energy_fraction:>5.2f}  {mode.amplification:>5.2f}  '
+            f'{mode.barge_transfer:>4.2f}  {mode.effective_band_energy_fraction:>8.2f}  '
+            f'{mode.effective_amplification:>8.2f}  {Level(int(level)).name:<5}  {mode.label}')
+    lines += [
+        '',
+        "band: share of the sea within 15 % of the mode's period; ampl: how many times the "
+        'mode moves more',
+        'than following the waves; T_B: share passed by the barge; eff: counting only the '
+        'waves that move',
+        'the barge (these alarm). * the critical mode.',
+        '',
+        f'advice: {advice.sentence}',
+        f'  slew sectors at wire {advice.wire_length_m:g} m: '
+        + _level_runs(advice.sector_slew_deg, advice.sector_levels, 'deg'),
+        f'  wire lengths at slew {advice.slew_deg:g} deg: '
+        + _level_runs(advice.wire_lengths_m, advice.wire_levels, 'm', advice),
+    ]
+    return '\n'.join(lines)
+
+
+def _mode_levels(decision: Decision, thresholds: AlarmThresholds) -> np.ndarray:
+    """Return the level each mode's metrics call for (rising thresholds)."""
+    return mode_levels([m.effective_amplification for m in decision.modes],
+                       [m.effective_band_energy_fraction for m in decision.modes],
+                       decision.spectrum.hs_m, thresholds)
+
+
+def _level_names(levels: np.ndarray) -> List[str]:
+    return ['REFUSED' if level == REFUSED else Level(int(level)).name for level in levels]
+
+
+def _level_runs(values: np.ndarray, levels: np.ndarray, unit: str,
+                advice: Optional[Advice] = None) -> str:
+    """Describe the runs of equal level: 'ERROR 1-20 m, WARN 21-39 m, refused 40-63 m'."""
+    if values.size == 0:
+        return 'none tried'
+    reasons = {}
+    if advice is not None:
+        reasons = {r.wire_length_m: r.reason for r in advice.refusals
+                   if r.slew_deg == advice.slew_deg}
+    parts = []
+    start = 0
+    for i in range(1, values.size + 1):
+        ends = i == values.size or levels[i] != levels[start] or (
+            levels[i] == REFUSED and reasons.get(values[i]) != reasons.get(values[start]))
+        if not ends:
+            continue
+        span = (f'{values[start]:g}' if i - 1 == start
+                else f'{values[start]:g}-{values[i - 1]:g}')
+        if levels[start] == REFUSED:
+            why = reasons.get(values[start])
+            parts.append(f'refused {span} {unit}' + (f' ({why})' if why else ''))
+        else:
+            parts.append(f'{Level(int(levels[start])).name} {span} {unit}')
+        start = i
+    return ', '.join(parts)

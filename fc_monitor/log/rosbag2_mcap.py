@@ -1,0 +1,641 @@
+"""
+The decision log: rosbag2-compatible MCAP files in a rosbag2 bag directory.
+
+What rosbag2's MCAP storage writes (read in rosbag2's jazzy sources, checked against
+files it wrote) is what this writer writes, so ``ros2 bag info``/``play``, Foxglove,
+rosbags and mcap_ros2 read the log as if ``ros2 bag record`` had made it:
+
+- header profile ``ros2``; one schema per type, named ``pkg/msg/Type``, encoding
+  ``ros2msg``, data the full dependency text (:mod:`fc_monitor.log.interfaces`);
+- one channel per topic, message encoding ``cdr``, metadata ``offered_qos_profiles``
+  (YAML, metadata version 9: enums as strings) and ``topic_type_hash`` (``RIHS01_...``);
+- messages with log time = the time passed in, publish time the same unless given,
+  sequence 0;
+- a ``rosbag2`` metadata record (key ``serialized_metadata``: the bag metadata as
+  YAML) when a file is opened and when it is closed, and ``metadata.yaml`` beside the
+  files (``<prefix>_<N>.mcap``), which makes the folder a bag directory.
+
+Chunks are zstd-compressed: the log flushes a chunk every second, so chunks are
+small, yet the repeated field names, frame ids and diagnostic strings of one second
+of messages still shrink several times at a cost of microseconds; every reader
+named above decompresses zstd.  A crash loses at most the last ``flush_period_s``:
+a background thread finishes the chunk in progress and hands it to the OS that
+often (``kill -9`` keeps what the OS has; a power cut may not, no fsync is made).
+"""
+
+import json
+import operator
+import os
+from pathlib import Path
+import re
+import threading
+import time
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+
+from fc_monitor.errors import LogError
+from fc_monitor.log.interfaces import full_definition, message_type_name, type_hash
+from mcap.writer import CompressionType, Writer
+
+#: rosbag2 metadata version of ROS 2 Jazzy (QoS enums written as strings)
+METADATA_VERSION = 9
+ROS_DISTRO = 'jazzy'
+STORAGE_ID = 'mcap'
+METADATA_FILE = 'metadata.yaml'
+#: name and key of the metadata record rosbag2 keeps its bag metadata in
+METADATA_RECORD = 'rosbag2'
+METADATA_KEY = 'serialized_metadata'
+#: rosbag2's chunk size (libmcap's default), bytes
+DEFAULT_CHUNK_BYTES = 768 * 1024
+#: a rotation size for a log kept on an onboard computer, bytes
+DEFAULT_MAX_FILE_BYTES = 256 * 1024 * 1024
+#: RMW_DURATION_INFINITE as rosbag2 writes it
+INFINITE_SEC, INFINITE_NSEC = 9223372036, 854775807
+#: 'no messages yet' starting time of rosbag2 (time_point::max())
+NO_TIME = 2**63 - 1
+
+_COMPRESSION = {'zstd': CompressionType.ZSTD, 'none': CompressionType.NONE}
+_PLAIN = re.compile(r'^[A-Za-z_/][A-Za-z0-9_/.\-]*$')
+_YAML_WORDS = frozenset(('y', 'yes', 'n', 'no', 'true', 'false', 'on', 'off', 'null'))
+
+Qos = Any  # an rclpy.qos.QoSProfile (rclpy is imported only when one is passed)
+
+
+# --- offered_qos_profiles -------------------------------------------------------------
+
+def _duration_yaml(duration: Any) -> List[str]:
+    nanoseconds = int(duration.nanoseconds)
+    if nanoseconds <= 0 or nanoseconds >= NO_TIME:  # unspecified (the default) is infinite
+        sec, nsec = INFINITE_SEC, INFINITE_NSEC
+    else:
+        sec, nsec = divmod(nanoseconds, 1_000_000_000)
+    return [f'    sec: {sec}', f'    nsec: {nsec}']
+
+
+def _policy_yaml(policy: Any) -> str:
+    return str(policy.name).lower()
+
+
+def qos_profiles_yaml(profiles: Union[Qos, Sequence[Qos], str]) -> str:
+    """
+    Serialize offered QoS profiles as rosbag2 Jazzy does (metadata version 9).
+
+    Parameters
+    ----------
+    profiles
+        An ``rclpy.qos.QoSProfile``, a sequence of them (one per publisher), or a
+        string already in this format (e.g. read from a recorded bag), returned as is.
+
+    Returns
+    -------
+    str
+        A YAML list, one mapping per profile: ``history`` (``keep_last``, ...),
+        ``depth``, ``reliability``, ``durability``, ``deadline``, ``lifespan``,
+        ``liveliness``, ``liveliness_lease_duration``,
+        ``avoid_ros_namespace_conventions``.  Unspecified durations are written as
+        infinite and ``system_default`` liveliness as ``automatic``: what the RMW
+        reports for such a publisher, and what ``ros2 bag record`` would store.
+
+    """
+    if isinstance(profiles, str):
+        return profiles
+    if hasattr(profiles, 'reliability'):
+        profiles = [profiles]
+    lines: List[str] = []
+    for qos in profiles:
+        liveliness = _policy_yaml(qos.liveliness)
+        lines += [f'- history: {_policy_yaml(qos.history)}',
+                  f'  depth: {int(qos.depth)}',
+                  f'  reliability: {_policy_yaml(qos.reliability)}',
+                  f'  durability: {_policy_yaml(qos.durability)}',
+                  '  deadline:', *_duration_yaml(qos.deadline),
+                  '  lifespan:', *_duration_yaml(qos.lifespan),
+                  '  liveliness: ' + ('automatic' if liveliness == 'system_default'
+                                      else liveliness),
+                  '  liveliness_lease_duration:', *_duration_yaml(qos.liveliness_lease_duration),
+                  '  avoid_ros_namespace_conventions: '
+                  + ('true' if qos.avoid_ros_namespace_conventions else 'false')]
+    return '\n'.join(lines)
+
+
+# --- bag metadata ---------------------------------------------------------------------
+
+def _scalar(value: Any) -> str:
+    if value is None:
+        return '~'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, int):
+        return str(value)
+    text = str(value)
+    if _PLAIN.match(text) and text.lower() not in _YAML_WORDS:
+        return text
+    return json.dumps(text)  # a JSON string is a YAML double-quoted scalar
+
+
+def _emit(value: Any, indent: str) -> List[str]:
+    """Lay out nested dicts and lists the way yaml-cpp does in rosbag2's files."""
+    lines: List[str] = []
+    for key, item in value.items():
+        if isinstance(item, dict) and item:
+            lines.append(f'{indent}{key}:')
+            lines += _emit(item, indent + '  ')
+        elif isinstance(item, list):
+            lines.append(f'{indent}{key}:')
+            if not item:
+                lines.append(f'{indent}  []')
+            for element in item:
+                if isinstance(element, dict):
+                    inner = _emit(element, indent + '    ')
+                    lines.append(f'{indent}  - {inner[0].lstrip()}')
+                    lines += inner[1:]
+                else:
+                    lines.append(f'{indent}  - {_scalar(element)}')
+        else:
+            lines.append(f'{indent}{key}: {_scalar(item if item != {} else None)}')
+    return lines
+
+
+class TopicInfo:
+    """A topic as the bag metadata describes it, and how many messages it holds."""
+
+    __slots__ = ('name', 'type', 'offered_qos_profiles', 'type_description_hash',
+                 'serialization_format', 'message_count')
+
+    def __init__(self, name: str, type_name: str, offered_qos_profiles: str,
+                 type_description_hash: str, serialization_format: str = 'cdr',
+                 message_count: int = 0) -> None:
+        self.name = name
+        self.type = type_name
+        self.offered_qos_profiles = offered_qos_profiles
+        self.type_description_hash = type_description_hash
+        self.serialization_format = serialization_format
+        self.message_count = message_count
+
+
+class FileInfo:
+    """One file of the bag: relative path, first log time, duration and message count."""
+
+    __slots__ = ('path', 'start_ns', 'end_ns', 'message_count')
+
+    def __init__(self, path: str, start_ns: int = NO_TIME, end_ns: int = 0,
+                 message_count: int = 0) -> None:
+        self.path = path
+        self.start_ns = start_ns
+        self.end_ns = end_ns
+        self.message_count = message_count
+
+    def add(self, log_time_ns: int) -> None:
+        """Count one message logged at ``log_time_ns``."""
+        self.start_ns = min(self.start_ns, log_time_ns)
+        self.end_ns = max(self.end_ns, log_time_ns)
+        self.message_count += 1
+
+    @property
+    def duration_ns(self) -> int:
+        """Return last minus first log time (0 for a file without messages)."""
+        return self.end_ns - self.start_ns if self.message_count else 0
+
+
+def bag_metadata_yaml(topics: Iterable[TopicInfo], files: Sequence[FileInfo], *,
+                      custom_data: Optional[Mapping[str, str]] = None,
+                      root: bool = False) -> str:
+    """
+    Return rosbag2's ``BagMetadata`` as YAML (version 9, storage ``mcap``, distro jazzy).
+
+    Parameters
+    ----------
+    topics
+        The topics with their message counts (listed sorted by name, as rosbag2 does).
+    files
+        The files of the bag, in order.
+    custom_data
+        Free key-value strings (rosbag2's ``custom_data``), or None.
+    root
+        Wrap it in ``rosbag2_bagfile_information:`` as ``metadata.yaml`` does; the
+        metadata record inside each MCAP file holds it unwrapped.
+
+    Returns
+    -------
+    str
+        The YAML text, ending with a newline.
+
+    """
+    used = [f for f in files if f.message_count]
+    start = min((f.start_ns for f in used), default=NO_TIME)
+    end = max((f.end_ns for f in used), default=start)
+    meta = {
+        'version': METADATA_VERSION,
+        'storage_identifier': STORAGE_ID,
+        'duration': {'nanoseconds': end - start if used else 0},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': sum(f.message_count for f in files),
+        'topics_with_message_count': [
+            {'topic_metadata': {'name': t.name, 'type': t.type,
+                                'serialization_format': t.serialization_format,
+                                'offered_qos_profiles': t.offered_qos_profiles,
+                                'type_description_hash': t.type_description_hash},
+             'message_count': t.message_count}
+            for t in sorted(topics, key=lambda t: t.name)],
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [f.path for f in files],
+        'files': [{'path': f.path,
+                   'starting_time': {'nanoseconds_since_epoch': f.start_ns},
+                   'duration': {'nanoseconds': f.duration_ns},
+                   'message_count': f.message_count} for f in files],
+        'custom_data': dict(custom_data) if custom_data else None,
+        'ros_distro': ROS_DISTRO,
+    }
+    if root:
+        return '\n'.join(['rosbag2_bagfile_information:', *_emit(meta, '  ')]) + '\n'
+    return '\n'.join(_emit(meta, '')) + '\n'
+
+
+def write_metadata_file(folder: Path, text: str) -> None:
+    """Replace ``folder/metadata.yaml`` with ``text`` in one step (never half written)."""
+    tmp = folder / f'.{METADATA_FILE}.tmp'
+    tmp.write_text(text, encoding='utf-8')
+    os.replace(tmp, folder / METADATA_FILE)
+
+
+# --- the writer -----------------------------------------------------------------------
+
+class _Topic:
+    __slots__ = ('info', 'schema_name', 'schema_encoding', 'schema_data', 'metadata',
+                 'channel_id')
+
+    def __init__(self, info: TopicInfo, definition: str) -> None:
+        self.info = info
+        self.schema_name = info.type
+        self.schema_encoding = 'ros2msg'
+        self.schema_data = definition.encode('utf-8')
+        self.metadata = {'offered_qos_profiles': info.offered_qos_profiles,
+                         'topic_type_hash': info.type_description_hash}
+        self.channel_id = 0
+
+
+class DecisionLog:
+    """
+    Write messages to a rosbag2 bag directory of MCAP files, rotated by size.
+
+    ``folder`` is created if missing and must not already hold a bag; files are
+    ``folder/<name_prefix>_<N>.mcap`` from N = 0 (rosbag2's layout; the prefix
+    defaults to the folder's name).  Every failure to create or write the log, at
+    start or mid-run (disk full), raises :class:`~fc_monitor.errors.LogError`
+    naming the folder or file; after a write failure the log stays failed (see
+    :attr:`error`) so the caller can report it and carry on without it.
+
+    Use it as a context manager, or call :meth:`close`, which finishes the file
+    (summary, indexes, footer) and ``metadata.yaml``.  All methods are
+    thread-safe.
+    """
+
+    def __init__(self, folder: Union[str, 'os.PathLike[str]'], *,
+                 max_file_bytes: int = DEFAULT_MAX_FILE_BYTES,
+                 name_prefix: Optional[str] = None,
+                 flush_period_s: Optional[float] = 1.0,
+                 compression: str = 'zstd',
+                 chunk_bytes: int = DEFAULT_CHUNK_BYTES,
+                 custom_data: Optional[Mapping[str, str]] = None) -> None:
+        """
+        Create the folder and open the first file.
+
+        Parameters
+        ----------
+        folder
+            The bag directory.
+        max_file_bytes
+            Start a new file before a message once the current one holds at least
+            this many bytes on disk (> 0); a file ends at most about one chunk
+            (at most a quarter of this) plus its summary beyond it.
+        name_prefix
+            File names are ``<name_prefix>_<N>.mcap``; default: the folder's name.
+        flush_period_s
+            Hand data to the OS at least this often, s (> 0); None: only when a
+            chunk is full and at close (offline use, where a crash loses nothing).
+        compression
+            Chunk compression, ``'zstd'`` (default) or ``'none'``.
+        chunk_bytes
+            Uncompressed chunk size that makes a chunk complete, bytes.
+        custom_data
+            Key-value strings stored as rosbag2's ``custom_data``.
+
+        """
+        if compression not in _COMPRESSION:
+            raise ValueError(f"compression {compression!r} is not one of 'zstd', 'none'")
+        if int(max_file_bytes) <= 0:
+            raise ValueError(f'max_file_bytes {max_file_bytes!r} must be > 0')
+        if flush_period_s is not None and not float(flush_period_s) > 0.0:
+            raise ValueError(f'flush_period_s {flush_period_s!r} must be > 0 s (or None)')
+        self._folder = Path(folder)
+        self._prefix = name_prefix or self._folder.resolve().name or 'log'
+        if not re.match(r'^[A-Za-z0-9_.\-]+$', self._prefix):
+            raise ValueError(f'name_prefix {self._prefix!r} is not a plain file name')
+        self._max_file_bytes = int(max_file_bytes)
+        self._chunk_bytes = max(1024, min(int(chunk_bytes), self._max_file_bytes // 4))
+        self._compression = _COMPRESSION[compression]
+        self._flush_period_s = None if flush_period_s is None else float(flush_period_s)
+        self._custom_data = dict(custom_data) if custom_data else None
+        self._lock = threading.RLock()
+        self._topics: Dict[str, _Topic] = {}
+        self._files: List[FileInfo] = []
+        self._error: Optional[LogError] = None
+        self._stream: Any = None
+        self._writer: Optional[Writer] = None
+        self._dirty = False
+        self._dirty_since = 0.0
+        #: how often the flush thread looks (s): with the half-period age limit, data
+        #: reaches the OS within 0.5 * flush_period_s + this
+        self._wake_s = (min(0.1, 0.25 * self._flush_period_s)
+                        if self._flush_period_s is not None else 0.0)
+        self._closed = False
+        self._stop = threading.Event()
+        self._create_folder()
+        self._open_file()
+        self._flusher: Optional[threading.Thread] = None
+        if self._flush_period_s is not None:
+            self._flusher = threading.Thread(target=self._flush_loop, daemon=True,
+                                             name=f'fc_monitor log flush {self._folder}')
+            self._flusher.start()
+
+    # -- properties
+
+    @property
+    def folder(self) -> Path:
+        """Return the bag directory."""
+        return self._folder
+
+    @property
+    def paths(self) -> List[Path]:
+        """Return the MCAP files written so far, in order (the last one is open)."""
+        return [self._folder / f.path for f in self._files]
+
+    @property
+    def message_count(self) -> int:
+        """Return the number of messages written."""
+        return sum(f.message_count for f in self._files)
+
+    @property
+    def error(self) -> Optional[LogError]:
+        """Return the error that stopped the log, or None while it works."""
+        return self._error
+
+    # -- topics and messages
+
+    def add_topic(self, topic: str, type_name: str,
+                  qos: Union[Qos, Sequence[Qos], str, None] = None, *,
+                  definition: Optional[str] = None,
+                  type_description_hash: Optional[str] = None) -> None:
+        """
+        Declare a topic before its first message.
+
+        Parameters
+        ----------
+        topic
+            The topic name as published (``/diagnostics``, ``/fc_monitor/...``).
+        type_name
+            ``pkg/msg/Type``.
+        qos
+            The QoS profile(s) its publishers offer (rclpy ``QoSProfile``, a list, or
+            an ``offered_qos_profiles`` string from a recorded bag); None: rclpy's
+            default (keep last 10, reliable, volatile).
+        definition
+            The ``ros2msg`` schema text; default: built from the installed interface.
+        type_description_hash
+            ``RIHS01_...``; default: the installed interface's.
+
+        """
+        with self._lock:
+            self._check_usable()
+            if topic in self._topics:
+                known = self._topics[topic].info.type
+                if known != type_name:
+                    raise ValueError(f'topic {topic!r} was added as {known}, not {type_name}')
+                return
+            if qos is None:
+                from rclpy.qos import QoSProfile
+                qos = QoSProfile(depth=10)
+            info = TopicInfo(topic, type_name, qos_profiles_yaml(qos),
+                             type_description_hash or type_hash(type_name))
+            entry = _Topic(info, full_definition(type_name) if definition is None
+                           else definition)
+            self._topics[topic] = entry
+            self._guarded(self._register, entry)
+
+    def write(self, topic: str, message: Any, log_time_ns: Optional[int] = None, *,
+              publish_time_ns: Optional[int] = None) -> None:
+        """
+        Append one message.
+
+        Parameters
+        ----------
+        topic
+            A topic declared with :meth:`add_topic`.
+        message
+            A ROS message object (serialized here) or its CDR bytes.
+        log_time_ns
+            Log time, ns since the epoch; None: now (the system clock).
+        publish_time_ns
+            Publish time, ns; default: the log time.
+
+        """
+        log_time = _time_ns(log_time_ns, 'log_time_ns') if log_time_ns is not None \
+            else time.time_ns()
+        publish_time = log_time if publish_time_ns is None \
+            else _time_ns(publish_time_ns, 'publish_time_ns')
+        with self._lock:
+            self._check_usable()
+            entry = self._topics.get(topic)
+            if entry is None:
+                raise ValueError(f'topic {topic!r} was not added to the log (add_topic)')
+            if isinstance(message, (bytes, bytearray, memoryview)):
+                data = bytes(message)
+            else:
+                actual = message_type_name(message)
+                if actual != entry.info.type:
+                    raise ValueError(f'a {actual} message on topic {topic!r}, which carries '
+                                     f'{entry.info.type}')
+                from rclpy.serialization import serialize_message
+                data = serialize_message(message)
+            self._guarded(self._write, entry, data, log_time, publish_time)
+
+    def flush(self) -> None:
+        """Finish the chunk in progress and hand everything written to the OS."""
+        with self._lock:
+            self._check_usable()
+            self._guarded(self._flush)
+
+    def close(self) -> None:
+        """Finish the current file and ``metadata.yaml``; a second call does nothing."""
+        self._stop_flusher()
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            if self._error is not None:
+                self._abandon()
+                return
+            self._guarded(self._finish_file)
+            self._guarded(self._write_metadata_file)
+
+    def __enter__(self) -> 'DecisionLog':
+        """Return the log itself."""
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        """Close the log."""
+        self.close()
+
+    # -- internals (called with the lock held)
+
+    def _check_usable(self) -> None:
+        if self._error is not None:
+            raise self._error
+        if self._closed:
+            raise LogError(f'the decision log in {self._folder} is closed')
+
+    def _guarded(self, func: Any, *args: Any) -> None:
+        try:
+            func(*args)
+        except LogError as err:
+            self._fail(err)
+        except (OSError, ValueError) as err:  # ValueError: write to a closed stream
+            path = self._folder / self._files[-1].path if self._files else self._folder
+            reason = getattr(err, 'strerror', None) or str(err)
+            self._fail(LogError(f'writing the decision log {path} failed: {reason}'), err)
+
+    def _fail(self, err: LogError, cause: Optional[BaseException] = None) -> None:
+        if cause is not None:
+            err.__cause__ = cause
+        self._error = err
+        self._stop.set()
+        raise err
+
+    def _create_folder(self) -> None:
+        try:
+            self._folder.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise LogError(f'cannot create the log folder {self._folder}: '
+                           f'{err.strerror or err}') from err
+        if (self._folder / METADATA_FILE).exists():
+            raise LogError(f'the log folder {self._folder} already holds a bag '
+                           f'({METADATA_FILE}); give each run its own folder')
+        if not os.access(self._folder, os.W_OK | os.X_OK):
+            raise LogError(f'cannot write in the log folder {self._folder}: permission denied')
+
+    def _open_file(self) -> None:
+        name = f'{self._prefix}_{len(self._files)}.mcap'
+        try:
+            stream = open(self._folder / name, 'xb')
+        except OSError as err:
+            raise LogError(f'cannot write in the log folder {self._folder}: cannot create '
+                           f'{name}: {err.strerror or err}') from err
+        try:
+            self._stream = stream
+            self._files.append(FileInfo(name))
+            self._writer = Writer(stream, chunk_size=self._chunk_bytes,
+                                  compression=self._compression)
+            self._writer.start(profile='ros2', library='fc_monitor')
+            empty = FileInfo(name)
+            self._writer.add_metadata(METADATA_RECORD, {
+                METADATA_KEY: bag_metadata_yaml([], [empty], custom_data=self._custom_data)})
+            stream.flush()
+            for entry in self._topics.values():
+                self._register(entry)
+            self._write_metadata_file()
+        except OSError as err:
+            raise LogError(f'cannot write in the log folder {self._folder}: {name}: '
+                           f'{err.strerror or err}') from err
+
+    def _register(self, entry: _Topic) -> None:
+        assert self._writer is not None
+        schema_id = self._writer.register_schema(entry.schema_name, entry.schema_encoding,
+                                                 entry.schema_data)
+        entry.channel_id = self._writer.register_channel(entry.info.name, 'cdr', schema_id,
+                                                         entry.metadata)
+        self._mark_dirty()
+
+    def _write(self, entry: _Topic, data: bytes, log_time: int, publish_time: int) -> None:
+        current = self._files[-1]
+        if current.message_count and self._stream.tell() >= self._max_file_bytes:
+            self._rotate()
+        assert self._writer is not None
+        self._writer.add_message(entry.channel_id, log_time, data, publish_time, 0)
+        self._files[-1].add(log_time)
+        entry.info.message_count += 1
+        self._mark_dirty()
+        if self._flush_due():
+            self._flush()
+
+    def _mark_dirty(self) -> None:
+        if not self._dirty:
+            self._dirty, self._dirty_since = True, time.monotonic()
+
+    def _flush_due(self) -> bool:
+        """Say whether data waited half the flush period (the thread's wake-up is the rest)."""
+        return (self._dirty and self._flush_period_s is not None
+                and time.monotonic() - self._dirty_since >= 0.5 * self._flush_period_s)
+
+    def _flush(self) -> None:
+        if self._writer is not None and self._dirty:
+            self._writer.flush()
+            self._dirty = False
+
+    def _rotate(self) -> None:
+        self._finish_file()
+        self._open_file()
+
+    def _bag_yaml(self, root: bool) -> str:
+        return bag_metadata_yaml([t.info for t in self._topics.values()], self._files,
+                                 custom_data=self._custom_data, root=root)
+
+    def _finish_file(self) -> None:
+        assert self._writer is not None
+        self._writer.flush()
+        self._writer.add_metadata(METADATA_RECORD, {METADATA_KEY: self._bag_yaml(False)})
+        self._writer.finish()
+        self._writer = None
+        stream, self._stream = self._stream, None
+        stream.close()
+
+    def _write_metadata_file(self) -> None:
+        write_metadata_file(self._folder, self._bag_yaml(True))
+
+    def _abandon(self) -> None:
+        self._writer = None
+        if self._stream is not None:
+            try:
+                self._stream.close()
+            except OSError:
+                pass
+            self._stream = None
+
+    def _flush_loop(self) -> None:
+        assert self._flush_period_s is not None
+        while not self._stop.wait(self._wake_s):
+            with self._lock:
+                if self._closed or self._error is not None:
+                    return
+                if not self._flush_due():
+                    continue
+                try:
+                    self._guarded(self._flush)
+                except LogError:
+                    return  # kept in self.error; the next write raises it
+
+    def _stop_flusher(self) -> None:
+        if self._flusher is not None:
+            self._stop.set()
+            if self._flusher is not threading.current_thread():
+                self._flusher.join()
+            self._flusher = None
+
+
+def _time_ns(value: Any, name: str) -> int:
+    try:
+        ns = operator.index(value)
+    except TypeError:
+        raise TypeError(f'{name} {value!r} must be an integer number of nanoseconds') from None
+    if not 0 <= ns < 2**64:
+        raise ValueError(f'{name} {ns} is outside 0 .. 2**64 - 1 ns')
+    return ns

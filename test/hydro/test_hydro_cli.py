@@ -1,0 +1,58 @@
+"""``fc-monitor hydro`` as a person runs it: JSON contract, model file, errors."""
+
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+BIN = Path(sys.executable).parent
+COARSE = ['--panel-size', '2.5', '--omega-max', '2.0', '--n-omega', '8']
+
+
+def _run(*args, env=None, timeout=180):
+    exe = BIN / 'fc-monitor'
+    cmd = [str(exe)] if exe.exists() else [sys.executable, '-m', 'fc_monitor.cli.main']
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True,
+                          timeout=timeout, env={**os.environ, **(env or {})})
+
+
+def test_json_contract_and_model_file_modes_reads(tmp_path):
+    pytest.importorskip('capytaine', reason='the optional extra hydro')
+    out = tmp_path / 'small.yaml'
+    run = _run('hydro', 'box', '--length', 20, '--breadth', 10, '--draught', 2, *COARSE,
+               '--cog', 0, 0, 0.5, '--mass', 4.0e5, '--out', out, '--json')
+    assert run.returncode == 0, run.stderr
+    doc = json.loads(run.stdout)
+    for key in ('A_inf_ogilvie', 'A_inf_direct', 'total_mass_matrix', 'own_mass_matrix'):
+        assert len(doc[key]) == 6 and all(len(row) == 6 for row in doc[key])
+    assert doc['reference_point_m'] == [0.0, 0.0, 0.5]
+    assert doc['dof_order'] == ['surge', 'sway', 'heave', 'roll', 'pitch', 'yaw']
+    quality = doc['quality']
+    assert set(quality) >= {'ok', 'cutoff_s', 'k_decay', 'a_inf_spread', 'warnings',
+                            'negative_damping_rad_s', 'spike_rad_s', 'ogilvie_minus_direct'}
+    assert doc['total_mass_matrix'][2][2] == pytest.approx(4.0e5 + doc['A_inf_ogilvie'][2][2])
+    modes = _run('modes', '--config', out, '--json')
+    assert modes.returncode == 0, modes.stderr
+    assert json.loads(modes.stdout)['inputs']['M_C'][2][2] == pytest.approx(
+        doc['total_mass_matrix'][2][2], rel=1e-5)
+
+
+def test_without_capytaine_one_sentence_and_exit_2(tmp_path):
+    fake = tmp_path / 'capytaine'
+    fake.mkdir()
+    (fake / '__init__.py').write_text("raise ImportError('no capytaine here')\n")
+    run = _run('hydro', 'cylinder', '--diameter', 2, '--immersed-length', 13.4,
+               env={'PYTHONPATH': str(tmp_path)})
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'pip install .[hydro]' in lines[0]
+    assert 'Traceback' not in run.stderr
+
+
+def test_bad_dimension_one_sentence_and_exit_2():
+    run = _run('hydro', 'box', '--length', 20, '--breadth', 10, '--draught', -1)
+    assert run.returncode == 2
+    assert len(run.stderr.strip().splitlines()) == 1 and 'draught' in run.stderr
