@@ -7,41 +7,28 @@ physics and no decisions of its own.
 """
 
 from dataclasses import fields, replace
+import datetime
 import os
 from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from fc_monitor.assessment import AlarmThresholds
-from fc_monitor.errors import FcMonitorError
+from fc_monitor.errors import FcMonitorError, LogError
+from fc_monitor.log import DecisionLog
 from fc_monitor.model import FORMULATIONS, load_model
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
-from fc_monitor.ros import messages
-from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
+from fc_monitor.ros import messages, outputs
+from fc_monitor.ros.outputs import INPUTS, OUTPUTS
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
-                       ReliabilityPolicy)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 NODE_NAME = 'fc_monitor'
-
-#: outputs other systems read at any time: the latest value, also for late joiners
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: the spectrum comes seldom and matters: reliable (matches reliable publishers)
-SPECTRUM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-#: joint states come fast: best effort matches both reliable and best-effort publishers
-JOINT_STATE_QOS = qos_profile_sensor_data
-#: /diagnostics as diagnostic_updater publishes it
-DIAGNOSTICS_QOS = QoSProfile(depth=10)
 
 # ROS parameter name -> AlarmThresholds field, for the thresholds changeable at run time
 _THRESHOLD_PARAMETERS = {f.name: f.name for f in fields(AlarmThresholds)}
@@ -88,19 +75,54 @@ class MonitorNode(Node):
     """
     The ``fc_monitor`` node: crane joint states and wave spectra in, alerts out.
 
+    Every input taken and every output published also goes to the decision log
+    (rosbag2 MCAP under the ``log_dir`` parameter), with the time the input was
+    received. A log that cannot be written is an ERROR in ``fc_monitor: model``;
+    the monitor goes on alerting without it.
+
     Parameters
     ----------
-    recorder : callable, optional
-        Called as ``recorder(topic, message, time_ns)`` for every input taken and
-        every output published (the decision log); None for no log.
     **kwargs
         Passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``, ...).
 
     """
 
-    def __init__(self, recorder=None, **kwargs: Any) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self._recorder = recorder
+        self._declare_parameters()
+        model_file = self.get_parameter('model_file').value
+        self._model = load_model(model_file or None)
+        formulation = self.get_parameter('formulation').value
+        if formulation not in FORMULATIONS:
+            raise FcMonitorError(f'parameter formulation {formulation!r} is not one of '
+                                 f'{", ".join(FORMULATIONS)}')
+        self.monitor = Monitor(self._model, self._settings_from({}), advisor=_advisor())
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._outputs = {key: self.create_publisher(out.msg_class, out.name, out.qos)
+                         for key, out in OUTPUTS.items()}
+        for key, callback in (('joint_states', self._on_joint_state),
+                              ('wave_spectrum', self._on_spectrum)):
+            topic = INPUTS[key]
+            self.create_subscription(topic.msg_class, topic.name, callback, topic.qos)
+        self.topics = {key: self.resolve_topic_name(topic.name)
+                       for key, topic in INPUTS.items()}
+        self.topics.update({key: pub.topic_name for key, pub in self._outputs.items()})
+        self.log: Optional[DecisionLog] = None
+        self._logged_topics: set = set()
+        self._open_log()
+        self.create_timer(self.get_parameter('diagnostics_period_s').value, self._on_timer)
+
+        now = self._now()
+        self._publish('resonance_alert', messages.status_message(self.monitor.alert(now[0])),
+                      now)
+        self._publish('diagnostics', outputs.diagnostics(self.monitor, now[0], self._stamp()),
+                      now)
+        where = f'; decision log in {self.log.folder}' if self.log else ''
+        self.get_logger().info(f'monitoring {self._model.name} ({self._model.source}){where}; '
+                               f'{self.monitor.alert(now[0]).message}')
+
+    def _declare_parameters(self) -> None:
         defaults = MonitorSettings()
         self.declare_parameter('model_file', '', _string(
             "model file (YAML); empty: the paper's example shipped in config/"))
@@ -116,103 +138,105 @@ class MonitorNode(Node):
             'a smaller wire length change does not recompute the modes, m', 0.0, 10.0))
         self.declare_parameter('diagnostics_period_s', 1.0, _double(
             'period of /diagnostics and of the staleness check, s', 0.05, 60.0, True))
+        self.declare_parameter('log_dir', '', _string(
+            'folder of the decision logs (one sub-folder per run, created if missing); '
+            'empty: $ROS_HOME/fc_monitor'))
+        self.declare_parameter('log_enabled', True, ParameterDescriptor(
+            type=ParameterType.PARAMETER_BOOL, read_only=True,
+            description='write the decision log'))
+        self.declare_parameter('log_max_file_mb', 256, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER, read_only=True,
+            description='a log file is closed and a new one started past this size, MiB',
+            integer_range=[IntegerRange(from_value=1, to_value=65536)]))
         thresholds = defaults.thresholds
         for name, attribute in _THRESHOLD_PARAMETERS.items():
             description, low, high = _THRESHOLD_HELP[name]
             self.declare_parameter(name, float(getattr(thresholds, attribute)),
                                    _double(description, low, high))
 
-        model_file = self.get_parameter('model_file').value
-        self._model = load_model(model_file or None)
-        formulation = self.get_parameter('formulation').value
-        if formulation not in FORMULATIONS:
-            raise FcMonitorError(f'parameter formulation {formulation!r} is not one of '
-                                 f'{", ".join(FORMULATIONS)}')
-        settings = self._settings_from({})
-        self.monitor = Monitor(self._model, settings, advisor=_advisor())
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-
-        self._frequencies = self.create_publisher(Float64MultiArray, '~/natural_frequencies',
-                                                  LATCHED)
-        self._shapes = self.create_publisher(Float64MultiArray, '~/mode_shapes', LATCHED)
-        self._alert = self.create_publisher(DiagnosticStatus, '~/resonance_alert', LATCHED)
-        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                  DIAGNOSTICS_QOS)
-        self.create_subscription(JointState, 'crane/joint_states', self._on_joint_state,
-                                 JOINT_STATE_QOS)
-        self.create_subscription(Float64MultiArray, 'wave_spectrum', self._on_spectrum,
-                                 SPECTRUM_QOS)
-        period = self.get_parameter('diagnostics_period_s').value
-        self.create_timer(period, self._on_timer)
-        self.topics = {
-            'joint_states': self.resolve_topic_name('crane/joint_states'),
-            'wave_spectrum': self.resolve_topic_name('wave_spectrum'),
-            'natural_frequencies': self._frequencies.topic_name,
-            'mode_shapes': self._shapes.topic_name,
-            'resonance_alert': self._alert.topic_name,
-            'diagnostics': self._diagnostics.topic_name,
-        }
-        now = self._now()
-        self._publish_alert(now)
-        self._publish_diagnostics(now)
-        self.get_logger().info(f'monitoring {self._model.name} ({self._model.source}); '
-                               f'{self.monitor.alert(now[0]).message}')
-
     # -- callbacks: message in, core, publish --------------------------------------------
 
     def _on_joint_state(self, msg: JointState) -> None:
         t = self._now()
-        self._record(self.topics['joint_states'], msg, t[1])
+        self._record('joint_states', msg, t[1])
         self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position), t, 'joint')
 
     def _on_spectrum(self, msg: Float64MultiArray) -> None:
         t = self._now()
-        self._record(self.topics['wave_spectrum'], msg, t[1])
+        self._record('wave_spectrum', msg, t[1])
         self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
                      'spectrum')
 
     def _on_timer(self) -> None:
         t = self._now()
         self._handle(self.monitor.tick(t[0]), t, None)
-        self._publish_diagnostics(t)
+        self._publish('diagnostics', outputs.diagnostics(self.monitor, t[0], self._stamp()), t)
 
     def _handle(self, update: Update, t, source: Optional[str]) -> None:
         if update.rejected and update.log_rejection:
             self.get_logger().warning(f'rejected a {source} message: {update.rejected} '
                                       f'(this reason is logged once a minute)')
-        if update.modes is not None:
-            self._publish(self._frequencies, messages.frequencies_message(update.modes), t)
-            self._publish(self._shapes, messages.shapes_message(update.modes), t)
+        for key, msg in outputs.update_messages(self.monitor, update, self._stamp(),
+                                                with_diagnostics=source is not None):
+            self._publish(key, msg, t)
         if update.alert is not None:
-            self._publish_alert(t)
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
-        if update.statuses_changed and source is not None:
-            self._publish_diagnostics(t)
 
-    # -- outputs -------------------------------------------------------------------
+    # -- outputs and the log --------------------------------------------------------
 
-    def _publish(self, publisher, msg, t) -> None:
-        publisher.publish(msg)
-        self._record(publisher.topic_name, msg, t[1])
+    def _publish(self, key: str, msg, t) -> None:
+        self._outputs[key].publish(msg)
+        self._record(key, msg, t[1])
 
-    def _publish_alert(self, t) -> None:
-        self._publish(self._alert, messages.status_message(self.monitor.alert(t[0])), t)
-
-    def _publish_diagnostics(self, t) -> None:
-        msg = messages.diagnostics_message(self.monitor.statuses(t[0]),
-                                           self.get_clock().now().to_msg())
-        self._publish(self._diagnostics, msg, t)
-
-    def _record(self, topic: str, msg, time_ns: int) -> None:
-        if self._recorder is None:
+    def _open_log(self) -> None:
+        if not self.get_parameter('log_enabled').value:
             return
+        root = Path(self.get_parameter('log_dir').value or default_log_dir()).expanduser()
+        run = datetime.datetime.now(datetime.timezone.utc).strftime('fc_monitor_%Y%m%d_%H%M%S')
+        folder = root / run
+        for n in range(1, 100):
+            if not folder.exists():
+                break
+            folder = root / f'{run}_{n}'
         try:
-            self._recorder(topic, msg, time_ns)
-            self.monitor.log_error = ''
-        except FcMonitorError as err:
-            if self.monitor.log_error != str(err):
-                self.get_logger().error(f'decision log: {err}; alerts go on')
+            self.log = DecisionLog(
+                folder, max_file_bytes=self.get_parameter('log_max_file_mb').value << 20,
+                custom_data={'model': self._model.name, 'model_file': self._model.source})
+        except LogError as err:
             self.monitor.log_error = str(err)
+            self.get_logger().error(f'decision log: {err}; alerts go on without it')
+
+    def _record(self, key: str, msg, time_ns: int) -> None:
+        log = self.log
+        if log is None or log.error is not None:
+            return
+        topic = self.topics[key]
+        try:
+            if topic not in self._logged_topics:
+                log.add_topic(topic, *self._type_and_qos(key, topic))
+                self._logged_topics.add(topic)
+            log.write(topic, msg, time_ns)
+        except LogError as err:
+            self.monitor.log_error = str(err)
+            self.get_logger().error(f'decision log: {err}; alerts go on without it')
+
+    def _type_and_qos(self, key: str, topic: str):
+        if key in OUTPUTS:
+            return OUTPUTS[key].type_name, OUTPUTS[key].qos
+        # an input: record what its publishers offer, as rosbag2 does
+        offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+        return INPUTS[key].type_name, offered or None
+
+    def close_log(self) -> None:
+        """Finish the decision log (summary, footer, metadata.yaml)."""
+        if self.log is not None:
+            try:
+                self.log.close()
+            except LogError as err:
+                self.get_logger().error(f'decision log: {err}')
+
+    def _stamp(self):
+        return self.get_clock().now().to_msg()
 
     def _now(self):
         ns = self.get_clock().now().nanoseconds
@@ -254,14 +278,12 @@ def _advisor():
     return getattr(advice, 'advise_sentence', None)
 
 
-def main(args: Optional[List[str]] = None, recorder_factory=None) -> int:
+def main(args: Optional[List[str]] = None) -> int:
     """Run the node until SIGINT or SIGTERM (``ros2 run fc_monitor monitor``)."""
     rclpy.init(args=args)           # handles SIGINT and SIGTERM: spin ends, we clean up
     node = None
-    recorder = None
     try:
-        recorder = recorder_factory() if recorder_factory else None
-        node = MonitorNode(recorder=recorder)
+        node = MonitorNode()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -269,9 +291,8 @@ def main(args: Optional[List[str]] = None, recorder_factory=None) -> int:
         print(f'fc_monitor: error: {err}', file=sys.stderr)
         return 2
     finally:
-        if recorder is not None and hasattr(recorder, 'close'):
-            recorder.close()
         if node is not None:
+            node.close_log()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -14,7 +14,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from fc_monitor.ros.node import LATCHED
+from fc_monitor.ros.outputs import LATCHED
 import pytest
 import rclpy
 from rclpy.context import Context

@@ -1,0 +1,88 @@
+"""
+What the monitor publishes for an update: shared by the live node and bag replay.
+
+Given the :class:`~fc_monitor.monitor.core.Monitor` and the
+:class:`~fc_monitor.monitor.core.Update` one input or tick produced, this module
+says which messages go out on which output (and so into the decision log), so
+that a replay writes exactly what the live node would have published.
+"""
+
+from typing import List, NamedTuple, Tuple
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from fc_monitor.monitor.core import Monitor, Update
+from fc_monitor.ros import messages
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
+                       ReliabilityPolicy)
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+#: outputs other systems read at any time: the latest value, also for late joiners
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /diagnostics as diagnostic_updater publishes it
+DIAGNOSTICS_QOS = QoSProfile(depth=10)
+
+
+class Topic(NamedTuple):
+    """One topic of the node: its name relative to the node, type and QoS."""
+
+    name: str
+    msg_class: type
+    type_name: str
+    qos: QoSProfile
+
+
+OUTPUTS = {
+    'natural_frequencies': Topic('~/natural_frequencies', Float64MultiArray,
+                                 'std_msgs/msg/Float64MultiArray', LATCHED),
+    'mode_shapes': Topic('~/mode_shapes', Float64MultiArray, 'std_msgs/msg/Float64MultiArray',
+                         LATCHED),
+    'resonance_alert': Topic('~/resonance_alert', DiagnosticStatus,
+                             'diagnostic_msgs/msg/DiagnosticStatus', LATCHED),
+    'diagnostics': Topic('/diagnostics', DiagnosticArray, 'diagnostic_msgs/msg/DiagnosticArray',
+                         DIAGNOSTICS_QOS),
+}
+#: the inputs, relative to the node's namespace; the QoS is the node's subscription's
+INPUTS = {
+    'joint_states': Topic('crane/joint_states', JointState, 'sensor_msgs/msg/JointState',
+                          qos_profile_sensor_data),
+    'wave_spectrum': Topic('wave_spectrum', Float64MultiArray, 'std_msgs/msg/Float64MultiArray',
+                           QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                                      reliability=ReliabilityPolicy.RELIABLE,
+                                      durability=DurabilityPolicy.VOLATILE)),
+}
+
+
+def update_messages(monitor: Monitor, update: Update, stamp,
+                    with_diagnostics: bool = True) -> List[Tuple[str, object]]:
+    """
+    Return the (output key, message) pairs to publish after ``update``.
+
+    Parameters
+    ----------
+    monitor : Monitor
+        The monitor that made the update (for the current statuses).
+    update : Update
+        What the input or tick changed.
+    stamp : builtin_interfaces.msg.Time
+        Header stamp of the /diagnostics message.
+    with_diagnostics : bool
+        Also /diagnostics when a status changed (the periodic one is the caller's).
+
+    """
+    out: List[Tuple[str, object]] = []
+    if update.modes is not None:
+        out.append(('natural_frequencies', messages.frequencies_message(update.modes)))
+        out.append(('mode_shapes', messages.shapes_message(update.modes)))
+    if update.alert is not None:
+        out.append(('resonance_alert', messages.status_message(update.alert)))
+    if with_diagnostics and update.statuses_changed:
+        out.append(('diagnostics', diagnostics(monitor, update.time_s, stamp)))
+    return out
+
+
+def diagnostics(monitor: Monitor, time_s: float, stamp):
+    """Return the /diagnostics message of the monitor's three statuses at ``time_s``."""
+    return messages.diagnostics_message(monitor.statuses(time_s), stamp)
