@@ -24,10 +24,9 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 test: venv
 	$(BIN)/python -m pytest
 
+# the live demo: the node, a played scenario on loopback DDS, its alerts; about 45 s
 run: venv
-	$(BIN)/fc-monitor modes --slew 180
-	@echo
-	$(BIN)/fc-monitor modes --slew 90
+	$(BIN)/fc-monitor demo
 
 bench: venv
 	$(BIN)/fc-monitor bench
@@ -36,4 +35,4 @@ lint: venv
 	$(BIN)/python -m pytest -m linter
 
 clean:
-	rm -rf $(VENV) build install log .pytest_cache *.egg-info
+	rm -rf $(VENV) build install log .pytest_cache *.egg-info demo_logs

@@ -218,11 +218,17 @@ def stale_inputs(time_s: float, spectrum_time_s: float, configuration_time_s: fl
     reasons = []
     for name, input_time_s, limit_s in (
             ('wave spectrum', spectrum_time_s, thresholds.spectrum_max_age_s),
-            ('crane configuration', configuration_time_s, thresholds.configuration_max_age_s)):
+            ('crane joint states', configuration_time_s,
+             thresholds.configuration_max_age_s)):
         age_s = time_s - input_time_s
         if age_s > limit_s:
-            reasons.append(f'{name} {age_s:.0f} s old, limit {limit_s:.0f} s')
+            reasons.append(f'{name} {_seconds(age_s)} old, limit {_seconds(limit_s)}')
     return tuple(reasons)
+
+
+def _seconds(value_s: float) -> str:
+    """Format a duration for people: '2.5 s', '42 s', '1800 s'."""
+    return f'{value_s:.1f} s' if value_s < 10.0 else f'{value_s:.0f} s'
 
 
 def update_alarm(state: AlarmState, rising_level: int, holding_level: int, time_s: float,

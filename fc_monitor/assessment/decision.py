@@ -70,6 +70,28 @@ class Decision:
     advice: Optional[str]
     stale_inputs: tuple[str, ...]
     key_values: tuple[tuple[str, str], ...]
+    holding_level: Level = Level.OK
+    off_delay_s: float = 0.0
+
+
+def is_clearing(decision: Decision) -> bool:
+    """
+    Say whether a WARN or ERROR is only held by the off-delay.
+
+    Parameters
+    ----------
+    decision : Decision
+        The decision to look at.
+
+    Returns
+    -------
+    bool
+        True when the metrics (with deadband) call for less than the level shown:
+        the resonance has passed and the level falls once the off-delay is over.
+
+    """
+    return (decision.level in (Level.WARN, Level.ERROR)
+            and decision.holding_level < decision.level)
 
 
 def assess(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
@@ -152,7 +174,8 @@ def assess(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
     decision = Decision(
         time_s=float(time_s), slew_deg=float(slew_deg), wire_length_m=float(wire_length_m),
         spectrum=summary, modes=modes, level=level, critical_mode=critical_mode,
-        message='', advice=None, stale_inputs=stale, key_values=())
+        message='', advice=None, stale_inputs=stale, key_values=(),
+        holding_level=Level(int(holding.max())), off_delay_s=float(thresholds.off_delay_s))
     return with_advice(decision, advice, thresholds), new_state
 
 
@@ -203,6 +226,16 @@ def operator_message(decision: Decision, thresholds: AlarmThresholds) -> str:
     sea_text = f'wave peak period {sea.tp_s:.1f} s, Hs {_height(sea.hs_m)} m'
     if decision.level == Level.STALE:
         return f'Assessment stale: {"; ".join(decision.stale_inputs)}.'
+    if decision.critical_mode is not None and is_clearing(decision):
+        mode = decision.modes[decision.critical_mode]
+        held = (f'{decision.level.name} held until the metrics have stayed low for '
+                f'{decision.off_delay_s:g} s')
+        if decision.holding_level == Level.OK:
+            return (f'Clearing: no crane mode is in the energetic part of the sea now '
+                    f'({sea_text}); {held}.')
+        return (f'Clearing to {decision.holding_level.name}: {mode.label} (period '
+                f'{mode.period_s:.1f} s) is still close to the energetic part of the sea '
+                f'({sea_text}); {held}.')
     if decision.critical_mode is not None:
         mode = decision.modes[decision.critical_mode]
         advice = f'; {decision.advice}' if decision.advice else ''
@@ -247,6 +280,7 @@ def key_values(decision: Decision) -> tuple[tuple[str, str], ...]:
         ('tz_s', _number(sea.tz_s)),
         ('spectral_width', _number(sea.spectral_width)),
         ('critical_mode', 'none' if critical is None else str(critical)),
+        ('clearing', 'true' if is_clearing(decision) else 'false'),
         ('critical_mode_label', '' if critical is None else decision.modes[critical].label),
         ('advice', decision.advice or ''),
         ('stale_inputs', '; '.join(decision.stale_inputs)),

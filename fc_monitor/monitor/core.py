@@ -12,8 +12,10 @@ is what makes a replay decide exactly as the live run did.
 from dataclasses import dataclass, field, replace
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
-from fc_monitor.assessment import AlarmState, AlarmThresholds, assess, Decision, Level
-from fc_monitor.assessment import WaveSpectrum, with_advice
+from fc_monitor.assessment import (AlarmState, AlarmThresholds, assess, Decision, Level,
+                                   WaveSpectrum, with_advice)
+from fc_monitor.assessment.alarm import _seconds
+from fc_monitor.assessment.decision import is_clearing
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
 from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
@@ -136,8 +138,9 @@ class Monitor:
         if reading.wire_length_m is not None:
             self._wire_m = reading.wire_length_m
         modes = self._recompute_if_moved(reading.slew_deg, self._wire_m)
-        if modes is None:
-            return Update(time_s)
+        stale = self.decision is not None and self.decision.level == Level.STALE
+        if modes is None and not stale:
+            return Update(time_s)          # nothing moved: the last assessment stands
         return self._assess(time_s, modes=modes)
 
     def on_spectrum(self, time_s: float, dims: Sequence[Tuple[str, int, int]],
@@ -228,13 +231,15 @@ class Monitor:
         except FcMonitorError as err:           # e.g. a time that is not finite
             self.model_error = f'assessment failed: {err}'
             return Update(time_s, modes=modes)
-        if decision.level in (Level.WARN, Level.ERROR) and self.advisor is not None:
+        if (decision.level in (Level.WARN, Level.ERROR) and self.advisor is not None
+                and not is_clearing(decision)):
             decision = with_advice(decision, self._advise(m), t)
         self._alarm = alarm
         self.decision = decision
         critical = decision.critical_mode
         key = (decision.level, critical,
-               None if critical is None else decision.modes[critical].label)
+               None if critical is None else decision.modes[critical].label,
+               is_clearing(decision))
         alert = None
         if key != self._alert_key:
             self._alert_key = key
@@ -279,8 +284,8 @@ class Monitor:
                        (f'{name}_last_rejection', stats.last_rejection)]
             if age is not None and age > limit_s:
                 level = Level.STALE
-                problems.append(f'{name.replace("_", " ")} {age:.0f} s old (limit '
-                                f'{limit_s:g} s)')
+                problems.append(f'{name.replace("_", " ")} {_seconds(age)} old (limit '
+                                f'{_seconds(limit_s)})')
             if (stats.last_rejection_time_s is not None
                     and 0.0 <= time_s - stats.last_rejection_time_s <= REJECTION_WARN_S):
                 level = max(level, Level.WARN)

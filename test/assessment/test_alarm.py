@@ -188,7 +188,7 @@ def test_stale_inputs_name_each_old_input():
     assert stale_inputs(now_s, now_s + 5.0, now_s + 5.0, t) == ()
     reasons = stale_inputs(now_s, now_s - 2400.0, now_s - 5.0, t)
     assert reasons == ('wave spectrum 2400 s old, limit 1800 s',
-                       'crane configuration 5 s old, limit 2 s')
+                       'crane joint states 5.0 s old, limit 2.0 s')
 
 
 @pytest.mark.parametrize('kwargs, pattern', [

@@ -122,7 +122,7 @@ def test_old_joint_states_make_the_decision_stale():
                          configuration_time_s=10.0 - 2.5 * THRESHOLDS.configuration_max_age_s,
                          **CONFIGURATION)
     assert decision.level == Level.STALE
-    assert 'crane configuration 5 s old, limit 2 s' in decision.message
+    assert 'crane joint states 5.0 s old, limit 2.0 s' in decision.message
 
 
 def test_advice_ends_the_sentence_of_an_alarm_and_is_carried_in_the_key_values():

@@ -8,6 +8,8 @@ import sys
 import pytest
 
 BIN = Path(sys.executable).parent
+#: our warnings are errors; rosidl's parser (lark) imports modules Python 3.11 deprecates
+_WARNINGS = 'error,ignore:module:DeprecationWarning'
 
 
 @pytest.fixture()
@@ -17,5 +19,5 @@ def fc_monitor():
         exe = BIN / 'fc-monitor'
         cmd = [str(exe)] if exe.exists() else [sys.executable, '-m', 'fc_monitor.cli.main']
         return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True,
-                              timeout=timeout, env={**os.environ, 'PYTHONWARNINGS': 'error'})
+                              timeout=timeout, env={**os.environ, 'PYTHONWARNINGS': _WARNINGS})
     return run

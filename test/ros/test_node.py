@@ -156,7 +156,7 @@ def test_stale_joint_states_turn_the_alert_stale_and_say_which(graph):
     assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR,
                            publish=lambda: (peer.joint_state(180.0), peer.spectrum(SWELL)))
     assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.STALE, 10.0)
-    assert 'crane configuration' in peer.alerts[-1].message
+    assert 'crane joint states' in peer.alerts[-1].message
     assert peer.spin_until(
         lambda: peer.status('fc_monitor: inputs').level == DiagnosticStatus.STALE, 5.0)
     assert 'Joint states' in peer.status('fc_monitor: inputs').message

@@ -1,0 +1,119 @@
+"""
+``fc-monitor demo``: the live system on this machine, end to end, in under a minute.
+
+Starts the ``fc_monitor`` node (the paper's model) in its own process, plays a
+bundled scenario to it over DDS on loopback (a crane slewing from port to
+starboard while a long swell comes and goes), prints the operator alerts as
+they change and where the decision log went, and stops by itself.
+"""
+
+import argparse
+import math
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+from typing import Any, Optional
+
+
+def add_parser(sub: Any) -> None:
+    """Register the sub-command."""
+    p = sub.add_parser('demo', help='the live node and a played scenario, on loopback',
+                       description='Run the fc_monitor node, play a scenario to it on '
+                                   'loopback DDS and print its alerts; ends by itself.')
+    p.add_argument('--log-dir', default='demo_logs', metavar='DIR',
+                   help='where the node writes its decision log (default demo_logs)')
+    p.add_argument('--rate', type=float, default=1.0, metavar='X',
+                   help='play the scenario X times faster (default 1)')
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the demo."""
+    from fc_monitor.errors import ConfigurationError
+    from fc_monitor.scenario import DEMO
+
+    if not (math.isfinite(args.rate) and 0.1 <= args.rate <= 20.0):
+        raise ConfigurationError(f'--rate {args.rate:g} is outside 0.1 to 20')
+    # DDS traffic stays on this machine, on a domain of its own unless one is given
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
+    log_dir = Path(args.log_dir).resolve()
+    off_delay_s = 5.0
+    print(f'fc-monitor demo: {DEMO.description}.')
+    print(f'Alerts clear {off_delay_s:g} s after the metrics fall (off_delay_s; 60 s on '
+          f'board). DDS on loopback, ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}.\n')
+    node = subprocess.Popen(
+        [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
+         '-p', f'off_delay_s:={off_delay_s}', '-p', f'log_dir:={log_dir}',
+         '--log-level', 'warn'])
+    try:
+        _play(DEMO, args.rate, node)
+    finally:
+        node.send_signal(2)            # SIGINT: the node finishes its log
+        try:
+            node.wait(20)
+        except subprocess.TimeoutExpired:
+            node.kill()
+    runs = sorted(log_dir.glob('fc_monitor_*'), key=lambda p: p.stat().st_mtime)
+    if runs:
+        print(f'\nDecision log: {runs[-1]} (rosbag2 MCAP; open it in Foxglove or read it '
+              f'with `ros2 bag info`).')
+    return 0 if node.returncode == 0 else 1
+
+
+def _play(scenario, rate: float, node: subprocess.Popen) -> None:
+    """Publish the scenario in real time and print the node's alerts as they come."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from fc_monitor.ros.outputs import INPUTS, LATCHED
+    from fc_monitor.scenario import scenario_messages
+    import rclpy
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+    rclpy.init()
+    peer = rclpy.create_node('fc_monitor_demo')
+    start: Optional[float] = None
+    state = {'slew': None}
+
+    def on_alert(msg: DiagnosticStatus) -> None:
+        t = 0.0 if start is None else (time.monotonic() - start) * rate
+        level = ('OK', 'WARN', 'ERROR', 'STALE')[msg.level[0]]
+        slew = '    -' if state['slew'] is None else f'{state["slew"]:5.1f}'
+        print(f'{t:6.1f} s  slew {slew} deg  {level:<5}  {msg.message}', flush=True)
+
+    peer.create_subscription(DiagnosticStatus, '/fc_monitor/resonance_alert', on_alert,
+                             LATCHED)
+    joints = peer.create_publisher(JointState, INPUTS['joint_states'].name, 10)
+    spectra = peer.create_publisher(Float64MultiArray, INPUTS['wave_spectrum'].name, 10)
+    try:
+        deadline = time.monotonic() + 30.0
+        while peer.count_subscribers(INPUTS['joint_states'].name) == 0:
+            if node.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError('the fc_monitor node did not start')
+            rclpy.spin_once(peer, timeout_sec=0.1)
+        start = time.monotonic()
+        for message in scenario_messages(scenario):
+            while True:
+                wait = start + message.time_s / rate - time.monotonic()
+                if wait <= 0:
+                    break
+                rclpy.spin_once(peer, timeout_sec=min(wait, 0.05))
+            if message.kind == 'joint_state':
+                state['slew'] = math.degrees(message.values[0])
+                joints.publish(JointState(name=list(message.names),
+                                          position=list(message.values)))
+            else:
+                n = message.bins
+                msg = Float64MultiArray(data=list(message.values))
+                msg.layout.dim = [MultiArrayDimension(label='omega_rad_s;S_m2s_rad', size=2,
+                                                      stride=2 * n),
+                                  MultiArrayDimension(label='bin', size=n, stride=n)]
+                spectra.publish(msg)
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            rclpy.spin_once(peer, timeout_sec=0.1)
+    finally:
+        peer.destroy_node()
+        rclpy.try_shutdown()
