@@ -15,11 +15,19 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--config', metavar='PATH', help="model file (default: the paper's)")
     p.add_argument('--quick', action='store_true', help='fewer repeats (about 5 s)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--node', action='store_true',
+                   help='instead: the live node end to end against a bare echo node, three '
+                        'processes on loopback DDS (about 1 min, 15 s with --quick)')
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run and print."""
+    if args.node:
+        from fc_monitor.benchmarks import node as node_bench
+        figures = node_bench.run(quick=args.quick)
+        print_json(figures) if args.json else print(node_bench.format_report(figures))
+        return 0
     figures = model_bench.run(quick=args.quick, model_path=args.config)
     if args.json:
         print_json(figures)

@@ -29,9 +29,15 @@ REJECTION_LOG_PERIOD_S = 60.0
 #: A rejected message keeps the inputs status at WARN for this long.
 REJECTION_WARN_S = 60.0
 
-#: advisor(model, slew_deg, wire_length_m, spectrum, thresholds, formulation) -> advice
-Advisor = Callable[[CraneModel, float, float, WaveSpectrum, AlarmThresholds, str],
-                   Optional[str]]
+#: advisor(model, slew_deg, wire_length_m, spectrum, thresholds, formulation,
+#: alarm_level=level) -> advice sentence
+Advisor = Callable[..., Optional[str]]
+#: Advice is worked out again only when the crane has moved to another 5 deg sector or
+#: another metre of wire, the sea or the level changed, or this long [s] has passed:
+#: one advice costs about 0.1 s (a batched solve over every sector and wire length).
+ADVICE_SECTOR_DEG = 5.0
+ADVICE_WIRE_STEP_M = 1.0
+ADVICE_MAX_AGE_S = 30.0
 
 
 @dataclass(frozen=True)
@@ -122,6 +128,7 @@ class Monitor:
         self._alert_key: Optional[tuple] = None
         self._advice_key: Optional[tuple] = None
         self._advice: Optional[str] = None
+        self._advice_time_s = 0.0
 
     # -- inputs ---------------------------------------------------------------------
 
@@ -233,7 +240,7 @@ class Monitor:
             return Update(time_s, modes=modes)
         if (decision.level in (Level.WARN, Level.ERROR) and self.advisor is not None
                 and not is_clearing(decision)):
-            decision = with_advice(decision, self._advise(m), t)
+            decision = with_advice(decision, self._advise(m, decision.level, time_s), t)
         self._alarm = alarm
         self.decision = decision
         critical = decision.critical_mode
@@ -246,17 +253,22 @@ class Monitor:
             alert = self.alert(time_s)
         return Update(time_s, modes=modes, decision=decision, alert=alert)
 
-    def _advise(self, m: ModalResult) -> Optional[str]:
-        key = (m.slew_deg, m.wire_length_m, self._spectra.received, self.settings.thresholds)
-        if key != self._advice_key:
+    def _advise(self, m: ModalResult, level: Level, time_s: float) -> Optional[str]:
+        key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+               round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+               self.settings.thresholds, level)
+        fresh = (self._advice_key is not None
+                 and 0.0 <= time_s - self._advice_time_s <= ADVICE_MAX_AGE_S)
+        if key != self._advice_key or not fresh:
             try:
                 self._advice = self.advisor(self.model, m.slew_deg, m.wire_length_m,
                                             self.spectrum, self.settings.thresholds,
-                                            self.settings.formulation)
+                                            self.settings.formulation, alarm_level=level)
             except FcMonitorError as err:
                 self._advice = None
                 self.model_error = f'advice failed: {err}'
             self._advice_key = key
+            self._advice_time_s = time_s
         return self._advice
 
     def _waiting_for(self) -> list:

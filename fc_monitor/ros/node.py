@@ -158,14 +158,14 @@ class MonitorNode(Node):
 
     def _on_joint_state(self, msg: JointState) -> None:
         t = self._now()
-        self._record('joint_states', msg, t[1])
         self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position), t, 'joint')
+        self._record('joint_states', msg, t[1])      # after the outputs: they wait less
 
     def _on_spectrum(self, msg: Float64MultiArray) -> None:
         t = self._now()
-        self._record('wave_spectrum', msg, t[1])
         self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
                      'spectrum')
+        self._record('wave_spectrum', msg, t[1])
 
     def _on_timer(self) -> None:
         t = self._now()

@@ -7,6 +7,8 @@ tests.
 
 import json
 
+import pytest
+
 
 def test_quick_bench_reports_ratios(fc_monitor):
     out = fc_monitor('bench', '--quick', '--json', timeout=300)
@@ -18,3 +20,17 @@ def test_quick_bench_reports_ratios(fc_monitor):
     assert swp['angles'] == 3600 and swp['per_configuration_s'] > 0
     assert doc['machine']['cpus'] >= 1
     assert doc['quick'] is True
+
+
+@pytest.mark.timeout(180)
+def test_quick_node_bench_reports_latencies(fc_monitor):
+    out = fc_monitor('bench', '--node', '--quick', '--json', timeout=170)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    for name in ('latency_50hz', 'keep_up_1khz'):
+        for kind in ('echo', 'node'):
+            figures = doc[name][kind]
+            assert figures['sent'] > 0 and figures['matched'] > 0
+            assert figures['p99_ms'] >= figures['p50_ms'] > 0
+            assert figures['rss_mib'] > 0
+    assert doc['p99_overhead_ms'] == doc['p99_overhead_ms']                 # not NaN

@@ -127,8 +127,9 @@ def test_thresholds_can_change_at_run_time(monitor):
 def test_advice_is_asked_for_warn_and_error_but_not_while_clearing(paper_model):
     calls = []
 
-    def advisor(model, slew_deg, wire_length_m, spectrum, thresholds, formulation):
-        calls.append((slew_deg, wire_length_m))
+    def advisor(model, slew_deg, wire_length_m, spectrum, thresholds, formulation,
+                alarm_level):
+        calls.append((slew_deg, wire_length_m, alarm_level))
         return 'slew to anywhere'
 
     monitor = Monitor(paper_model, with_thresholds(MonitorSettings(), off_delay_s=5.0),
@@ -137,8 +138,12 @@ def test_advice_is_asked_for_warn_and_error_but_not_while_clearing(paper_model):
     raised = monitor.on_spectrum(0.0, *spectrum_fields(SWELL))
     assert raised.alert.message.endswith('; slew to anywhere.')
     monitor.tick(0.5)
-    assert len(calls) == 1                           # same configuration and sea: cached
+    monitor.on_joint_state(0.6, *joints(181.0))      # recomputed, same 5 deg sector
+    assert len(calls) == 1                           # same sector, sea and level: cached
+    assert calls[0][2] == Level.ERROR
+    monitor.on_joint_state(0.7, *joints(186.0))      # the next sector
+    assert len(calls) == 2
     clearing = monitor.on_spectrum(1.0, *spectrum_fields(CALM))
     assert clearing.alert.message.startswith('Clearing')
     assert 'slew to anywhere' not in clearing.alert.message
-    assert len(calls) == 1
+    assert len(calls) == 2

@@ -1,0 +1,205 @@
+"""
+End-to-end benchmark of the live node, against a bare echo node in the same topology.
+
+Three processes on loopback DDS: this one publishes ``crane/joint_states``, the node
+under test (``fc_monitor`` or a bare echo node) turns each into an output, and a
+receiver process records when each output arrives. Every joint state moves the slew
+beyond the deadband, so each one is a full recompute. Latency is receipt time minus
+publish time on this machine's clock, matched message by message (an output is
+recognised by its values, so a dropped message does not shift the others).
+"""
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List
+
+import numpy as np
+
+#: the benchmark cycles the slew through 0 to 170 deg, where every angle gives other
+#: natural frequencies (by which an output is matched to the joint state behind it)
+SLEW_RANGE_DEG = 170.0
+
+ECHO = """
+import sys, rclpy
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from fc_monitor.ros.outputs import INPUTS, LATCHED
+rclpy.init()
+n = Node('fc_monitor')
+pub = n.create_publisher(Float64MultiArray, '~/natural_frequencies', LATCHED)
+def echo(msg):
+    pub.publish(Float64MultiArray(data=[msg.position[0]]))
+n.create_subscription(JointState, INPUTS['joint_states'].name, echo, INPUTS['joint_states'].qos)
+try:
+    rclpy.spin(n)
+except BaseException:
+    pass
+"""
+
+RECEIVER = """
+import sys, time, rclpy
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+from fc_monitor.ros.outputs import LATCHED
+rclpy.init()
+n = Node('bench_receiver')
+out = []
+n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
+                      lambda m: out.append((time.time(), m.data[0])), LATCHED)
+end = time.time() + float(sys.argv[1])
+while time.time() < end:
+    rclpy.spin_once(n, timeout_sec=0.05)
+sys.stdout.write('\\n'.join(f'{t!r} {v!r}' for t, v in out))
+"""
+
+
+def _proc_stats(pid: int):
+    """Return (cpu seconds, resident MiB) of a process, from /proc."""
+    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    cpu_s = (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+    rss_mib = 0.0
+    with open(f'/proc/{pid}/status', encoding='ascii') as f:
+        for line in f:
+            if line.startswith('VmRSS:'):
+                rss_mib = int(line.split()[1]) / 1024.0
+    return cpu_s, rss_mib
+
+
+def _keys(kind: str, slews_deg: np.ndarray) -> Dict[float, int]:
+    """Map an output's first value to the index of the slew that caused it."""
+    if kind == 'echo':
+        return {math.radians(s): i for i, s in enumerate(slews_deg)}
+    from fc_monitor.model import geometry, load_model, solve_batch
+    model = load_model()
+    batch = solve_batch(model, geometry(model, np.degrees(np.radians(slews_deg))))
+    return {w: i for i, w in enumerate(batch.omega_rad_s[:, 0].tolist())}
+
+
+def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
+            step_deg: float = 1.0) -> dict:
+    """
+    Time ``kind`` ('node' or 'echo') at ``rate_hz`` for ``duration_s``.
+
+    Each joint state turns the slew by ``step_deg``: 1 deg is a recompute per
+    message (beyond the 0.5 deg deadband); 0.1 deg one recompute in six.
+    """
+    slews_deg = np.arange(0.0, SLEW_RANGE_DEG, step_deg)
+    import rclpy
+    from rclpy.context import Context
+    from sensor_msgs.msg import JointState
+
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
+           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    with tempfile.TemporaryDirectory() as tmp:
+        if kind == 'node':
+            cmd = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args', '-p',
+                   f'log_dir:={tmp}', '--log-level', 'warn']
+        else:
+            cmd = [sys.executable, '-c', ECHO]
+        server = subprocess.Popen(cmd, env=env)
+        receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 8.0)],
+                                    env=env, stdout=subprocess.PIPE, text=True)
+        context = Context()
+        rclpy.init(context=context, domain_id=domain_id)
+        try:
+            peer = rclpy.create_node('bench_crane', context=context)
+            pub = peer.create_publisher(JointState, 'crane/joint_states', 10)
+            deadline = time.time() + 20.0
+            while pub.get_subscription_count() < 1:
+                if time.time() > deadline:
+                    raise RuntimeError(f'the {kind} process did not subscribe')
+                time.sleep(0.05)
+            time.sleep(2.0)                   # the receiver has discovered the server too
+            cpu0, _ = _proc_stats(server.pid)
+            sent: List[tuple] = []
+            start = time.time()
+            n = int(duration_s * rate_hz)
+            for k in range(n):
+                wait = start + k / rate_hz - time.time()
+                if wait > 0:
+                    time.sleep(wait)
+                i = k % len(slews_deg)
+                t = time.time()
+                pub.publish(JointState(name=['slew'], position=[math.radians(slews_deg[i])]))
+                sent.append((t, i))
+            elapsed = time.time() - start
+            time.sleep(1.0)
+            cpu1, rss = _proc_stats(server.pid)
+        finally:
+            rclpy.shutdown(context=context)
+        out, _ = receiver.communicate(timeout=duration_s + 30.0)
+        server.send_signal(2)
+        try:
+            server.wait(20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+    keys = _keys(kind, slews_deg)
+    received = [(float(t), keys.get(float(v))) for t, v in
+                (line.split() for line in out.splitlines() if line.strip())]
+    latencies = []
+    pending = list(sent)
+    j = 0
+    for t_recv, i in received:
+        while j < len(pending) and pending[j][1] != i:
+            j += 1
+        if j < len(pending):
+            latencies.append(t_recv - pending[j][0])
+            j += 1
+    lat = np.array(latencies) if latencies else np.array([float('nan')])
+    half = len(lat) // 2
+    return {
+        'kind': kind, 'rate_hz': rate_hz, 'step_deg': step_deg, 'sent': len(sent),
+        'outputs': len(received), 'matched': len(latencies),
+        'p50_ms': float(np.percentile(lat, 50) * 1e3),
+        'p99_ms': float(np.percentile(lat, 99) * 1e3),
+        'p99_first_half_ms': float(np.percentile(lat[:max(half, 1)], 99) * 1e3),
+        'p99_second_half_ms': float(np.percentile(lat[half:], 99) * 1e3),
+        'cpu_share': (cpu1 - cpu0) / max(elapsed, 1e-9),
+        'rss_mib': rss,
+    }
+
+
+def run(quick: bool = False) -> dict:
+    """Run the latency (50 Hz) and keep-up (1 kHz) benchmarks, node and echo."""
+    base = 60 + os.getpid() % 30
+    seconds = 2.0 if quick else 20.0
+    results = {
+        'latency_50hz': {kind: run_one(kind, 50.0, seconds, base + k)
+                         for k, kind in enumerate(('echo', 'node'))},
+        'keep_up_1khz': {kind: run_one(kind, 1000.0, seconds / 2, base + 2 + k, 0.1)
+                         for k, kind in enumerate(('echo', 'node'))},
+    }
+    lat = results['latency_50hz']
+    results['p99_overhead_ms'] = lat['node']['p99_ms'] - lat['echo']['p99_ms']
+    results['p50_overhead_ms'] = lat['node']['p50_ms'] - lat['echo']['p50_ms']
+    results['quick'] = quick
+    return results
+
+
+def format_report(r: dict) -> str:
+    """Format the node benchmark for people."""
+    lines = ['live node, end to end: JointState (process 1) -> node (2) -> '
+             'natural_frequencies (3)']
+    for name, label in (('latency_50hz', '50 Hz'), ('keep_up_1khz', '1 kHz')):
+        for kind in ('echo', 'node'):
+            x = r[name][kind]
+            lines.append(
+                f'  {label:>5} {kind:<4}: {x["sent"]} joint states, {x["outputs"]} outputs, '
+                f'latency p50 {x["p50_ms"]:.2f} ms, p99 {x["p99_ms"]:.2f} ms (first half '
+                f'{x["p99_first_half_ms"]:.2f}, second half {x["p99_second_half_ms"]:.2f}), '
+                f'cpu {x["cpu_share"] * 100:.0f} %, rss {x["rss_mib"]:.0f} MiB')
+    lines.append(f'  p99 overhead of the node over a bare echo at 50 Hz: '
+                 f'{r["p99_overhead_ms"]:.2f} ms (goal <= 1 ms); p50 '
+                 f'{r["p50_overhead_ms"]:.2f} ms')
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    print(format_report(run(quick='--quick' in sys.argv)))
+    sys.exit(0)
