@@ -165,6 +165,8 @@ def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float
     desc = ', '.join(f'{k} {v:g}' for k, v in body.items() if k != 'body')
     data['source'] = (f'{data.get("source", base.name)}; {args.role} total mass from fc-monitor '
                       f'hydro {body["body"]} ({desc}): own mass + A_inf (Ogilvie, Capytaine)')
+    data.setdefault('hydrodynamics', {})[args.role] = {
+        'source': f'fc-monitor hydro {body["body"]} ({desc})', 'quality': quality}
     model_from_dict(data, source=args.out)      # refuse to write a file modes would refuse
     header = ['# fc_monitor model file written by fc-monitor hydro',
               f'# {args.role}.total_mass_matrix: own mass + A_inf by Ogilvie (eq. 41) about '

@@ -62,6 +62,7 @@ def result_to_dict(model: CraneModel, result: ModalResult) -> Dict[str, Any]:
             'shape': m.shape,
         } for m in result.modes],
         'inputs': result.inputs,
+        'hydrodynamics': dict(model.hydrodynamics),
     }
 
 
@@ -78,6 +79,15 @@ def format_table(model: CraneModel, result: ModalResult, immersion_given: bool =
         f'({immersion}), {result.formulation} formulation',
         f'{len(result.modes)} natural modes; {result.rigid_body_modes} rigid-body modes '
         f'(omega = 0) not listed',
+    ]
+    for role, record in model.hydrodynamics.items():
+        record = record if isinstance(record, dict) else {}
+        quality = record.get('quality') if isinstance(record.get('quality'), dict) else {}
+        verdict = 'data quality ok' if quality.get('ok') else (
+            f'data quality WARNINGS: {"; ".join(quality.get("warnings", []))}'
+            if quality else 'no quality record')
+        lines.append(f'{role} added mass from {record.get("source", "?")}: {verdict}')
+    lines += [
         '',
         f'{"mode":>4}  {"omega rad/s":>11}  {"period s":>8}  {"zeta":>5}  '
         f'{"label":<38}  dominant motion',

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 from fc_monitor.errors import ConfigurationError
+from fc_monitor.model.added_mass import load_mass_matrices
 from fc_monitor.model.modelfile import CraneModel
 import numpy as np
 
@@ -58,6 +59,7 @@ class Geometry:
     G_L: np.ndarray               # (N, 3) load weight, N
     F_LB0: np.ndarray             # (N, 3) initial buoyancy of the load, N
     load_heave_stiffness_n_m: np.ndarray  # (N,) rho g A_WL while the load pierces the surface
+    load_mass_matrix: np.ndarray  # (N, 6, 6) M^L, own + added mass at this immersion
 
     def __len__(self) -> int:
         return len(self.slew_deg)
@@ -163,7 +165,8 @@ def geometry(model: CraneModel, slew_deg, wire_length_m=None,
 
     return Geometry(slew_deg=slew, wire_length_m=wire, immersion_m=d, p_C=p_C,
                     p_W=p_W, p_L=p_L, p_LB=p_LB, G_L=G_L, F_LB0=F_LB0,
-                    load_heave_stiffness_n_m=heave_stiffness)
+                    load_heave_stiffness_n_m=heave_stiffness,
+                    load_mass_matrix=load_mass_matrices(model, d))
 
 
 def _check_finite(values: np.ndarray, what: str, unit: str) -> None:

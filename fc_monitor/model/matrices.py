@@ -78,12 +78,12 @@ def mass_matrix(model: CraneModel, geo: Geometry,
     M = T_C^T M^C T_C + T_L^T M^L T_L, shape (N, 12, 12), symmetric (eqs. 21, 23-32).
 
     T_C picks the barge's six coordinates; M^C and M^L are the total (own +
-    A_inf) mass matrices of barge and load. ``t_l``: :func:`load_transform` of
+    A_inf) mass matrices of barge and load (M^L at each configuration's immersion). ``t_l``: :func:`load_transform` of
     ``geo`` if the caller has it already.
     """
     if t_l is None:
         t_l = load_transform(geo)
-    m = np.swapaxes(t_l, 1, 2) @ model.load_mass_matrix @ t_l
+    m = np.swapaxes(t_l, 1, 2) @ geo.load_mass_matrix @ t_l
     m[:, 0:6, 0:6] += model.barge_mass_matrix
     return m
 

@@ -7,7 +7,7 @@ the key, the value found and what was expected, so an engineer can fix it
 without reading code. The format is described in the README ("Model file").
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Optional, Tuple, Union
 
@@ -42,13 +42,16 @@ class CraneModel:
     default_wire_length_m: float
     load_mass_kg: float
     load_length_m: float
-    load_mass_matrix: np.ndarray      # (6, 6) M^L, own + A_inf, about CG^L
+    load_mass_matrix: np.ndarray      # (6, 6) M^L, own + A_inf, about CG^L (own only when
+    #                                   load_added_mass gives A by immersion)
     hook_offset_m: np.ndarray         # (3,) p^L, hook relative to CG^L
     load_heave_stiffness_n_m: float   # rho g A_WL
     damping_ratio: Tuple[float, ...]  # one value, or one per non-zero mode (ascending)
     immersion_override_m: Optional[float] = None
     buoyancy_override_n: Optional[float] = None
     centre_of_buoyancy_override_m: Optional[np.ndarray] = None  # (3,) p^LB
+    load_added_mass: Optional['LoadAddedMass'] = None  # by immersion; None: fixed M^L
+    hydrodynamics: Mapping[str, Any] = field(default_factory=dict)  # carried as written
 
     def zeta(self, n_modes: int) -> np.ndarray:
         """Return the damping ratio of each of ``n_modes`` ascending non-zero modes."""
@@ -59,6 +62,32 @@ class CraneModel:
                 f'{self.source}: damping_ratio has {len(self.damping_ratio)} values but the '
                 f'model has {n_modes} non-zero modes; give one value or {n_modes}')
         return np.asarray(self.damping_ratio, dtype=float)
+
+
+@dataclass(frozen=True)
+class LoadAddedMass:
+    """
+    The load's added mass as a function of its immersion d (the pile going in).
+
+    M^L(d) = own_mass_matrix + A(d), about CG^L, where A(d) is interpolated
+    linearly in a table over immersion (``method == 'table'``) or taken from
+    strip theory for a vertical circular cylinder (``method == 'strip_theory'``:
+    lateral added mass rho pi D^2 / 4 per metre of immersed length, C_a = 1, and
+    rho D^3 / 6 in heave for the bottom disc).
+    """
+
+    method: str                         # 'strip_theory' or 'table'
+    own_mass_matrix: np.ndarray         # (6, 6) about CG^L
+    diameter_m: float
+    immersion_m: Optional[np.ndarray] = None   # (n,) table rows, increasing
+    matrices: Optional[np.ndarray] = None      # (n, 6, 6) A(d) about CG^L
+
+
+def uniform_pile_mass_matrix(mass_kg: float, length_m: float, diameter_m: float) -> np.ndarray:
+    """Return the 6x6 own mass matrix about CG of a uniform solid cylinder (a pile)."""
+    r2 = (diameter_m / 2.0) ** 2
+    i_tilt = mass_kg * (length_m ** 2 / 12.0 + r2 / 4.0)
+    return np.diag([mass_kg, mass_kg, mass_kg, i_tilt, i_tilt, mass_kg * r2 / 2.0])
 
 
 def default_model_path() -> Path:
@@ -113,7 +142,7 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
     r = _Reader(source)
     top = r.mapping(data, '', required={'barge', 'crane', 'wire', 'load'},
                     optional={'name', 'hardware_id', 'source', 'environment',
-                              'damping_ratio', 'overrides'})
+                              'damping_ratio', 'overrides', 'hydrodynamics'})
     env = r.mapping(top.get('environment', {}), 'environment', required=set(),
                     optional={'water_density_kg_m3', 'gravity_m_s2'})
     barge = r.mapping(top['barge'], 'barge',
@@ -122,12 +151,15 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
     crane = r.mapping(top['crane'], 'crane',
                       required={'slew_axis_m', 'tip_radius_m', 'tip_height_m'})
     wire = r.mapping(top['wire'], 'wire', required={'default_length_m'})
-    load = r.mapping(top['load'], 'load',
-                     required={'mass_kg', 'length_m', 'total_mass_matrix', 'hook_offset_m'},
-                     optional={'heave_waterplane_stiffness_n_m', 'waterplane_area_m2'})
+    load = r.mapping(top['load'], 'load', required={'mass_kg', 'length_m', 'hook_offset_m'},
+                     optional={'heave_waterplane_stiffness_n_m', 'waterplane_area_m2',
+                               'total_mass_matrix', 'added_mass', 'own_mass_matrix',
+                               'diameter_m'})
     over = r.mapping(top.get('overrides', {}), 'overrides', required=set(),
                      optional={'immersion_m', 'buoyancy_n', 'centre_of_buoyancy_m'})
 
+    hydrodynamics = r.mapping(top.get('hydrodynamics', {}), 'hydrodynamics', required=set(),
+                              optional={'barge', 'load'})
     rho = r.number(env.get('water_density_kg_m3', 1025.0), 'environment.water_density_kg_m3',
                    low=1.0)
     g = r.number(env.get('gravity_m_s2', 9.81), 'environment.gravity_m_s2', low=0.1)
@@ -164,6 +196,13 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
     if over.get('centre_of_buoyancy_m') is not None:
         centre = r.vector(over['centre_of_buoyancy_m'], 'overrides.centre_of_buoyancy_m', 3)
 
+    load_mass_kg = r.number(load['mass_kg'], 'load.mass_kg', low=0.0, strict=True)
+    added = _load_added_mass(r, load, load_mass_kg, load_length)
+    if added is None:
+        load_mass_matrix = r.mass_matrix(load['total_mass_matrix'], 'load.total_mass_matrix')
+    else:       # the own mass; each configuration adds A(d) (model/added_mass.py)
+        load_mass_matrix = added.own_mass_matrix
+
     return CraneModel(
         name=r.text(top.get('name', Path(source).stem), 'name'),
         hardware_id=r.text(top.get('hardware_id', 'none'), 'hardware_id'),
@@ -181,16 +220,84 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
         tip_height_m=r.number(crane['tip_height_m'], 'crane.tip_height_m'),
         default_wire_length_m=r.number(wire['default_length_m'], 'wire.default_length_m',
                                        low=0.0, strict=True),
-        load_mass_kg=r.number(load['mass_kg'], 'load.mass_kg', low=0.0, strict=True),
+        load_mass_kg=load_mass_kg,
         load_length_m=load_length,
-        load_mass_matrix=r.mass_matrix(load['total_mass_matrix'], 'load.total_mass_matrix'),
+        load_mass_matrix=load_mass_matrix,
         hook_offset_m=r.vector(load['hook_offset_m'], 'load.hook_offset_m', 3),
         load_heave_stiffness_n_m=heave_stiffness,
         damping_ratio=zeta,
         immersion_override_m=immersion,
         buoyancy_override_n=buoyancy,
         centre_of_buoyancy_override_m=centre,
+        load_added_mass=added,
+        hydrodynamics=dict(hydrodynamics),
     )
+
+
+def _load_added_mass(r: '_Reader', load: Mapping[str, Any], mass_kg: float,
+                     length_m: float) -> Optional[LoadAddedMass]:
+    """Read ``load.added_mass`` (or None when the file gives a fixed total mass matrix)."""
+    if ('total_mass_matrix' in load) == ('added_mass' in load):
+        raise ModelFileError(
+            f'{r.source}: load needs exactly one of total_mass_matrix (fixed own + added '
+            f'mass) and added_mass (added mass by immersion)')
+    if 'added_mass' not in load:
+        for key in ('own_mass_matrix', 'diameter_m'):
+            if key in load:
+                raise ModelFileError(f"{r.source}: key 'load.{key}' goes with "
+                                     f"load.added_mass, not with load.total_mass_matrix")
+        return None
+    spec = r.mapping(load['added_mass'], 'load.added_mass', required={'method'},
+                     optional={'immersion_m', 'matrices'})
+    method = spec['method']
+    if method not in ('strip_theory', 'table'):
+        raise r.fail('load.added_mass.method', method, "'strip_theory' or 'table'")
+    diameter = r.number(load.get('diameter_m'), 'load.diameter_m', low=0.0, strict=True) \
+        if 'diameter_m' in load else None
+    if 'own_mass_matrix' in load:
+        own = r.mass_matrix(load['own_mass_matrix'], 'load.own_mass_matrix')
+    elif diameter is not None:
+        own = uniform_pile_mass_matrix(mass_kg, length_m, diameter)
+    else:
+        raise ModelFileError(f"{r.source}: load.added_mass needs 'load.own_mass_matrix' or "
+                             f"'load.diameter_m' (a uniform pile)")
+    if method == 'strip_theory':
+        if diameter is None:
+            raise ModelFileError(f"{r.source}: load.added_mass.method strip_theory needs "
+                                 f"'load.diameter_m'")
+        return LoadAddedMass('strip_theory', own, diameter)
+    if 'immersion_m' not in spec or 'matrices' not in spec:
+        raise ModelFileError(f"{r.source}: load.added_mass.method table needs "
+                             f"'immersion_m' (a list) and 'matrices' (one 6x6 per immersion)")
+    depths = spec['immersion_m']
+    if not isinstance(depths, list) or len(depths) < 1:
+        raise r.fail('load.added_mass.immersion_m', depths, 'a list of immersions, m')
+    d = np.array([r.number(v, f'load.added_mass.immersion_m[{i}]', low=0.0, high=length_m)
+                  for i, v in enumerate(depths)])
+    if np.any(np.diff(d) <= 0.0):
+        i = int(np.argmax(np.diff(d) <= 0.0)) + 1
+        raise ModelFileError(f'{r.source}: load.added_mass.immersion_m is not increasing at '
+                             f'entry {i} ({d[i]:g} m after {d[i - 1]:g} m)')
+    mats = spec['matrices']
+    if not isinstance(mats, list) or len(mats) != len(d):
+        n = len(mats) if isinstance(mats, list) else 'not a list'
+        raise ModelFileError(f'{r.source}: load.added_mass.matrices has {n} entries; '
+                             f'expected {len(d)}, one per immersion')
+    a = np.array([r.matrix(m, f'load.added_mass.matrices[{i}]', (6, 6))
+                  for i, m in enumerate(mats)])
+    for i in range(len(d)):
+        _check_total(r, own + a[i], f'load.added_mass.matrices[{i}]')
+    return LoadAddedMass('table', own, diameter or 0.0, d, a)
+
+
+def _check_total(r: '_Reader', total: np.ndarray, key: str) -> None:
+    scale = np.abs(total).max()
+    if np.abs(total - total.T).max() > 1e-9 * scale:
+        raise ModelFileError(f'{r.source}: key {key!r} is not symmetric; an added mass '
+                             f'matrix must be symmetric')
+    if np.linalg.eigvalsh(total)[0] <= 1e-12 * scale:
+        raise ModelFileError(f'{r.source}: key {key!r} makes the load\'s total mass matrix '
+                             f'not positive definite')
 
 
 class _Reader:

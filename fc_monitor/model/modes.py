@@ -124,7 +124,7 @@ class ModeBatch:
         cl11[2, 2] = geo.load_heave_stiffness_n_m[i]
         inputs = {
             'M_C': model.barge_mass_matrix, 'C_C': model.barge_stiffness_matrix,
-            'M_L': model.load_mass_matrix, 'C_L11': cl11,
+            'M_L': geo.load_mass_matrix[i], 'C_L11': cl11,
             'p_C': geo.p_C[i], 'p_W': geo.p_W[i], 'p_L': geo.p_L[i], 'p_LB': geo.p_LB[i],
             'G_L': geo.G_L[i], 'F_LB0': geo.F_LB0[i],
         }
@@ -166,8 +166,8 @@ def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') ->
     ------
     SolverError
         A configuration is statically unstable (omega^2 < 0 beyond round-off),
-        has complex frequencies, or the number of rigid-body modes differs
-        across the batch.
+        has complex frequencies or matrices that are not finite, or the number
+        of rigid-body modes differs across the batch.
     ValueError
         An unknown formulation.
 
@@ -177,7 +177,16 @@ def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') ->
     t_l = load_transform(geo)
     mass = mass_matrix(model, geo, t_l)[:, _ACTIVE_ROWS, ACTIVE_DOFS]
     stiff = stiffness_matrix(model, geo, formulation == 'symmetric')[:, _ACTIVE_ROWS, ACTIVE_DOFS]
-    lam, vec = np.linalg.eig(np.linalg.solve(mass, stiff))
+    bad = ~(np.isfinite(mass).all(axis=(1, 2)) & np.isfinite(stiff).all(axis=(1, 2)))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SolverError(
+            f'the matrices of slew {geo.slew_deg[i]:g} deg, wire {geo.wire_length_m[i]:g} m are '
+            'not finite (a length or angle too far outside the model\'s range)')
+    try:
+        lam, vec = np.linalg.eig(np.linalg.solve(mass, stiff))
+    except np.linalg.LinAlgError as err:
+        raise SolverError(f'the eigenproblem cannot be solved: {err}') from err
 
     rows = np.arange(len(geo))[:, None]
     order = np.argsort(lam.real, axis=1)
@@ -186,7 +195,7 @@ def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') ->
     n_rigid = _count_rigid_body_modes(lam, vec, geo)
     omega = np.sqrt(lam.real[:, n_rigid:])
     shapes = _real_unit_shapes(vec[:, n_rigid:, :])
-    codes, barge_fraction = _labels(model, t_l, shapes)
+    codes, barge_fraction = _labels(model, geo, t_l, shapes)
     return ModeBatch(model=model, geometry=geo, formulation=formulation,
                      rigid_body_modes=n_rigid, omega_rad_s=omega, shapes=shapes,
                      zeta=model.zeta(omega.shape[1]), label_codes=codes,
@@ -244,7 +253,7 @@ def _real_unit_shapes(vec: np.ndarray) -> np.ndarray:
     return shapes / np.sqrt((shapes * shapes).sum(axis=2, keepdims=True))
 
 
-def _labels(model: CraneModel, t_l: np.ndarray, shapes: np.ndarray):
+def _labels(model: CraneModel, geo: Geometry, t_l: np.ndarray, shapes: np.ndarray):
     """
     Label codes (N, k) and barge kinetic-energy fraction (N, k) of each mode.
 
@@ -255,14 +264,14 @@ def _labels(model: CraneModel, t_l: np.ndarray, shapes: np.ndarray):
     the same way is the pendulum, opposite ways the counter-swing (as the two
     modes of a double pendulum).
     """
-    m_c, m_l = model.barge_mass_matrix, model.load_mass_matrix
+    m_c, m_l = model.barge_mass_matrix, geo.load_mass_matrix      # (6, 6), (N, 6, 6)
     q_c = shapes[:, :, 0:6]                                  # (N, k, 6)
     q_l = shapes @ t_l.transpose(0, 2, 1)                    # (N, k, 6)
     e_c = ((q_c @ m_c) * q_c).sum(axis=2)
     e_l = ((q_l @ m_l) * q_l).sum(axis=2)
     barge_fraction = e_c / (e_c + e_l)
 
-    e = np.diagonal(m_l) * q_l * q_l                         # (N, k, 6) load energy by axis
+    e = np.diagonal(m_l, axis1=1, axis2=2)[:, None, :] * q_l * q_l   # (N, k, 6) by axis
     e_long = e[..., 0] + e[..., 4]
     e_trans = e[..., 1] + e[..., 3]
     longitudinal = e_long >= e_trans

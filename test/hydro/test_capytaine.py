@@ -1,12 +1,13 @@
 """Capytaine runs: a coarse box barge (Ogilvie against direct A_inf) and the NetCDF reader."""
 
+# The optional extra hydro is in requirements.txt, so CI runs these: a missing
+# Capytaine fails here, it is never skipped.
+import capytaine as cpt
 from fc_monitor.errors import HydroError
 from fc_monitor.hydro import bodies, time_domain
 from fc_monitor.hydro.readers import read_capytaine_netcdf
 import numpy as np
 import pytest
-
-cpt = pytest.importorskip('capytaine', reason='the optional extra hydro (pip install .[hydro])')
 
 HEAVE, ROLL, PITCH = 2, 3, 4
 

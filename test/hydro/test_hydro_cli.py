@@ -20,7 +20,7 @@ def _run(*args, env=None, timeout=180):
 
 
 def test_json_contract_and_model_file_modes_reads(tmp_path):
-    pytest.importorskip('capytaine', reason='the optional extra hydro')
+    import capytaine  # noqa: F401 - the extra is in requirements.txt: fail if it is missing
     out = tmp_path / 'small.yaml'
     run = _run('hydro', 'box', '--length', 20, '--breadth', 10, '--draught', 2, *COARSE,
                '--cog', 0, 0, 0.5, '--mass', 4.0e5, '--out', out, '--json')
@@ -36,8 +36,16 @@ def test_json_contract_and_model_file_modes_reads(tmp_path):
     assert doc['total_mass_matrix'][2][2] == pytest.approx(4.0e5 + doc['A_inf_ogilvie'][2][2])
     modes = _run('modes', '--config', out, '--json')
     assert modes.returncode == 0, modes.stderr
-    assert json.loads(modes.stdout)['inputs']['M_C'][2][2] == pytest.approx(
+    modes_doc = json.loads(modes.stdout)
+    assert modes_doc['inputs']['M_C'][2][2] == pytest.approx(
         doc['total_mass_matrix'][2][2], rel=1e-5)
+    # the model file carries the quality record, and modes shows it
+    carried = modes_doc['hydrodynamics']['barge']
+    assert carried['quality']['ok'] == quality['ok']
+    assert carried['quality']['warnings'] == quality['warnings']
+    assert 'fc-monitor hydro box' in carried['source']
+    table = _run('modes', '--config', out)
+    assert 'barge added mass from fc-monitor hydro box' in table.stdout
 
 
 def test_without_capytaine_one_sentence_and_exit_2(tmp_path):
