@@ -14,7 +14,7 @@ import numpy as np
 def strip_theory_added_mass(immersion_m, diameter_m: float, length_m: float,
                             rho_kg_m3: float) -> np.ndarray:
     """
-    Added mass of a vertical circular cylinder immersed by d, about its centre of gravity.
+    Return the added mass of a vertical cylinder immersed by d, about its centre of gravity.
 
     Parameters
     ----------

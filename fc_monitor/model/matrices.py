@@ -78,7 +78,8 @@ def mass_matrix(model: CraneModel, geo: Geometry,
     M = T_C^T M^C T_C + T_L^T M^L T_L, shape (N, 12, 12), symmetric (eqs. 21, 23-32).
 
     T_C picks the barge's six coordinates; M^C and M^L are the total (own +
-    A_inf) mass matrices of barge and load (M^L at each configuration's immersion). ``t_l``: :func:`load_transform` of
+    A_inf) mass matrices of barge and load (M^L at each configuration's immersion).
+    ``t_l``: :func:`load_transform` of
     ``geo`` if the caller has it already.
     """
     if t_l is None:

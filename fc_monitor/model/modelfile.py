@@ -245,7 +245,7 @@ def _load_added_mass(r: '_Reader', load: Mapping[str, Any], mass_kg: float,
         for key in ('own_mass_matrix', 'diameter_m'):
             if key in load:
                 raise ModelFileError(f"{r.source}: key 'load.{key}' goes with "
-                                     f"load.added_mass, not with load.total_mass_matrix")
+                                     f'load.added_mass, not with load.total_mass_matrix')
         return None
     spec = r.mapping(load['added_mass'], 'load.added_mass', required={'method'},
                      optional={'immersion_m', 'matrices'})
@@ -263,11 +263,11 @@ def _load_added_mass(r: '_Reader', load: Mapping[str, Any], mass_kg: float,
                              f"'load.diameter_m' (a uniform pile)")
     if method == 'strip_theory':
         if diameter is None:
-            raise ModelFileError(f"{r.source}: load.added_mass.method strip_theory needs "
+            raise ModelFileError(f'{r.source}: load.added_mass.method strip_theory needs '
                                  f"'load.diameter_m'")
         return LoadAddedMass('strip_theory', own, diameter)
     if 'immersion_m' not in spec or 'matrices' not in spec:
-        raise ModelFileError(f"{r.source}: load.added_mass.method table needs "
+        raise ModelFileError(f'{r.source}: load.added_mass.method table needs '
                              f"'immersion_m' (a list) and 'matrices' (one 6x6 per immersion)")
     depths = spec['immersion_m']
     if not isinstance(depths, list) or len(depths) < 1:
@@ -296,7 +296,7 @@ def _check_total(r: '_Reader', total: np.ndarray, key: str) -> None:
         raise ModelFileError(f'{r.source}: key {key!r} is not symmetric; an added mass '
                              f'matrix must be symmetric')
     if np.linalg.eigvalsh(total)[0] <= 1e-12 * scale:
-        raise ModelFileError(f'{r.source}: key {key!r} makes the load\'s total mass matrix '
+        raise ModelFileError(f"{r.source}: key {key!r} makes the load's total mass matrix "
                              f'not positive definite')
 
 

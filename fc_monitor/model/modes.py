@@ -182,7 +182,7 @@ def solve_batch(model: CraneModel, geo: Geometry, formulation: str = 'paper') ->
         i = int(np.argmax(bad))
         raise SolverError(
             f'the matrices of slew {geo.slew_deg[i]:g} deg, wire {geo.wire_length_m[i]:g} m are '
-            'not finite (a length or angle too far outside the model\'s range)')
+            "not finite (a length or angle too far outside the model's range)")
     try:
         lam, vec = np.linalg.eig(np.linalg.solve(mass, stiff))
     except np.linalg.LinAlgError as err:
