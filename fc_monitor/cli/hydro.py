@@ -139,7 +139,15 @@ def run(args: argparse.Namespace) -> int:
         'solve_time_s': time.monotonic() - start,
     }
     if args.out:
-        out['model_file'] = write_model_file(args, total, mass, result.quality.to_dict(), body)
+        by_frequency = {
+            'own_mass_matrix': own,
+            'omega_rad_s': data.omega_rad_s,
+            # BEM matrices are symmetric up to the solver's round-off: make them exactly so
+            'matrices': [0.5 * (m + m.T) for m in
+                         (move_matrix(a, data.reference_point_m, cog) for a in data.added_mass)],
+        }
+        out['model_file'] = write_model_file(args, total, mass, result.quality.to_dict(), body,
+                                             by_frequency)
     if args.json:
         print_json(out)
     else:
@@ -148,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float,
-                     quality: Dict[str, Any], body: Dict[str, Any]) -> str:
+                     quality: Dict[str, Any], body: Dict[str, Any],
+                     by_frequency: Optional[Dict[str, Any]] = None) -> str:
     """Write the base model with the body's total mass matrix replaced; return the path."""
     base = Path(args.config) if args.config else default_model_path()
     try:
@@ -159,6 +168,13 @@ def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float
     matrix = [[float(f'{x:.6g}') for x in row] for row in total]
     if args.role == 'barge':
         data['barge']['total_mass_matrix'] = matrix
+        if by_frequency is not None:      # for fc-monitor modes --added-mass frequency-dependent
+            data['barge']['added_mass_by_frequency'] = {
+                'own_mass_matrix': [[float(f'{x:.6g}') for x in row]
+                                    for row in by_frequency['own_mass_matrix']],
+                'omega_rad_s': [float(f'{w:.6g}') for w in by_frequency['omega_rad_s']],
+                'matrices': [[[float(f'{x:.6g}') for x in row] for row in a]
+                             for a in by_frequency['matrices']]}
     else:
         data['load']['total_mass_matrix'] = matrix
         data['load']['mass_kg'] = float(mass_kg)

@@ -6,10 +6,12 @@ slew angle and wire length?".
 """
 
 import argparse
+import math
 from typing import Any, Dict
 
 from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
 from fc_monitor.model import Configuration, CraneModel, DOF_NAMES, ModalResult, solve
+from fc_monitor.model.frequency_dependent import frequency_dependent_modes
 
 
 def add_parser(sub: Any) -> None:
@@ -25,6 +27,10 @@ def add_parser(sub: Any) -> None:
                    help="wire paid out from boom tip to hook, m (default: the model's)")
     p.add_argument('--immersion', type=float, metavar='M',
                    help='immersed length of the load, m (default: from geometry)')
+    p.add_argument('--added-mass', choices=('inf', 'frequency-dependent'), default='inf',
+                   help='inf: the time-domain A_inf (default, what the monitor uses); '
+                        'frequency-dependent: also iterate each mode with the barge\'s '
+                        'A(omega_n) from the model file and show both')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
 
@@ -32,12 +38,22 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Solve and print."""
     model = model_from(args)
-    result = solve(model, Configuration(args.slew, args.wire_length, args.immersion),
-                   args.formulation)
+    configuration = Configuration(args.slew, args.wire_length, args.immersion)
+    result = solve(model, configuration, args.formulation)
+    dependent = None
+    if args.added_mass == 'frequency-dependent':
+        dependent = frequency_dependent_modes(model, configuration, args.formulation, result)
     if args.json:
-        print_json(result_to_dict(model, result))
+        doc = result_to_dict(model, result)
+        for mode, fd in zip(doc['modes'], dependent or ()):
+            mode.update(omega_frequency_dependent_rad_s=fd.omega_rad_s,
+                        period_frequency_dependent_s=2.0 * math.pi / fd.omega_rad_s,
+                        frequency_dependent_iterations=fd.iterations,
+                        frequency_dependent_converged=fd.converged)
+        print_json(doc)
     else:
-        print(format_table(model, result, immersion_given=args.immersion is not None))
+        print(format_table(model, result, immersion_given=args.immersion is not None,
+                           dependent=dependent))
     return 0
 
 
@@ -66,7 +82,8 @@ def result_to_dict(model: CraneModel, result: ModalResult) -> Dict[str, Any]:
     }
 
 
-def format_table(model: CraneModel, result: ModalResult, immersion_given: bool = False) -> str:
+def format_table(model: CraneModel, result: ModalResult, immersion_given: bool = False,
+                 dependent=None) -> str:
     """Format the modes as the table ``fc-monitor modes`` prints."""
     if immersion_given or model.immersion_override_m is not None:
         immersion = 'given'
@@ -95,4 +112,12 @@ def format_table(model: CraneModel, result: ModalResult, immersion_given: bool =
     for i, m in enumerate(result.modes, 1):
         lines.append(f'{i:>4}  {m.omega_rad_s:>11.4f}  {m.period_s:>8.2f}  {m.zeta:>5.3f}  '
                      f'{m.label:<38}  {", ".join(m.dominant_dofs)}')
+    if dependent:
+        lines += ['', 'with the barge\'s A(omega_n) instead of A_inf (model file table):',
+                  f'{"mode":>4}  {"omega A_inf":>11}  {"omega A(wn)":>11}  {"change":>7}  '
+                  f'label']
+        for i, fd in enumerate(dependent, 1):
+            note = '' if fd.converged else f'  (not converged in {fd.iterations} steps)'
+            lines.append(f'{i:>4}  {fd.omega_inf_rad_s:>11.4f}  {fd.omega_rad_s:>11.4f}  '
+                         f'{fd.change * 100:>6.2f}%  {fd.label}{note}')
     return '\n'.join(lines)

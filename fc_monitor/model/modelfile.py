@@ -51,6 +51,7 @@ class CraneModel:
     buoyancy_override_n: Optional[float] = None
     centre_of_buoyancy_override_m: Optional[np.ndarray] = None  # (3,) p^LB
     load_added_mass: Optional['LoadAddedMass'] = None  # by immersion; None: fixed M^L
+    barge_added_mass_by_frequency: Optional['FrequencyTable'] = None  # A(omega), optional
     hydrodynamics: Mapping[str, Any] = field(default_factory=dict)  # carried as written
 
     def zeta(self, n_modes: int) -> np.ndarray:
@@ -81,6 +82,27 @@ class LoadAddedMass:
     diameter_m: float
     immersion_m: Optional[np.ndarray] = None   # (n,) table rows, increasing
     matrices: Optional[np.ndarray] = None      # (n, 6, 6) A(d) about CG^L
+
+
+@dataclass(frozen=True)
+class FrequencyTable:
+    """
+    A body's own mass and its frequency-domain added mass A(omega), about its CG.
+
+    Used by :func:`fc_monitor.model.frequency_dependent.frequency_dependent_modes`
+    to see how much each natural frequency moves with A(omega_n) instead of A_inf.
+    """
+
+    own_mass_matrix: np.ndarray       # (6, 6)
+    omega_rad_s: np.ndarray           # (n,) increasing, > 0
+    matrices: np.ndarray              # (n, 6, 6) A(omega)
+
+    def total_at(self, omega_rad_s: float) -> np.ndarray:
+        """Return own + A(omega), A interpolated linearly (held beyond the table's ends)."""
+        flat = self.matrices.reshape(len(self.omega_rad_s), 36)
+        a = np.array([np.interp(omega_rad_s, self.omega_rad_s, flat[:, j])
+                      for j in range(36)]).reshape(6, 6)
+        return self.own_mass_matrix + a
 
 
 def uniform_pile_mass_matrix(mass_kg: float, length_m: float, diameter_m: float) -> np.ndarray:
@@ -147,7 +169,8 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
                     optional={'water_density_kg_m3', 'gravity_m_s2'})
     barge = r.mapping(top['barge'], 'barge',
                       required={'total_mass_matrix', 'stiffness_matrix',
-                                'cg_height_above_water_m'})
+                                'cg_height_above_water_m'},
+                      optional={'added_mass_by_frequency'})
     crane = r.mapping(top['crane'], 'crane',
                       required={'slew_axis_m', 'tip_radius_m', 'tip_height_m'})
     wire = r.mapping(top['wire'], 'wire', required={'default_length_m'})
@@ -230,8 +253,35 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
         buoyancy_override_n=buoyancy,
         centre_of_buoyancy_override_m=centre,
         load_added_mass=added,
+        barge_added_mass_by_frequency=_frequency_table(
+            r, barge.get('added_mass_by_frequency'), 'barge.added_mass_by_frequency'),
         hydrodynamics=dict(hydrodynamics),
     )
+
+
+def _frequency_table(r: '_Reader', spec: Any, key: str) -> Optional[FrequencyTable]:
+    """Read an ``added_mass_by_frequency`` table (own mass, omega, A(omega)), or None."""
+    if spec is None:
+        return None
+    spec = r.mapping(spec, key, required={'own_mass_matrix', 'omega_rad_s', 'matrices'})
+    own = r.mass_matrix(spec['own_mass_matrix'], f'{key}.own_mass_matrix')
+    omegas = spec['omega_rad_s']
+    if not isinstance(omegas, list) or len(omegas) < 2:
+        raise r.fail(f'{key}.omega_rad_s', omegas, 'a list of at least 2 frequencies, rad/s')
+    w = np.array([r.number(v, f'{key}.omega_rad_s[{i}]', low=0.0, strict=True)
+                  for i, v in enumerate(omegas)])
+    if np.any(np.diff(w) <= 0.0):
+        i = int(np.argmax(np.diff(w) <= 0.0)) + 1
+        raise ModelFileError(f'{r.source}: {key}.omega_rad_s is not increasing at entry {i}')
+    mats = spec['matrices']
+    if not isinstance(mats, list) or len(mats) != len(w):
+        n = len(mats) if isinstance(mats, list) else 'not a list'
+        raise ModelFileError(f'{r.source}: {key}.matrices has {n} entries; expected '
+                             f'{len(w)}, one per frequency')
+    a = np.array([r.matrix(m, f'{key}.matrices[{i}]', (6, 6)) for i, m in enumerate(mats)])
+    for i in range(len(w)):
+        _check_total(r, own + a[i], f'{key}.matrices[{i}]')
+    return FrequencyTable(own, w, a)
 
 
 def _load_added_mass(r: '_Reader', load: Mapping[str, Any], mass_kg: float,

@@ -65,6 +65,7 @@ BAD = [
     (['--config', '/nonexistent/crane.yaml'], 'cannot read the model file'),
     (['--formulation', 'exact'], "argument --formulation: invalid choice: 'exact'"),
     (['--wire-length', '45'], 'statically unstable'),
+    (['--added-mass', 'frequency-dependent'], 'no barge.added_mass_by_frequency'),
 ]
 
 

@@ -46,6 +46,14 @@ def test_json_contract_and_model_file_modes_reads(tmp_path):
     assert 'fc-monitor hydro box' in carried['source']
     table = _run('modes', '--config', out)
     assert 'barge added mass from fc-monitor hydro box' in table.stdout
+    # the file carries A(omega): each mode with A(omega_n) beside A_inf
+    fd = _run('modes', '--config', out, '--added-mass', 'frequency-dependent', '--json')
+    assert fd.returncode == 0, fd.stderr
+    for mode in json.loads(fd.stdout)['modes']:
+        assert mode['frequency_dependent_converged'] is True
+        assert mode['omega_frequency_dependent_rad_s'] > 0.0
+    text = _run('modes', '--config', out, '--added-mass', 'frequency-dependent').stdout
+    assert "with the barge's A(omega_n) instead of A_inf" in text
 
 
 def test_without_capytaine_one_sentence_and_exit_2(tmp_path):

@@ -117,3 +117,49 @@ def test_hydrodynamics_records_are_carried(model_dict):
     model_dict['hydrodynamics'] = {'hull': {}}
     with pytest.raises(ModelFileError, match="unknown key 'hydrodynamics.hull'"):
         model_from_dict(model_dict)
+
+
+def _with_table(model_dict, added_of_omega):
+    """Give the paper's barge an A(omega) table: own = total - A_inf, A(w) given."""
+    total = np.array(model_dict['barge']['total_mass_matrix'], dtype=float)
+    a_inf = np.diag([1.0e6, 1.2e6, 2.8e7, 1.0e9, 1.0e10, 1.7e8])
+    omegas = [0.2, 0.5, 1.0, 2.0]
+    model_dict['barge']['added_mass_by_frequency'] = {
+        'own_mass_matrix': (total - a_inf).tolist(), 'omega_rad_s': omegas,
+        'matrices': [(added_of_omega(w) * a_inf).tolist() for w in omegas]}
+    return model_from_dict(model_dict), total - a_inf, a_inf
+
+
+def test_frequency_dependent_with_a_constant_table_is_the_a_inf_solution(model_dict):
+    from fc_monitor.model.frequency_dependent import frequency_dependent_modes
+    model, _, _ = _with_table(model_dict, lambda w: 1.0)
+    modes = frequency_dependent_modes(model, Configuration(180.0))
+    base = solve(model, Configuration(180.0))
+    assert all(m.converged for m in modes)
+    np.testing.assert_allclose([m.omega_rad_s for m in modes], base.omega_rad_s, rtol=1e-9)
+
+
+def test_frequency_dependent_modes_are_fixed_points(model_dict):
+    import dataclasses
+    from fc_monitor.model.frequency_dependent import frequency_dependent_modes
+    # added mass falling with frequency, as a barge's heave added mass does
+    model, own, a_inf = _with_table(model_dict, lambda w: 1.0 + 0.6 / (1.0 + 4.0 * w))
+    modes = frequency_dependent_modes(model, Configuration(180.0))
+    table = model.barge_added_mass_by_frequency
+    heave = next(m for m in modes if m.label == 'barge heave')
+    assert heave.converged and heave.omega_rad_s < heave.omega_inf_rad_s
+    # solving with A(omega) at the returned omega gives that omega back
+    at = solve(dataclasses.replace(model, barge_mass_matrix=table.total_at(heave.omega_rad_s)),
+               Configuration(180.0))
+    found = [m.omega_rad_s for m in at.modes if m.label == 'barge heave']
+    assert found[0] == pytest.approx(heave.omega_rad_s, rel=1e-6)
+    # heave alone: omega^2 = C33 / (M33 own + A33(omega)) holds at the fixed point
+    k33 = 2.3e7 + 3.1e4
+    m33 = own[2, 2] + (1.0 + 0.6 / (1.0 + 4.0 * heave.omega_rad_s)) * a_inf[2, 2]
+    assert heave.omega_rad_s == pytest.approx(np.sqrt(k33 / (m33 + 4.5e4)), rel=0.02)
+
+
+def test_frequency_dependent_needs_the_table(paper_model):
+    from fc_monitor.model.frequency_dependent import frequency_dependent_modes
+    with pytest.raises(ModelFileError, match='no barge.added_mass_by_frequency'):
+        frequency_dependent_modes(paper_model, Configuration(180.0))
