@@ -29,7 +29,7 @@ def add_parser(sub: Any) -> None:
                    help='immersed length of the load, m (default: from geometry)')
     p.add_argument('--added-mass', choices=('inf', 'frequency-dependent'), default='inf',
                    help='inf: the time-domain A_inf (default, what the monitor uses); '
-                        'frequency-dependent: also iterate each mode with the barge\'s '
+                        "frequency-dependent: also iterate each mode with the barge's "
                         'A(omega_n) from the model file and show both')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
@@ -113,7 +113,7 @@ def format_table(model: CraneModel, result: ModalResult, immersion_given: bool =
         lines.append(f'{i:>4}  {m.omega_rad_s:>11.4f}  {m.period_s:>8.2f}  {m.zeta:>5.3f}  '
                      f'{m.label:<38}  {", ".join(m.dominant_dofs)}')
     if dependent:
-        lines += ['', 'with the barge\'s A(omega_n) instead of A_inf (model file table):',
+        lines += ['', "with the barge's A(omega_n) instead of A_inf (model file table):",
                   f'{"mode":>4}  {"omega A_inf":>11}  {"omega A(wn)":>11}  {"change":>7}  '
                   f'label']
         for i, fd in enumerate(dependent, 1):
