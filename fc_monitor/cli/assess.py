@@ -16,7 +16,8 @@ from typing import Any, Dict, List, Optional
 from fc_monitor.assessment import (
     Advice, advise, AlarmThresholds, assess, Decision, jonswap, LAYOUT_HZ, LAYOUT_OMEGA, Level,
     mode_levels, REFUSED, WaveSpectrum, with_advice)
-from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
+from fc_monitor.cli.common import (add_configuration_options, add_model_options, boom_direction,
+                                   model_from, print_json)
 from fc_monitor.errors import SpectrumError
 from fc_monitor.model import Configuration, solve
 import numpy as np
@@ -52,11 +53,7 @@ def add_parser(sub: Any) -> None:
         description=DESCRIPTION,
         epilog=SPECTRUM_HELP)
     add_model_options(p)
-    p.add_argument('--slew', type=float, default=180.0, metavar='DEG',
-                   help='slew angle, deg: 0 = boom over the bow, 90 = over port '
-                        '(default 180, over the stern)')
-    p.add_argument('--wire-length', type=float, metavar='M',
-                   help="wire paid out from boom tip to hook, m (default: the model's)")
+    add_configuration_options(p)
     sea = p.add_mutually_exclusive_group(required=True)
     sea.add_argument('--hs', type=float, metavar='M',
                      help='significant wave height of a JONSWAP sea, m (needs --tp)')

@@ -19,6 +19,15 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
                              'or their symmetric part')
 
 
+def add_configuration_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--slew`` and ``--wire-length``: one crane configuration, as an operator says it."""
+    parser.add_argument('--slew', type=float, default=180.0, metavar='DEG',
+                        help='slew angle, deg: 0 = boom over the bow, 90 = over port '
+                             '(default 180, over the stern)')
+    parser.add_argument('--wire-length', type=float, metavar='M',
+                        help="wire paid out from boom tip to hook, m (default: the model's)")
+
+
 def model_from(args: argparse.Namespace) -> CraneModel:
     """Load the model named by ``--config`` (or the default)."""
     return load_model(args.config)

@@ -9,7 +9,8 @@ import argparse
 import math
 from typing import Any, Dict
 
-from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
+from fc_monitor.cli.common import (add_configuration_options, add_model_options, boom_direction,
+                                   model_from, print_json)
 from fc_monitor.model import Configuration, CraneModel, DOF_NAMES, ModalResult, solve
 from fc_monitor.model.frequency_dependent import frequency_dependent_modes
 
@@ -20,11 +21,7 @@ def add_parser(sub: Any) -> None:
                        description='Natural frequencies, periods and mode shapes of the '
                                    'barge + wire + load system at one crane configuration.')
     add_model_options(p)
-    p.add_argument('--slew', type=float, default=180.0, metavar='DEG',
-                   help='slew angle, deg: 0 = boom over the bow, 90 = over port '
-                        '(default 180, over the stern)')
-    p.add_argument('--wire-length', type=float, metavar='M',
-                   help="wire paid out from boom tip to hook, m (default: the model's)")
+    add_configuration_options(p)
     p.add_argument('--immersion', type=float, metavar='M',
                    help='immersed length of the load, m (default: from geometry)')
     p.add_argument('--added-mass', choices=('inf', 'frequency-dependent'), default='inf',
