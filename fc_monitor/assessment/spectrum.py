@@ -28,6 +28,9 @@ MAX_BINS = 4096
 # The highest significant wave heights measured in the open ocean are about 20 m.
 MAX_OMEGA_RAD_S = 40.0
 MAX_HS_M = 30.0
+# No sensor resolves waves of a micrometre; far below it the moments underflow (a
+# division by zero in the summary).
+MIN_HS_M = 1e-6
 
 # Default grid of the generators: wide enough for every mode of the crane
 # (0.3 to 3.3 rad/s) and for the tail of any sea up to 6 times its peak frequency.
@@ -403,8 +406,19 @@ def _check_plausible(omega: NDArray[np.float64], density: NDArray[np.float64],
             f'{where}: omega reaches {float(omega[-1])!r} rad/s at bin {omega.size - 1}, '
             f'above the {MAX_OMEGA_RAD_S} rad/s of any wave measurement; are the frequencies '
             'in rad/s (or Hz with the f_hz label)?')
-    hs_m = 4.0 * math.sqrt(float(np.sum(_bin_moments(omega, density)[0])))
+    m0, m1, m2 = (float(np.sum(m)) for m in _bin_moments(omega, density))
+    hs_m = 4.0 * math.sqrt(m0)
     if hs_m > MAX_HS_M:
         raise SpectrumError(
             f'{where}: Hs = {hs_m:.4g} m is above the {MAX_HS_M} m of any sea; are the '
             'densities in m^2 s/rad (or m^2/Hz with the f_hz label)?')
+    if hs_m < MIN_HS_M:
+        raise SpectrumError(
+            f'{where}: Hs = {hs_m:.4g} m is below the {MIN_HS_M:g} m any wave sensor resolves; '
+            'are the densities in m^2 s/rad (or m^2/Hz with the f_hz label)?')
+    peak = float(omega[int(np.argmax(density))])
+    if not (m1 > 0.0 and m2 > 0.0 and math.isfinite(2.0 * math.pi / peak)):
+        raise SpectrumError(
+            f'{where}: the frequencies (peak at omega = {peak!r} rad/s) are too small to '
+            'summarize (the moments underflow); are they in rad/s (or Hz with the f_hz '
+            'label)?')

@@ -17,11 +17,14 @@ from fc_monitor.errors import LogError
 from fc_monitor.log.rosbag2_mcap import (bag_metadata_yaml, FileInfo, METADATA_KEY,
                                          METADATA_RECORD, TopicInfo)
 from mcap.exceptions import EndOfFile, InvalidMagic
-from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema, Statistics
+from mcap.stream_reader import breakup_chunk, StreamReader
 from mcap.writer import CompressionType, Writer
 
 MAGIC = b'\x89MCAP0\r\n'
+#: a chunk claiming to hold more than this many times its compressed size (plus 1 MiB)
+#: is damaged: decompressing it would allocate that much
+MAX_CHUNK_EXPANSION = 1024
 
 
 @dataclass(frozen=True)
@@ -133,6 +136,7 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
     copied = FileInfo(output.name)
     complete, reason, orphans = False, '', 0
     stopped_at = 0
+    expected: Optional[int] = None    # the message count of the file's own summary
 
     def start() -> Writer:
         nonlocal writer
@@ -144,7 +148,10 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
         return writer
 
     try:
-        for record in StreamReader(stream, validate_crcs=True).records:
+        # a length read from a damaged record can be anything: none is longer than the file
+        reader = StreamReader(_Bounded(stream, file_bytes), validate_crcs=True,
+                              emit_chunks=True, record_size_limit=file_bytes)
+        for record in _unchunked(reader.records):
             stopped_at = stream.tell()
             if isinstance(record, Header):
                 header = record
@@ -173,6 +180,8 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
             elif isinstance(record, Metadata):
                 start().add_metadata(record.name, dict(record.metadata))
                 metadata_names.append(record.name)
+            elif isinstance(record, Statistics):
+                expected = record.message_count
             elif isinstance(record, Footer):
                 complete = True
     except EndOfFile:
@@ -184,6 +193,10 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
     except Exception as err:  # a torn or corrupt record: whatever it raises, stop there
         if not complete:
             reason = f'a record is damaged ({type(err).__name__}: {err})'
+    if complete and expected is not None and copied.message_count + orphans != expected:
+        complete = False        # a damaged record was skipped as one of unknown type
+        reason = (f'the file is finished but holds {copied.message_count + orphans} readable '
+                  f'messages of the {expected} its summary counts')
     if complete:
         stopped_at = file_bytes
 
@@ -211,3 +224,30 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
         first_log_time_ns=copied.start_ns if copied.message_count else None,
         last_log_time_ns=copied.end_ns if copied.message_count else None,
         orphans=orphans, metadata_records=metadata_names)
+
+
+def _unchunked(records: Any) -> Any:
+    """Yield the records of a stream read with ``emit_chunks``, chunks opened in place."""
+    for record in records:
+        if isinstance(record, Chunk):
+            limit = MAX_CHUNK_EXPANSION * len(record.data) + (1 << 20)
+            if record.uncompressed_size > limit:
+                raise ValueError(f'a chunk of {len(record.data)} bytes claims to hold '
+                                 f'{record.uncompressed_size} bytes')
+            yield from breakup_chunk(record, validate_crc=True)
+        else:
+            yield record
+
+
+class _Bounded:
+    """A file whose ``read(n)`` never asks for more than is left (a damaged length may be 4 GB)."""
+
+    def __init__(self, stream: Any, size: int) -> None:
+        self._stream, self._size = stream, size
+
+    def read(self, n: int = -1) -> bytes:
+        left = max(self._size - self._stream.tell(), 0)
+        return self._stream.read(left if n is None or n < 0 else min(n, left))
+
+    def tell(self) -> int:
+        return self._stream.tell()

@@ -38,6 +38,9 @@ Advisor = Callable[..., Optional[str]]
 ADVICE_SECTOR_DEG = 5.0
 ADVICE_WIRE_STEP_M = 1.0
 ADVICE_MAX_AGE_S = 30.0
+#: ... but not more often than this [s] of input time while the level stays the same: a
+#: crane slewing fast through sectors would otherwise spend its time on advice
+ADVICE_MIN_INTERVAL_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -257,9 +260,11 @@ class Monitor:
         key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
                round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
                self.settings.thresholds, level)
-        fresh = (self._advice_key is not None
-                 and 0.0 <= time_s - self._advice_time_s <= ADVICE_MAX_AGE_S)
-        if key != self._advice_key or not fresh:
+        age = time_s - self._advice_time_s
+        fresh = self._advice_key is not None and 0.0 <= age <= ADVICE_MAX_AGE_S
+        same_level = self._advice_key is not None and self._advice_key[-1] == level
+        recent = same_level and 0.0 <= age < ADVICE_MIN_INTERVAL_S
+        if (key != self._advice_key or not fresh) and not recent:
             try:
                 self._advice = self.advisor(self.model, m.slew_deg, m.wire_length_m,
                                             self.spectrum, self.settings.thresholds,

@@ -65,13 +65,17 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
     if not math.isfinite(slew_rad):
         raise InputError(f'slew joint {slew_joint!r} position {slew_rad} is not a finite '
                          f'number')
+    slew_deg = math.degrees(slew_rad)
+    if not math.isfinite(slew_deg):                 # |rad| above about 3e306
+        raise InputError(f'slew joint {slew_joint!r} position {slew_rad} rad is not a finite '
+                         f'angle in degrees')
     wire = None
     if hoist_joint and hoist_joint in index:
         wire = float(positions[index[hoist_joint]])
         if not math.isfinite(wire) or wire <= 0.0:
             raise InputError(f'hoist joint {hoist_joint!r} position {wire} m is not a '
                              f'positive finite wire length')
-    return JointReading(slew_deg=math.degrees(slew_rad), wire_length_m=wire)
+    return JointReading(slew_deg=slew_deg, wire_length_m=wire)
 
 
 def read_spectrum(dims: Sequence[Tuple[str, int, int]], data: Sequence[float],

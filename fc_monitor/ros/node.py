@@ -208,17 +208,21 @@ class MonitorNode(Node):
 
     def _record(self, key: str, msg, time_ns: int) -> None:
         log = self.log
-        if log is None or log.error is not None:
+        if log is None:
             return
-        topic = self.topics[key]
-        try:
-            if topic not in self._logged_topics:
-                log.add_topic(topic, *self._type_and_qos(key, topic))
-                self._logged_topics.add(topic)
-            log.write(topic, msg, time_ns)
-        except LogError as err:
-            self.monitor.log_error = str(err)
-            self.get_logger().error(f'decision log: {err}; alerts go on without it')
+        if log.error is None:
+            topic = self.topics[key]
+            try:
+                if topic not in self._logged_topics:
+                    log.add_topic(topic, *self._type_and_qos(key, topic))
+                    self._logged_topics.add(topic)
+                log.write(topic, msg, time_ns)
+            except LogError:
+                pass                                # kept in log.error
+        # a write here or the log's flush thread (disk full) may have failed
+        if log.error is not None and not self.monitor.log_error:
+            self.monitor.log_error = str(log.error)
+            self.get_logger().error(f'decision log: {log.error}; alerts go on without it')
 
     def _type_and_qos(self, key: str, topic: str):
         if key in OUTPUTS:

@@ -141,9 +141,10 @@ def test_advice_is_asked_for_warn_and_error_but_not_while_clearing(paper_model):
     monitor.on_joint_state(0.6, *joints(181.0))      # recomputed, same 5 deg sector
     assert len(calls) == 1                           # same sector, sea and level: cached
     assert calls[0][2] == Level.ERROR
-    monitor.on_joint_state(0.7, *joints(186.0))      # the next sector
+    monitor.on_joint_state(0.7, *joints(186.0))      # the next sector, but only 0.7 s on
+    assert len(calls) == 1
+    monitor.on_joint_state(2.1, *joints(187.0))      # 2 s after the last advice
     assert len(calls) == 2
-    clearing = monitor.on_spectrum(1.0, *spectrum_fields(CALM))
+    clearing = monitor.on_spectrum(2.5, *spectrum_fields(CALM))
     assert clearing.alert.message.startswith('Clearing')
     assert 'slew to anywhere' not in clearing.alert.message
-    assert len(calls) == 2
