@@ -18,11 +18,20 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--node', action='store_true',
                    help='instead: the live node end to end against a bare echo node, three '
                         'processes on loopback DDS (about 1 min, 15 s with --quick)')
+    p.add_argument('--replay', action='store_true',
+                   help='instead: bag replay throughput against mcap_ros2.reader and its '
+                        'memory on a 1 h and a 10 h bag (several minutes; --quick: 6 min and '
+                        '1 h bags)')
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run and print."""
+    if args.replay:
+        from fc_monitor.benchmarks import replay as replay_bench
+        figures = replay_bench.run(quick=args.quick)
+        print_json(figures) if args.json else print(replay_bench.format_report(figures))
+        return 0
     if args.node:
         from fc_monitor.benchmarks import node as node_bench
         figures = node_bench.run(quick=args.quick)

@@ -12,7 +12,8 @@ import sys
 from typing import List, Optional
 
 from fc_monitor import __version__
-from fc_monitor.cli import assess, bench, demo, hydro, modes, recover, report, run, sweep
+from fc_monitor.cli import (assess, bench, demo, hydro, modes, play, recover, replay, report,
+                            run, simulate, sweep)
 from fc_monitor.errors import FcMonitorError
 
 #: exit code for bad input (arguments, files, configurations), as argparse uses
@@ -35,7 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     sub.required = True
-    for module in (modes, sweep, assess, run, demo, recover, hydro, bench, report):
+    for module in (modes, sweep, assess, run, demo, recover, hydro, bench, replay, play,
+                   simulate, report):
         module.add_parser(sub)
     return parser
 

@@ -288,6 +288,11 @@ class DecisionLog:
     Use it as a context manager, or call :meth:`close`, which finishes the file
     (summary, indexes, footer) and ``metadata.yaml``.  All methods are
     thread-safe.
+
+    With ``single_file=True`` the log is one MCAP file instead (``folder`` is its
+    path; it must not exist): never rotated, no ``metadata.yaml``, the ``rosbag2``
+    metadata records inside it as in a bag directory (``ros2 bag info FILE.mcap``
+    and rosbags read such a file on its own).  Offline tools (bag replay) use it.
     """
 
     def __init__(self, folder: Union[str, 'os.PathLike[str]'], *,
@@ -296,7 +301,8 @@ class DecisionLog:
                  flush_period_s: Optional[float] = 1.0,
                  compression: str = 'zstd',
                  chunk_bytes: int = DEFAULT_CHUNK_BYTES,
-                 custom_data: Optional[Mapping[str, str]] = None) -> None:
+                 custom_data: Optional[Mapping[str, str]] = None,
+                 single_file: bool = False) -> None:
         """
         Create the folder and open the first file.
 
@@ -319,6 +325,10 @@ class DecisionLog:
             Uncompressed chunk size that makes a chunk complete, bytes.
         custom_data
             Key-value strings stored as rosbag2's ``custom_data``.
+        single_file
+            Write the one MCAP file ``folder`` (its directory is created if
+            missing) instead of a bag directory; ``max_file_bytes`` and
+            ``name_prefix`` do not apply.
 
         """
         if compression not in _COMPRESSION:
@@ -327,8 +337,11 @@ class DecisionLog:
             raise ValueError(f'max_file_bytes {max_file_bytes!r} must be > 0')
         if flush_period_s is not None and not float(flush_period_s) > 0.0:
             raise ValueError(f'flush_period_s {flush_period_s!r} must be > 0 s (or None)')
-        self._folder = Path(folder)
+        self._single_file: Optional[Path] = Path(folder) if single_file else None
+        self._folder = Path(folder).parent if single_file else Path(folder)
         self._prefix = name_prefix or self._folder.resolve().name or 'log'
+        if self._single_file is not None:
+            self._prefix = 'log'
         if not re.match(r'^[A-Za-z0-9_.\-]+$', self._prefix):
             raise ValueError(f'name_prefix {self._prefix!r} is not a plain file name')
         self._max_file_bytes = int(max_file_bytes)
@@ -476,7 +489,8 @@ class DecisionLog:
                 self._abandon()
                 return
             self._guarded(self._finish_file)
-            self._guarded(self._write_metadata_file)
+            if self._single_file is None:
+                self._guarded(self._write_metadata_file)
 
     def __enter__(self) -> 'DecisionLog':
         """Return the log itself."""
@@ -517,14 +531,19 @@ class DecisionLog:
         except OSError as err:
             raise LogError(f'cannot create the log folder {self._folder}: '
                            f'{err.strerror or err}') from err
-        if (self._folder / METADATA_FILE).exists():
+        if self._single_file is not None:
+            if self._single_file.exists():
+                raise LogError(f'{self._single_file} exists already; give each run its own '
+                               'file')
+        elif (self._folder / METADATA_FILE).exists():
             raise LogError(f'the log folder {self._folder} already holds a bag '
                            f'({METADATA_FILE}); give each run its own folder')
         if not os.access(self._folder, os.W_OK | os.X_OK):
             raise LogError(f'cannot write in the log folder {self._folder}: permission denied')
 
     def _open_file(self) -> None:
-        name = f'{self._prefix}_{len(self._files)}.mcap'
+        name = (self._single_file.name if self._single_file is not None
+                else f'{self._prefix}_{len(self._files)}.mcap')
         try:
             stream = open(self._folder / name, 'xb')
         except OSError as err:
@@ -542,7 +561,8 @@ class DecisionLog:
             stream.flush()
             for entry in self._topics.values():
                 self._register(entry)
-            self._write_metadata_file()
+            if self._single_file is None:
+                self._write_metadata_file()
         except OSError as err:
             raise LogError(f'cannot write in the log folder {self._folder}: {name}: '
                            f'{err.strerror or err}') from err
@@ -557,7 +577,8 @@ class DecisionLog:
 
     def _write(self, entry: _Topic, data: bytes, log_time: int, publish_time: int) -> None:
         current = self._files[-1]
-        if current.message_count and self._stream.tell() >= self._max_file_bytes:
+        if (current.message_count and self._single_file is None
+                and self._stream.tell() >= self._max_file_bytes):
             self._rotate()
         assert self._writer is not None
         self._writer.add_message(entry.channel_id, log_time, data, publish_time, 0)

@@ -1,0 +1,475 @@
+"""
+Bag replay: recorded inputs through the live node's decisions, with the bag's clock.
+
+:func:`replay` feeds the joint-state and wave-spectrum messages of a bag, in log-time
+order, to the same :class:`~fc_monitor.monitor.core.Monitor` the live node runs,
+with each message's log time as the time it was received, and ticks the monitor
+every ``tick_period_s`` of bag time as the node's timer does.  What the node would
+have published (:func:`fc_monitor.ros.outputs.update_messages`) goes into a
+decision log of the live format, on the live topic names, with the log time of the
+input or tick that caused it; the inputs are logged as recorded (same bytes, same
+QoS).  Nothing reads a clock, so a replay decides the same way every time.
+"""
+
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+from builtin_interfaces.msg import Time
+from fc_monitor.assessment import AlarmThresholds, Level
+from fc_monitor.assessment.advice import advise_sentence
+from fc_monitor.errors import LogError
+from fc_monitor.log import DecisionLog
+from fc_monitor.model import CraneModel, FORMULATIONS
+from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
+from fc_monitor.replay.reader import Bag, BagError, FileStop, TopicRecord
+from fc_monitor.ros import messages, outputs
+from fc_monitor.ros.outputs import INPUTS, OUTPUTS
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+import yaml
+
+#: the node's timer period (parameter diagnostics_period_s), s
+TICK_PERIOD_S = 1.0
+#: input role -> (default topic name the node subscribes to, message type)
+ROLES = {
+    'joint_states': (INPUTS['joint_states'].name, INPUTS['joint_states'].type_name),
+    'wave_spectrum': (INPUTS['wave_spectrum'].name, INPUTS['wave_spectrum'].type_name),
+}
+_CLASSES = {'joint_states': JointState, 'wave_spectrum': Float64MultiArray}
+_NS = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class AlertEvent:
+    """One change of the operator alert (``~/resonance_alert``)."""
+
+    time_ns: int            # log time, ns since the epoch
+    t_s: float              # seconds since the first message of the bag
+    level: Level
+    message: str
+
+    def as_dict(self) -> Dict[str, Any]:
+        """Return ``{t_s, level, message}`` (the ``--json`` form)."""
+        return {'t_s': round(self.t_s, 9), 'level': self.level.name, 'message': self.message}
+
+
+@dataclass(frozen=True)
+class SkippedTopic:
+    """A topic of the bag the replay does not use, and why."""
+
+    topic: str
+    type_name: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class ReplaySummary:
+    """What a replay read, used, skipped and decided."""
+
+    bags: Tuple[str, ...]
+    out: Optional[Path]
+    messages_read: Dict[str, int]
+    topics_used: Dict[str, str]            # role ('joint_states', 'wave_spectrum') -> topic
+    topics_skipped: Tuple[SkippedTopic, ...]
+    decisions: int
+    decision_levels: Dict[str, int]
+    alerts: Tuple[AlertEvent, ...]
+    start_ns: Optional[int]
+    end_ns: Optional[int]
+    inputs_rejected: Dict[str, int]        # topic -> messages the monitor refused
+    undecodable: Dict[str, int]            # topic -> messages that did not deserialize
+    stops: Tuple[FileStop, ...]
+    output_messages: int
+    notes: Tuple[str, ...] = ()
+
+    @property
+    def message_count(self) -> int:
+        """Return the number of messages read."""
+        return sum(self.messages_read.values())
+
+    def as_dict(self) -> Dict[str, Any]:
+        """Return the summary as plain data (the ``--json`` output)."""
+        return {
+            'bags': list(self.bags),
+            'out': None if self.out is None else str(self.out),
+            'messages_read': dict(sorted(self.messages_read.items())),
+            'topics_used': [self.topics_used[r] for r in ROLES if r in self.topics_used],
+            'inputs': dict(self.topics_used),
+            'topics_skipped': [{'topic': s.topic, 'type': s.type_name, 'reason': s.reason}
+                               for s in self.topics_skipped],
+            'decisions': self.decisions,
+            'decision_levels': dict(self.decision_levels),
+            'alerts': [a.as_dict() for a in self.alerts],
+            'start_time_ns': self.start_ns,
+            'duration_s': (None if self.start_ns is None
+                           else round((self.end_ns - self.start_ns) * 1e-9, 9)),
+            'inputs_rejected': dict(self.inputs_rejected),
+            'undecodable': dict(self.undecodable),
+            'unfinished_files': [
+                {'file': str(s.path), 'stopped_at_byte': s.stopped_at_byte,
+                 'file_bytes': s.file_bytes, 'reason': s.reason, 'messages': s.messages,
+                 'last_log_time_ns': s.last_log_time_ns} for s in self.stops],
+            'output_messages': self.output_messages,
+            'notes': list(self.notes),
+        }
+
+
+# -- configuration ---------------------------------------------------------------------
+
+def settings_from_parameters(values: Mapping[str, Any],
+                             base: MonitorSettings = MonitorSettings()) -> MonitorSettings:
+    """
+    Return monitor settings from the node's ROS parameters (as in ``--params-file``).
+
+    Parameters
+    ----------
+    values
+        Parameter name -> value, the node's names (``slew_joint``, ``min_hs_m``,
+        ``joint_state_max_age_s``, ...); unknown names are ignored.
+    base
+        The settings the parameters change.
+
+    """
+    names = {f.name: f.name for f in fields(AlarmThresholds)}
+    names['joint_state_max_age_s'] = names.pop('configuration_max_age_s')
+    changes = {attribute: float(values[name]) for name, attribute in names.items()
+               if name in values}
+    thresholds = replace(base.thresholds, **changes)
+    formulation = str(values.get('formulation', base.formulation))
+    if formulation not in FORMULATIONS:
+        raise BagError(f'parameter formulation {formulation!r} is not one of '
+                       f'{", ".join(FORMULATIONS)}')
+    return replace(
+        base, thresholds=thresholds, formulation=formulation,
+        slew_joint=str(values.get('slew_joint', base.slew_joint)),
+        hoist_joint=str(values.get('hoist_joint', base.hoist_joint)),
+        slew_deadband_deg=float(values.get('slew_deadband_deg', base.slew_deadband_deg)),
+        wire_deadband_m=float(values.get('wire_deadband_m', base.wire_deadband_m)))
+
+
+def read_params_file(path: Union[str, Path]) -> Dict[str, Any]:
+    """Return the ``fc_monitor`` node's parameters from a ROS 2 parameter file."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding='utf-8'))
+    except (OSError, yaml.YAMLError) as err:
+        raise BagError(f'{path}: cannot read the parameter file ({err})') from err
+    if not isinstance(data, dict):
+        raise BagError(f'{path}: a parameter file maps node names to ros__parameters')
+    for name in ('fc_monitor', '/fc_monitor', '/**'):
+        section = data.get(name)
+        if isinstance(section, dict) and isinstance(section.get('ros__parameters'), dict):
+            return section['ros__parameters']
+    raise BagError(f'{path}: no fc_monitor: ros__parameters: section')
+
+
+# -- topics ----------------------------------------------------------------------------
+
+def _absolute(topic: str) -> str:
+    return topic if topic.startswith('/') else '/' + topic
+
+
+def _matches_default(topic: str, default: str) -> bool:
+    return topic == '/' + default or topic.endswith('/' + default)
+
+
+def choose_topics(topics: Mapping[str, TopicRecord], conflicts: Mapping[str, str] = {}, *,
+                  joint_state_topic: Optional[str] = None,
+                  spectrum_topic: Optional[str] = None
+                  ) -> Tuple[Dict[str, str], List[SkippedTopic]]:
+    """
+    Pick the monitor's two inputs among a bag's topics; say why each other one is skipped.
+
+    Parameters
+    ----------
+    topics
+        The bag's topics by name.
+    conflicts
+        Topics whose records disagree between files (skipped), with the reason.
+    joint_state_topic, spectrum_topic
+        The topics to use; default: the one whose name ends in ``crane/joint_states``
+        (``wave_spectrum``), of the node's type.
+
+    Returns
+    -------
+    used : dict
+        Role (``joint_states``, ``wave_spectrum``) -> topic.
+    skipped : list of SkippedTopic
+
+    """
+    wanted = {'joint_states': joint_state_topic, 'wave_spectrum': spectrum_topic}
+    wanted = {role: None if t is None else _absolute(t) for role, t in wanted.items()}
+    used: Dict[str, str] = {}
+    skipped: List[SkippedTopic] = []
+    for name in sorted(topics):
+        record = topics[name]
+        reason = _reason_to_skip(record, conflicts.get(name), used, wanted)
+        if isinstance(reason, str):
+            skipped.append(SkippedTopic(name, record.type_name, reason))
+        else:
+            used[reason[0]] = name
+    return used, skipped
+
+
+def _reason_to_skip(record: TopicRecord, conflict: Optional[str], used: Dict[str, str],
+                    wanted: Dict[str, Optional[str]]) -> Union[str, Tuple[str]]:
+    name, type_name = record.name, record.type_name
+    for role, (default, role_type) in ROLES.items():
+        chosen = name == wanted[role] if wanted[role] else _matches_default(name, default)
+        if not chosen:
+            continue
+        if conflict:
+            return f'not used: {conflict}'
+        if type_name != role_type:
+            return f'is a {type_name or "topic without a schema"}, not the {role_type} input'
+        if record.message_encoding != 'cdr':
+            return f'message encoding {record.message_encoding!r} is not cdr'
+        if role in used:
+            return f'a second {role.replace("_", " ")} topic (using {used[role]}; choose ' \
+                   f'with --{"slew" if role == "joint_states" else "spectrum"}-topic)'
+        return (role,)
+    if name.endswith('/_service_event') or '/srv/' in type_name:
+        return 'service events are not an input of the monitor (not decoded)'
+    if not type_name or record.schema_encoding not in ('ros2msg', 'ros2idl'):
+        return 'no ros2msg schema: cannot be decoded, not an input of the monitor'
+    if name == OUTPUTS['diagnostics'].name or '/fc_monitor/' in name:
+        return 'an output of the monitor (the replay decides anew)'
+    for role, (default, role_type) in ROLES.items():
+        if type_name == role_type and wanted[role] is None:
+            option = 'slew' if role == 'joint_states' else 'spectrum'
+            return f'a {type_name} topic, not {default} (use it with --{option}-topic)'
+    return 'not an input of the monitor'
+
+
+def output_namespace(used: Mapping[str, str]) -> str:
+    """Return the node namespace the inputs were recorded in (``/`` or ``/ns/``)."""
+    for role, (default, _) in ROLES.items():
+        topic = used.get(role)
+        if topic and _matches_default(topic, default):
+            return topic[:len(topic) - len(default)]
+    return '/'
+
+
+# -- the replay ------------------------------------------------------------------------
+
+def _stamp(time_ns: int) -> Time:
+    sec, nanosec = divmod(time_ns, _NS)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+class _Run:
+    """One replay in progress: the monitor, the log, what has been counted."""
+
+    def __init__(self, monitor: Monitor, log: Optional[DecisionLog],
+                 topics: Dict[str, str], bag_topics: Mapping[str, TopicRecord]) -> None:
+        self.monitor = monitor
+        self.log = log
+        self.topics = topics                   # output key or input role -> topic name
+        self.bag_topics = bag_topics
+        self.added: set = set()
+        self.start_ns: Optional[int] = None
+        self.alerts: List[AlertEvent] = []
+        self.decisions = 0
+        self.levels: Dict[str, int] = {}
+        self.written = 0
+
+    def record(self, key: str, msg: Any, time_ns: int) -> None:
+        if self.log is None:
+            return
+        topic = self.topics[key]
+        if topic not in self.added:
+            if key in OUTPUTS:
+                self.log.add_topic(topic, OUTPUTS[key].type_name, OUTPUTS[key].qos)
+            else:
+                rec = self.bag_topics[topic]
+                self.log.add_topic(topic, rec.type_name, rec.offered_qos_profiles or None,
+                                   type_description_hash=rec.type_hash or None)
+            self.added.add(topic)
+        self.log.write(topic, msg, time_ns)
+        self.written += 1
+
+    def start(self, time_ns: int) -> None:
+        self.start_ns = time_ns
+        t = time_ns * 1e-9
+        alert = self.monitor.alert(t)
+        self._alert(alert, time_ns)
+        self.record('resonance_alert', messages.status_message(alert), time_ns)
+        self.record('diagnostics', outputs.diagnostics(self.monitor, t, _stamp(time_ns)),
+                    time_ns)
+
+    def handle(self, update: Update, time_ns: int, from_input: bool) -> None:
+        if update.decision is not None:
+            self.decisions += 1
+            name = update.decision.level.name
+            self.levels[name] = self.levels.get(name, 0) + 1
+        for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
+                                                with_diagnostics=from_input):
+            self.record(key, msg, time_ns)
+        if update.alert is not None:
+            self._alert(update.alert, time_ns)
+
+    def tick(self, time_ns: int) -> None:
+        t = time_ns * 1e-9
+        self.handle(self.monitor.tick(t), time_ns, False)
+        self.record('diagnostics', outputs.diagnostics(self.monitor, t, _stamp(time_ns)),
+                    time_ns)
+
+    def _alert(self, status: Any, time_ns: int) -> None:
+        self.alerts.append(AlertEvent(time_ns, (time_ns - self.start_ns) * 1e-9,
+                                      Level(int(status.level)), status.message))
+
+
+def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:
+    """Open the decision log ``out``: one MCAP file if it ends in ``.mcap``, else a bag dir."""
+    out = Path(out)
+    single = out.suffix == '.mcap'
+    if not single and out.exists() and any(out.iterdir()):
+        raise LogError(f'{out} exists and is not empty; give the replay a new folder or an '
+                       'OUT.mcap file')
+    return DecisionLog(out, flush_period_s=None, custom_data=custom_data, single_file=single)
+
+
+def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: CraneModel,
+           settings: MonitorSettings = MonitorSettings(),
+           out: Union[str, Path, None] = None, *,
+           joint_state_topic: Optional[str] = None, spectrum_topic: Optional[str] = None,
+           namespace: Optional[str] = None, tick_period_s: float = TICK_PERIOD_S,
+           advisor: Any = 'default') -> ReplaySummary:
+    """
+    Replay recorded inputs through the monitor; optionally write the decision log.
+
+    Parameters
+    ----------
+    bags
+        A :class:`Bag`, or MCAP files and bag directories read as one recording.
+    model
+        The crane model.
+    settings
+        Joint names, deadbands, thresholds (the node's parameters).
+    out
+        Decision log to write: ``*.mcap`` one file, otherwise a bag directory;
+        None: decide only.
+    joint_state_topic, spectrum_topic
+        Input topics; default: the ones the node subscribes to, in any namespace.
+    namespace
+        Node namespace of the outputs; default: the inputs' (``/`` if none).
+    tick_period_s
+        Bag time between ticks (the node's ``diagnostics_period_s``), s.
+    advisor
+        The advice function; ``'default'``: the node's.
+
+    Returns
+    -------
+    ReplaySummary
+
+    Raises
+    ------
+    BagError
+        A path that is not a bag.
+    LogError
+        The decision log cannot be written.
+
+    """
+    bag = bags if isinstance(bags, Bag) else Bag(bags)
+    used, skipped = choose_topics(bag.topics, bag.conflicts,
+                                  joint_state_topic=joint_state_topic,
+                                  spectrum_topic=spectrum_topic)
+    ns = namespace if namespace is not None else output_namespace(used)
+    ns = '/' + ns.strip('/') + '/' if ns.strip('/') else '/'
+    names = {role: used.get(role, _absolute(ns + default))
+             for role, (default, _) in ROLES.items()}
+    settings = replace(settings, joint_state_topic=names['joint_states'],
+                       spectrum_topic=names['wave_spectrum'])
+    if advisor == 'default':
+        advisor = advise_sentence
+    monitor = Monitor(model, settings, advisor=advisor)
+    topics = {key: out_.name.replace('~/', ns + 'fc_monitor/') for key, out_ in OUTPUTS.items()}
+    roles = {topic: role for role, topic in used.items()}
+    topics.update({topic: topic for topic in roles})
+    notes: List[str] = []
+    if not used:
+        notes.append("none of the monitor's inputs (" + ', '.join(
+            f'{d} ({t})' for d, t in ROLES.values()) + ') is in the bag: nothing to decide')
+    log = None
+    if out is not None and used:
+        log = open_output(out, {'model': model.name, 'replay_of': ', '.join(
+            p.name for p in bag.paths)})
+    elif out is not None:
+        notes.append(f'no decision log written to {out}')
+    run = _Run(monitor, log, topics, bag.topics)
+    counts: Dict[str, int] = {}
+    rejected: Dict[str, int] = {}
+    undecodable: Dict[str, int] = {}
+    period_ns = int(round(tick_period_s * _NS))
+    if period_ns <= 0:
+        raise ValueError(f'tick_period_s {tick_period_s!r} must be > 0')
+    th = settings.thresholds
+    # without input nothing changes once every age is past its limit and the off-delay
+    # has run: a longer gap between messages (bags of other days) is not ticked through
+    gap_ticks = int((max(th.spectrum_max_age_s, th.configuration_max_age_s) + th.off_delay_s)
+                    / tick_period_s) + 60
+    skipped_ticks = 0
+    next_tick = None
+    start_ns = end_ns = None
+    try:
+        for m in bag.messages():
+            counts[m.topic] = counts.get(m.topic, 0) + 1
+            if end_ns is None:
+                start_ns = end_ns = m.log_time_ns
+            end_ns = max(end_ns, m.log_time_ns)
+            if not used:
+                continue
+            if next_tick is None:
+                run.start(m.log_time_ns)
+                next_tick = m.log_time_ns + period_ns
+            due = (m.log_time_ns - next_tick) // period_ns + 1
+            if due > gap_ticks:
+                for _ in range(gap_ticks):
+                    run.tick(next_tick)
+                    next_tick += period_ns
+                jump = (m.log_time_ns - next_tick) // period_ns
+                skipped_ticks += jump
+                next_tick += jump * period_ns
+            while next_tick <= m.log_time_ns:
+                run.tick(next_tick)
+                next_tick += period_ns
+            role = roles.get(m.topic)
+            if role is None:
+                continue
+            try:
+                msg = deserialize_message(m.data, _CLASSES[role])
+            except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
+                if m.topic not in undecodable:
+                    notes.append(f'{m.topic}: a message does not deserialize as '
+                                 f'{ROLES[role][1]} ({type(err).__name__}); skipped')
+                undecodable[m.topic] = undecodable.get(m.topic, 0) + 1
+                continue
+            run.record(m.topic, m.data, m.log_time_ns)
+            t = m.log_time_ns * 1e-9
+            if role == 'joint_states':
+                update = monitor.on_joint_state(t, msg.name, msg.position)
+            else:
+                update = monitor.on_spectrum(t, messages.layout_dims(msg), msg.data)
+            if update.rejected:
+                rejected[m.topic] = rejected.get(m.topic, 0) + 1
+            run.handle(update, m.log_time_ns, True)
+    finally:
+        if log is not None:
+            log.close()
+    if skipped_ticks:
+        notes.append(f'{skipped_ticks} ticks were left out in gaps of the recording longer '
+                     f'than {gap_ticks} s (nothing changes there without input)')
+    for stop in bag.stops:
+        last = ('' if stop.last_log_time_ns is None else
+                f', last message logged at {stop.last_log_time_ns * 1e-9:.3f} s')
+        notes.append(f'{stop.path.name} is unfinished: read {stop.messages} messages up to '
+                     f'byte {stop.stopped_at_byte} of {stop.file_bytes} ({stop.reason}{last})')
+    return ReplaySummary(
+        bags=tuple(str(p) for p in bag.paths), out=Path(out) if log is not None else None,
+        messages_read=counts, topics_used=dict(used), topics_skipped=tuple(skipped),
+        decisions=run.decisions, decision_levels=run.levels, alerts=tuple(run.alerts),
+        start_ns=start_ns,
+        end_ns=end_ns, inputs_rejected=rejected, undecodable=undecodable,
+        stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes))

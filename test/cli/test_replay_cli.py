@@ -1,0 +1,101 @@
+"""``fc-monitor replay``, ``simulate`` and ``play`` as a person runs them."""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+BAGS = REPO / 'bags'
+REAL_BAGS = REPO.parent / 'shared' / 'reference' / 'real_bags'
+DROPOUT = BAGS / 'sensor_dropout.mcap'
+
+
+def test_replay_json_has_the_documented_keys_and_the_golden_timeline(fc_monitor, tmp_path):
+    out = fc_monitor('replay', DROPOUT, '--out', tmp_path / 'd.mcap', '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    for key in ('messages_read', 'topics_used', 'topics_skipped', 'decisions', 'alerts'):
+        assert key in doc, key
+    assert doc['messages_read'] == {'/crane/joint_states': 851, '/wave_spectrum': 11}
+    assert doc['topics_used'] == ['/crane/joint_states', '/wave_spectrum']
+    assert doc['topics_skipped'] == [] and doc['decisions'] > 0
+    golden = json.loads((BAGS / 'sensor_dropout.expected.json').read_text(encoding='utf-8'))
+    assert doc['alerts'] == golden['alerts']
+    assert all(set(a) == {'t_s', 'level', 'message'} for a in doc['alerts'])
+    assert (tmp_path / 'd.mcap').is_file()
+
+
+def test_replay_prints_the_alert_timeline_and_refuses_to_overwrite(fc_monitor, tmp_path):
+    out = fc_monitor('replay', DROPOUT, '--out', tmp_path / 'd.mcap')
+    assert out.returncode == 0, out.stderr
+    assert 'alert timeline' in out.stdout
+    assert '52.0  STALE  Assessment stale: crane joint states' in out.stdout
+    again = fc_monitor('replay', DROPOUT, '--out', tmp_path / 'd.mcap')
+    assert again.returncode == 2 and 'exists already' in again.stderr
+    assert len(again.stderr.strip().splitlines()) == 1
+    assert fc_monitor('replay', DROPOUT, '--out', tmp_path / 'd.mcap', '--force').returncode == 0
+
+
+def test_a_bag_without_the_inputs_ends_0_and_says_so(fc_monitor):
+    assert REAL_BAGS.is_dir(), f'the real rosbag2 bags are missing ({REAL_BAGS})'
+    out = fc_monitor('replay', REAL_BAGS / 'rosbag2__topics_and_services.mcap')
+    assert out.returncode == 0, out.stderr
+    assert "none of the monitor's inputs" in out.stdout
+    assert 'service events are not an input of the monitor' in out.stdout
+
+
+def test_a_path_that_is_not_a_bag_ends_2_with_one_sentence(fc_monitor, tmp_path):
+    (tmp_path / 'x.txt').write_text('hello', encoding='utf-8')
+    for path in (tmp_path / 'x.txt', tmp_path / 'missing.mcap', tmp_path):
+        out = fc_monitor('replay', path)
+        assert out.returncode == 2, path
+        lines = out.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith('fc-monitor replay: error: '), lines
+        assert 'Traceback' not in out.stderr
+
+
+def test_jobs_replays_each_bag_to_its_own_output(fc_monitor, tmp_path):
+    out = fc_monitor('replay', DROPOUT, REAL_BAGS / 'talker', '--jobs', '2',
+                     '--out', tmp_path / 'fleet', '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert [len(r['alerts']) for r in doc['replays']] == [4, 0]
+    assert (tmp_path / 'fleet' / 'sensor_dropout.mcap').is_file()
+    assert not (tmp_path / 'fleet' / 'talker.mcap').exists()   # nothing decided there
+
+
+def test_simulate_writes_a_bag_and_refuses_a_bad_scenario(fc_monitor, tmp_path):
+    out = fc_monitor('simulate', BAGS / 'sensor_dropout.yaml', '--out', tmp_path / 's.mcap',
+                     '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['messages'] == {'/crane/joint_states': 851, '/wave_spectrum': 11}
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('name: x\nduration_s: 10\n', encoding='utf-8')
+    out = fc_monitor('simulate', bad, '--out', tmp_path / 'b.mcap')
+    assert out.returncode == 2
+    assert out.stderr.strip().endswith("missing key 'slew_deg' (required: name, duration_s, "
+                                       'slew_deg, wire_length_m, seas)')
+
+
+@pytest.mark.timeout(60)
+def test_play_loops_until_interrupted(tmp_path):
+    env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+           'ROS_DOMAIN_ID': str(1 + (int(os.environ.get('ROS_DOMAIN_ID', '30')) + 53) % 100)}
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'fc_monitor.cli.main', 'play', str(DROPOUT), '--rate', '100',
+         '--loop', '--topics', 'wave_spectrum', '--json'],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(6.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 0, stderr
+    doc = json.loads(stdout)
+    assert doc['passes'] >= 2 and list(doc['published']) == ['/wave_spectrum']
+    assert doc['published']['/wave_spectrum'] >= 2 * 11
