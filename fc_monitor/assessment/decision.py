@@ -101,7 +101,9 @@ def assess(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
            spectrum_time_s: Optional[float] = None,
            configuration_time_s: Optional[float] = None,
            settings: MetricSettings = MetricSettings(),
-           advice: Optional[str] = None) -> tuple[Decision, AlarmState]:
+           advice: Optional[str] = None,
+           metrics: Optional[tuple[tuple[ModeMetrics, ...], SpectrumSummary]] = None
+           ) -> tuple[Decision, AlarmState]:
     """
     Assess the modes of one crane configuration against a wave spectrum.
 
@@ -132,6 +134,9 @@ def assess(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
         Band width and barge breadth of the metrics.
     advice : str, optional
         Advice text to carry and, for WARN and ERROR, to end the message with.
+    metrics : (tuple of ModeMetrics, SpectrumSummary), optional
+        :func:`assessment_metrics` of these modes and this spectrum, when the caller
+        kept them: only time has moved (a tick), so the metrics are the same.
 
     Returns
     -------
@@ -151,8 +156,9 @@ def assess(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
             raise AssessmentError(f'assess: {name} must be finite, got {value!r}')
     if wire_length_m < 0.0:
         raise AssessmentError(f'assess: wire_length_m must be >= 0, got {wire_length_m!r} m')
-    modes = mode_metrics(omega_rad_s, zeta, labels, spectrum, settings)
-    summary = summarize(spectrum)
+    if metrics is None:
+        metrics = assessment_metrics(omega_rad_s, zeta, labels, spectrum, settings)
+    modes, summary = metrics
     amplification = np.array([mode.effective_amplification for mode in modes])
     band_energy = np.array([mode.effective_band_energy_fraction for mode in modes])
     rising = mode_levels(amplification, band_energy, summary.hs_m, thresholds)
@@ -177,6 +183,26 @@ def assess(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
         message='', advice=None, stale_inputs=stale, key_values=(),
         holding_level=Level(int(holding.max())), off_delay_s=float(thresholds.off_delay_s))
     return with_advice(decision, advice, thresholds), new_state
+
+
+def assessment_metrics(omega_rad_s: ArrayLike, zeta: ArrayLike, labels: Sequence[str],
+                       spectrum: WaveSpectrum, settings: MetricSettings = MetricSettings()
+                       ) -> tuple[tuple[ModeMetrics, ...], SpectrumSummary]:
+    """
+    Compute the per-mode metrics and the spectrum summary that :func:`assess` uses.
+
+    Parameters
+    ----------
+    omega_rad_s, zeta, labels, spectrum, settings
+        As for :func:`assess`.
+
+    Returns
+    -------
+    (tuple of ModeMetrics, SpectrumSummary)
+        They depend on the modes and the sea only, not on time or thresholds.
+
+    """
+    return mode_metrics(omega_rad_s, zeta, labels, spectrum, settings), summarize(spectrum)
 
 
 def with_advice(decision: Decision, advice: Optional[str],

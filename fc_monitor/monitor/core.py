@@ -15,7 +15,7 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 from fc_monitor.assessment import (AlarmState, AlarmThresholds, assess, Decision, Level,
                                    WaveSpectrum, with_advice)
 from fc_monitor.assessment.alarm import _seconds
-from fc_monitor.assessment.decision import is_clearing
+from fc_monitor.assessment.decision import assessment_metrics, is_clearing
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
 from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
@@ -132,6 +132,8 @@ class Monitor:
         self._advice_key: Optional[tuple] = None
         self._advice: Optional[str] = None
         self._advice_time_s = 0.0
+        self._metrics_key: Optional[tuple] = None
+        self._metrics = None
 
     # -- inputs ---------------------------------------------------------------------
 
@@ -231,13 +233,19 @@ class Monitor:
         if self.modes is None or self.spectrum is None:
             return Update(time_s, modes=modes)
         m, t = self.modes, self.settings.thresholds
+        omega, zeta, labels = ([x.omega_rad_s for x in m.modes], [x.zeta for x in m.modes],
+                               [x.label for x in m.modes])
         try:
+            # the metrics depend on the modes and the sea only: a tick reuses them
+            key = (self.recomputes, self._spectra.received)
+            if key != self._metrics_key:
+                self._metrics = assessment_metrics(omega, zeta, labels, self.spectrum)
+                self._metrics_key = key
             decision, alarm = assess(
-                [x.omega_rad_s for x in m.modes], [x.zeta for x in m.modes],
-                [x.label for x in m.modes], self.spectrum, t, self._alarm, time_s,
+                omega, zeta, labels, self.spectrum, t, self._alarm, time_s,
                 slew_deg=m.slew_deg, wire_length_m=m.wire_length_m,
                 spectrum_time_s=self._spectra.last_time_s,
-                configuration_time_s=self._joints.last_time_s)
+                configuration_time_s=self._joints.last_time_s, metrics=self._metrics)
         except FcMonitorError as err:           # e.g. a time that is not finite
             self.model_error = f'assessment failed: {err}'
             return Update(time_s, modes=modes)

@@ -148,3 +148,21 @@ def test_advice_is_asked_for_warn_and_error_but_not_while_clearing(paper_model):
     clearing = monitor.on_spectrum(2.5, *spectrum_fields(CALM))
     assert clearing.alert.message.startswith('Clearing')
     assert 'slew to anywhere' not in clearing.alert.message
+
+
+def test_a_tick_reuses_the_metrics_and_decides_as_a_fresh_assessment(monitor):
+    from fc_monitor.assessment import assess
+    monitor.on_joint_state(0.0, *joints(180.0))
+    monitor.on_spectrum(0.0, *spectrum_fields(SWELL))
+    ticked = monitor.tick(0.8).decision
+    m = monitor.modes
+    fresh, _ = assess([x.omega_rad_s for x in m.modes], [x.zeta for x in m.modes],
+                      [x.label for x in m.modes], monitor.spectrum,
+                      monitor.settings.thresholds, None, 0.8, slew_deg=m.slew_deg,
+                      wire_length_m=m.wire_length_m, spectrum_time_s=0.0,
+                      configuration_time_s=0.0)
+    assert ticked.modes == fresh.modes and ticked.spectrum == fresh.spectrum
+    assert ticked.level == fresh.level and ticked.message == fresh.message
+    # a new spectrum is assessed with new metrics
+    calm = monitor.on_spectrum(1.0, *spectrum_fields(CALM)).decision
+    assert calm.spectrum.hs_m == pytest.approx(0.1, rel=0.02)
