@@ -17,6 +17,10 @@ from fc_monitor.errors import InputError, SpectrumError
 import numpy as np
 
 
+#: A crane has a few joints; a message with more is not from a crane (and is not read).
+MAX_JOINTS = 256
+
+
 @dataclass(frozen=True)
 class JointReading:
     """The crane configuration read from one joint-state message."""
@@ -47,12 +51,16 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
     Raises
     ------
     InputError
-        An empty message, names and positions of different lengths, no slew
-        joint, or a position that is not a finite number.
+        An empty message, more than :data:`MAX_JOINTS` joints, names and positions
+        of different lengths, no slew joint, or a position that is not a finite
+        number.
 
     """
     if len(names) == 0 and len(positions) == 0:
         raise InputError('empty joint-state message (no names, no positions)')
+    if len(names) > MAX_JOINTS:
+        raise InputError(f'joint-state message has {len(names)} joints, more than the '
+                         f'{MAX_JOINTS} a crane has')
     if len(names) != len(positions):
         raise InputError(f'joint-state message has {len(names)} names but {len(positions)} '
                          f'positions')
