@@ -24,8 +24,13 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 test: venv
 	$(BIN)/python -m pytest
 
-# the live demo: the node, a played scenario on loopback DDS, its alerts; about 45 s
+# the paper's two boom positions (its Tables 1 and 2), then the live demo: the node, a
+# played scenario on loopback DDS, its alerts; about a minute
 run: venv
+	$(BIN)/fc-monitor modes --slew 180
+	@echo
+	$(BIN)/fc-monitor modes --slew 90
+	@echo
 	$(BIN)/fc-monitor demo
 
 bench: venv
