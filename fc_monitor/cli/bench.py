@@ -22,11 +22,28 @@ def add_parser(sub: Any) -> None:
                    help='instead: bag replay throughput against mcap_ros2.reader and its '
                         'memory on a 1 h and a 10 h bag (several minutes; --quick: 6 min and '
                         '1 h bags)')
+    p.add_argument('--soak', action='store_true',
+                   help='instead: soak of the live node, JointState at 200 Hz and a wave '
+                        'spectrum every 5 s for 10 min, reported per minute (--quick: 30 s, '
+                        'per 5 s), with pass criteria on memory and latency trends')
+    p.add_argument('--faults', action='store_true',
+                   help='instead: kill -9 of the logging node at 20 random moments, what each '
+                        'recovered log holds (2 to 3 min)')
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run and print."""
+    if args.soak:
+        from fc_monitor.benchmarks import soak as soak_bench
+        figures = soak_bench.run(quick=args.quick)
+        print_json(figures) if args.json else print(soak_bench.format_report(figures))
+        return 0
+    if args.faults:
+        from fc_monitor.benchmarks import faults as faults_bench
+        figures = faults_bench.run()
+        print_json(figures) if args.json else print(faults_bench.format_report(figures))
+        return 0
     if args.replay:
         from fc_monitor.benchmarks import replay as replay_bench
         figures = replay_bench.run(quick=args.quick)

@@ -34,3 +34,17 @@ def test_quick_node_bench_reports_latencies(fc_monitor):
             assert figures['p99_ms'] >= figures['p50_ms'] > 0
             assert figures['rss_mib'] > 0
     assert doc['p99_overhead_ms'] == doc['p99_overhead_ms']                 # not NaN
+
+
+@pytest.mark.timeout(180)
+def test_quick_soak_bench_reports_per_window_figures_and_a_verdict(fc_monitor):
+    out = fc_monitor('bench', '--soak', '--quick', '--json', timeout=170)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['quick'] is True and len(doc['windows']) == 6
+    for w in doc['windows']:
+        assert w['joint_states'] > 0 and w['frequencies'] > 0 and w['matched'] > 0
+        assert w['p99_ms'] >= w['p50_ms'] > 0
+        assert w['rss_mib'] > 0 and w['cpu_share'] > 0 and w['decisions'] > 0
+    assert doc['totals']['spectra'] > 0 and doc['totals']['alerts'] > 0
+    assert isinstance(doc['pass'], bool) and doc['reasons']

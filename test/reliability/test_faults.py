@@ -9,79 +9,41 @@ with the reason and alerts go on; (c) the spectrum source stops and restarts: ST
 then recovery without a restart; (d) the slew jumps 180 deg between two messages:
 one recompute, the frequencies of the new configuration.
 
-The fast version kills the node 5 times; ``FC_MONITOR_LONG_FAULTS=1`` kills it 20
-times (``FC_MONITOR_LONG_FAULTS=1 .venv/bin/python -m pytest test/reliability/test_faults.py``).
+The fast version kills the node 5 times; ``fc-monitor bench --faults`` kills it 20 times
+and reports the figures (``FC_MONITOR_LONG_FAULTS=1`` makes this test kill it 20 times).
 """
 
 import math
 import os
 import random
-import signal
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap, WaveSpectrum
-from fc_monitor.log import recover
+from fc_monitor.benchmarks import faults
 from fc_monitor.model import Configuration, load_model, solve
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
-from sensor_msgs.msg import JointState
 
 KILLS = 20 if os.environ.get('FC_MONITOR_LONG_FAULTS') else 5
 SWELL = jonswap(2.0, 2 * math.pi / 0.3418, 3.3)          # on the slow pendulum: ERROR
 CALM = jonswap(0.1, 6.0, 3.3)                             # below min_hs_m: OK
 
 
-def _decoded(path):
-    with open(path, 'rb') as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        return [(c.topic, m.log_time, msg) for _, c, m, msg in reader.iter_decoded_messages()]
-
-
-def _level(value):
-    return value[0] if isinstance(value, bytes) else int(value)
-
-
 @pytest.mark.timeout(60 + 30 * KILLS)
-def test_kill_9_at_random_moments_loses_nothing_older_than_a_second(node_graph, tmp_path):
+def test_kill_9_at_random_moments_loses_nothing_older_than_a_second(tmp_path):
+    # the logic is shared with ``fc-monitor bench --faults`` (20 kills, with figures)
     rng = random.Random(8)
+    domain = 1 + (int(os.environ.get('ROS_DOMAIN_ID', '30')) + 3) % 100
     figures = []
     for k in range(KILLS):
-        folder = tmp_path / f'kill{k}'
-        node, peer = node_graph(folder=folder)
-        sent = []                                   # (wall time published, slew rad)
-        counter = iter(range(10**6))
-
-        def publish():
-            i = next(counter)
-            # each one distinct, all within the slew deadband: the node logs them at the
-            # rate they come instead of recomputing (and advising) on each
-            slew = math.pi + 1e-6 * i
-            peer.joints.publish(JointState(name=['slew', 'hoist'], position=[slew, 12.837],
-                                           velocity=[0.0, 0.0], effort=[0.0, 0.0]))
-            sent.append((time.time(), slew))
-            if i % 5 == 0:
-                peer.spectrum(SWELL)
-        # logging for real: the node has taken a joint state and a spectrum
-        assert peer.spin_until(lambda: peer.frequencies and peer.alerts[-1].level ==
-                               DiagnosticStatus.ERROR, publish=publish), node.output()
-        del sent[:]                 # what went before the subscription matched may be lost
-        peer.spin_for(rng.uniform(1.2, 4.0), publish=publish)
-        killed_at = time.time()
-        node.process.send_signal(signal.SIGKILL)
-        node.process.wait(10)
-        files = sorted((folder / 'ros_home' / 'fc_monitor').glob('*/*.mcap'))
-        assert files, f'kill {k}: no log file'
-        result = recover(files[-1], folder / 'recovered.mcap')
-        logged = {round(msg.position[0], 12) for topic, _, msg in _decoded(result.output)
-                  if topic.endswith('crane/joint_states')}
-        old = [slew for t, slew in sent if t < killed_at - 1.0]
-        missing = [slew for slew in old if round(slew, 12) not in logged]
-        assert not missing, (f'kill {k}: {len(missing)} of {len(old)} joint states older '
-                             f'than 1 s before the kill are not in the recovered log')
-        figures.append((len(old), len(logged), result.message_count))
+        r = faults.kill_once(tmp_path / f'kill{k}', domain, f'/t{os.getpid()}_kill{k}',
+                             rng.uniform(1.2, 4.0))
+        assert r['readable'], f'kill {k}: {r["error"]}'
+        assert r['old'] > 0, f'kill {k}: nothing published'
+        assert r['missing'] == 0, (f'kill {k}: {r["missing"]} of {r["old"]} joint states older '
+                                   f'than 1 s before the kill are not in the recovered log')
+        figures.append((r['old'], r['logged'], r['recovered_messages']))
     print(f'{KILLS} kills: joint states older than 1 s / logged / all messages recovered: '
           f'{figures}')
 

@@ -1,0 +1,305 @@
+"""
+Soak benchmark of the live node: 10 minutes at a crane's rate, reported per minute.
+
+Three processes on loopback DDS, as in :mod:`fc_monitor.benchmarks.node`: this one
+publishes ``crane/joint_states`` at 200 Hz (the slew turning slowly, 2 deg/s, so that
+one joint state in fifty moves it beyond the 0.5 deg deadband and is a recompute) and a
+wave spectrum every 5 s (a sea that is calm, moderate or a swell on the load's
+pendulum, so that the alert is OK, WARN or ERROR part of the time and the advisor
+runs); the node under test logs as on board; a receiver process records when each
+``natural_frequencies`` and ``resonance_alert`` arrives, and the node's own count of
+recomputes from ``/diagnostics``. Per window (a minute; 5 s with ``quick``): latency
+p50 and p99 (joint state published -> frequencies received, matched by value as
+:mod:`fc_monitor.benchmarks.node` does), the node's resident memory and CPU share
+(from ``/proc``), the outputs and decisions. The pass criteria are about trends (no
+growth of memory or latency), not about speed.
+"""
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List
+
+from fc_monitor.benchmarks.node import _proc_stats
+import numpy as np
+
+RATE_HZ = 200.0
+#: slew per joint state: 2 deg/s at 200 Hz, a recompute every 50 messages (0.5 deg deadband)
+STEP_DEG = 0.01
+SLEW_RANGE_DEG = 170.0
+WIRE_M = 12.837
+SPECTRUM_PERIOD_S = 5.0
+#: the sea, one spectrum every 5 s, round and round: (Hs m, Tp s). The swell's peak is on
+#: the slow pendulum of the load at the benchmark's wire length (ERROR), the moderate sea
+#: is beside it (WARN). The order makes every minute (two rounds) and the first and last
+#: thirds of the quick run (two spectra each) the same sea, so that their figures compare
+CALM, MODERATE, SWELL = (0.1, 6.0), (1.0, 2 * math.pi / 0.3418 * 0.8), (2.0, 2 * math.pi / 0.3418)
+SEA = (CALM, SWELL, MODERATE, SWELL, CALM, SWELL)
+#: memory may grow this much from the first window after warm-up to the last
+MEMORY_TOLERANCE = (0.10, 5.0)                # (fraction, MiB)
+#: p99 may grow this much from the first third of the windows to the last
+P99_FACTOR, P99_CEILING_MS = 2.0, 20.0
+
+RECEIVER = """
+import sys, time, rclpy
+from rclpy.node import Node
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.qos import QoSProfile
+from std_msgs.msg import Float64MultiArray
+from fc_monitor.ros.outputs import LATCHED
+rclpy.init()
+n = Node('soak_receiver')
+out = []
+n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
+                      lambda m: out.append(f'F {time.time()!r} {m.data[0]!r}'), LATCHED)
+def level(m):
+    return m.level[0] if isinstance(m.level, bytes) else int(m.level)
+n.create_subscription(DiagnosticStatus, '/fc_monitor/resonance_alert',
+                      lambda m: out.append(f'A {time.time()!r} {level(m)}'), LATCHED)
+def diagnostics(m):
+    for s in m.status:
+        if s.name == 'fc_monitor: model':
+            for v in s.values:
+                if v.key == 'recomputes':
+                    out.append(f'D {time.time()!r} {v.value}')
+n.create_subscription(DiagnosticArray, '/diagnostics', diagnostics, QoSProfile(depth=50))
+end = time.time() + float(sys.argv[1])
+while time.time() < end:
+    rclpy.spin_once(n, timeout_sec=0.05)
+sys.stdout.write('\\n'.join(out))
+"""
+
+LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+
+
+def _keys(slews_deg: np.ndarray) -> Dict[float, int]:
+    """Map the first natural frequency of an output to the slew that caused it."""
+    from fc_monitor.model import geometry, load_model, solve_batch
+    model = load_model()
+    batch = solve_batch(model, geometry(model, slews_deg, np.full(slews_deg.shape, WIRE_M)))
+    return {w: i for i, w in enumerate(batch.omega_rad_s[:, 0].tolist())}
+
+
+def _spectrum_message(hs_m: float, tp_s: float):
+    from fc_monitor.assessment import jonswap
+    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+    s = jonswap(hs_m, tp_s, 3.3)
+    n = len(s.omega_rad_s)
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label='omega_rad_s;S_m2s_rad', size=2, stride=2 * n),
+                      MultiArrayDimension(label='bin', size=n, stride=n)]
+    msg.data = [float(x) for x in s.omega_rad_s] + [float(x) for x in s.s_m2s_rad]
+    return msg
+
+
+def _match(sent: List[tuple], received: List[tuple]) -> List[tuple]:
+    """Return (publish time, latency) of each output matched to its joint state."""
+    matched = []
+    j = 0
+    for t_recv, i in received:
+        if i is None:
+            continue
+        k = j
+        while k < len(sent) and sent[k][1] != i:
+            k += 1
+        if k < len(sent):
+            matched.append((sent[k][0], t_recv - sent[k][0]))
+            j = k + 1
+    return matched
+
+
+def run(quick: bool = False, domain_id: int = None) -> dict:
+    """
+    Soak the node: 10 minutes (``quick``: 30 s); return the figures per window.
+
+    Parameters
+    ----------
+    quick : bool
+        30 s in windows of 5 s instead of 10 minutes in windows of a minute.
+    domain_id : int or None
+        DDS domain of the three processes (None: one picked from the process id).
+
+    """
+    duration_s, window_s = (30.0, 5.0) if quick else (600.0, 60.0)
+    if domain_id is None:
+        domain_id = 10 + os.getpid() % 40
+    slews_deg = np.arange(0.0, SLEW_RANGE_DEG, STEP_DEG)
+    seas = [_spectrum_message(hs, tp) for hs, tp in SEA]
+    import rclpy
+    from rclpy.context import Context
+    from sensor_msgs.msg import JointState
+
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
+           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    n_windows = int(round(duration_s / window_s))
+    samples = []                                  # (time, cpu s, rss MiB) at window edges
+    sent: List[tuple] = []                        # (time published, slew index)
+    spectra_sent: List[float] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args', '-p',
+               f'log_dir:={tmp}', '--log-level', 'warn']
+        server = subprocess.Popen(cmd, env=env)
+        receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 10.0)],
+                                    env=env, stdout=subprocess.PIPE, text=True)
+        context = Context()
+        rclpy.init(context=context, domain_id=domain_id)
+        try:
+            peer = rclpy.create_node('soak_crane', context=context)
+            joints = peer.create_publisher(JointState, 'crane/joint_states', 10)
+            spectra = peer.create_publisher(type(seas[0]), 'wave_spectrum', 10)
+            deadline = time.time() + 20.0
+            while joints.get_subscription_count() < 1 or spectra.get_subscription_count() < 1:
+                if time.time() > deadline:
+                    raise RuntimeError('the node did not subscribe')
+                time.sleep(0.05)
+            time.sleep(2.0)                   # the receiver has discovered the node too
+            start = time.time()
+            samples.append((start, *_proc_stats(server.pid)))
+            n = int(duration_s * RATE_HZ)
+            next_spectrum, sea, window = start, 0, 1
+            for k in range(n):
+                wait = start + k / RATE_HZ - time.time()
+                if wait > 0:
+                    time.sleep(wait)
+                t = time.time()
+                if t >= start + window * window_s:
+                    samples.append((t, *_proc_stats(server.pid)))
+                    window += 1
+                if t >= next_spectrum:
+                    spectra.publish(seas[sea % len(seas)])
+                    spectra_sent.append(t)
+                    sea += 1
+                    next_spectrum += SPECTRUM_PERIOD_S
+                i = k % len(slews_deg)
+                t = time.time()
+                joints.publish(JointState(name=['slew', 'hoist'],
+                                          position=[math.radians(slews_deg[i]), WIRE_M]))
+                sent.append((t, i))
+            t = time.time()
+            samples.append((t, *_proc_stats(server.pid)))
+            time.sleep(1.0)
+        finally:
+            rclpy.shutdown(context=context)
+        out, _ = receiver.communicate(timeout=duration_s + 40.0)
+        server.send_signal(2)
+        try:
+            server.wait(20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+    keys = _keys(slews_deg)
+    frequencies, alerts, recomputes = [], [], []
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) != 3:
+            continue
+        if parts[0] == 'F':
+            frequencies.append((float(parts[1]), keys.get(float(parts[2]))))
+        elif parts[0] == 'A':
+            alerts.append((float(parts[1]), int(parts[2])))
+        elif parts[0] == 'D':
+            recomputes.append((float(parts[1]), int(parts[2])))
+    matched = _match(sent, frequencies)
+    return _report(quick, window_s, n_windows, start, samples, sent, spectra_sent,
+                   frequencies, matched, alerts, recomputes)
+
+
+def _count(times, t0: float, t1: float) -> int:
+    return sum(1 for t in times if t0 <= t < t1)
+
+
+def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, frequencies,
+            matched, alerts, recomputes) -> dict:
+    windows = []
+    for w in range(n_windows):
+        t0, t1 = start + w * window_s, start + (w + 1) * window_s
+        lat = np.array([d for t, d in matched if t0 <= t < t1])
+        edge0, edge1 = samples[min(w, len(samples) - 1)], samples[min(w + 1, len(samples) - 1)]
+        before = [c for t, c in recomputes if t < t0]
+        upto = [c for t, c in recomputes if t < t1]
+        windows.append({
+            'window': w, 'start_s': w * window_s, 'joint_states': _count(
+                (t for t, _ in sent), t0, t1),
+            'spectra': _count(spectra_sent, t0, t1),
+            'frequencies': _count((t for t, _ in frequencies), t0, t1),
+            'matched': int(lat.size),
+            'alerts': _count((t for t, _ in alerts), t0, t1),
+            'alert_levels': sorted({LEVELS.get(v, str(v)) for t, v in alerts if t0 <= t < t1}),
+            # decisions: an assessment on each recompute and on each spectrum
+            'recomputes': (upto[-1] - before[-1]) if before and upto else None,
+            'p50_ms': float(np.percentile(lat, 50) * 1e3) if lat.size else float('nan'),
+            'p99_ms': float(np.percentile(lat, 99) * 1e3) if lat.size else float('nan'),
+            'rss_mib': edge1[2],
+            'cpu_share': (edge1[1] - edge0[1]) / max(edge1[0] - edge0[0], 1e-9),
+        })
+    end = start + n_windows * window_s
+    in_run = [v for t, v in alerts if start <= t < end]
+    for w in windows:
+        w['decisions'] = (w['recomputes'] or 0) + w['spectra']
+    return {'quick': quick, 'window_s': window_s, 'rate_hz': RATE_HZ, 'step_deg': STEP_DEG,
+            'spectrum_period_s': SPECTRUM_PERIOD_S, 'windows': windows,
+            'totals': {'joint_states': len(sent), 'spectra': len(spectra_sent),
+                       'frequencies': len(frequencies), 'matched': len(matched),
+                       'alerts': sum(w['alerts'] for w in windows),
+                       'alert_levels': {LEVELS.get(v, str(v)): in_run.count(v)
+                                        for v in sorted(set(in_run))}},
+            **_verdict(windows)}
+
+
+def _verdict(windows: List[dict]) -> dict:
+    """Apply the pass criteria: no upward trend in memory or in p99 latency."""
+    reasons, ok = [], True
+    if len(windows) < 3:
+        return {'pass': False, 'reasons': ['fewer than three windows']}
+    first, last = windows[1], windows[-1]          # the first window is the warm-up
+    fraction, mib = MEMORY_TOLERANCE
+    limit = first['rss_mib'] * (1 + fraction) + mib
+    good = last['rss_mib'] <= limit
+    ok &= good
+    reasons.append(f'memory: last window {last["rss_mib"]:.1f} MiB, first after warm-up '
+                   f'{first["rss_mib"]:.1f} MiB, limit {limit:.1f} MiB: '
+                   + ('no growth' if good else 'GROWS'))
+    third = max(len(windows) // 3, 1)
+    p99 = [w['p99_ms'] for w in windows]
+    head = float(np.nanmedian(p99[:third])) if any(x == x for x in p99[:third]) else math.nan
+    tail = float(np.nanmedian(p99[-third:])) if any(x == x for x in p99[-third:]) else math.nan
+    good = tail == tail and (tail <= P99_FACTOR * head or tail < P99_CEILING_MS)
+    ok &= good
+    reasons.append(f'p99 latency: median of the last third {tail:.2f} ms, of the first '
+                   f'third {head:.2f} ms (limit {P99_FACTOR:g} x, or under '
+                   f'{P99_CEILING_MS:g} ms): ' + ('no growth' if good else 'GROWS'))
+    if not all(w['matched'] > 0 for w in windows):
+        ok = False
+        reasons.append('a window without any matched output')
+    return {'pass': bool(ok), 'reasons': reasons,
+            'p99_first_third_ms': head, 'p99_last_third_ms': tail}
+
+
+def format_report(r: dict) -> str:
+    """Format the soak figures for people."""
+    unit = 's' if r['quick'] else 'min'
+    scale = 1.0 if r['quick'] else 60.0
+    tot = r['totals']
+    lines = [f'soak of the live node: JointState at {r["rate_hz"]:g} Hz (slew '
+             f'{r["step_deg"] * r["rate_hz"]:g} deg/s), a wave spectrum every '
+             f'{r["spectrum_period_s"]:g} s, windows of {r["window_s"]:g} s',
+             f'  {"window":>7} {"p50 ms":>7} {"p99 ms":>7} {"rss MiB":>8} {"cpu %":>6} '
+             f'{"joints":>7} {"freqs":>6} {"alerts":>6} {"decisions":>9}  levels']
+    for w in r['windows']:
+        lines.append(f'  {w["start_s"] / scale:>5g}{unit:<2} {w["p50_ms"]:7.2f} '
+                     f'{w["p99_ms"]:7.2f} {w["rss_mib"]:8.1f} {w["cpu_share"] * 100:6.0f} '
+                     f'{w["joint_states"]:7d} {w["frequencies"]:6d} {w["alerts"]:6d} '
+                     f'{w["decisions"]:9d}  {",".join(w["alert_levels"])}')
+    lines.append(f'  total: {tot["joint_states"]} joint states, {tot["spectra"]} spectra, '
+                 f'{tot["frequencies"]} frequencies ({tot["matched"]} matched), '
+                 f'{tot["alerts"]} alerts {tot["alert_levels"]}')
+    lines += ['  ' + reason for reason in r['reasons']]
+    lines.append(f'  pass: {r["pass"]}')
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    print(format_report(run(quick='--quick' in sys.argv)))
+    sys.exit(0)
