@@ -85,14 +85,9 @@ def _keys(slews_deg: np.ndarray) -> Dict[float, int]:
 
 def _spectrum_message(hs_m: float, tp_s: float):
     from fc_monitor.assessment import jonswap
-    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+    from fc_monitor.ros.messages import spectrum_message
     s = jonswap(hs_m, tp_s, 3.3)
-    n = len(s.omega_rad_s)
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='omega_rad_s;S_m2s_rad', size=2, stride=2 * n),
-                      MultiArrayDimension(label='bin', size=n, stride=n)]
-    msg.data = [float(x) for x in s.omega_rad_s] + [float(x) for x in s.s_m2s_rad]
-    return msg
+    return spectrum_message(s.omega_rad_s, s.s_m2s_rad)
 
 
 def _match(sent: List[tuple], received: List[tuple]) -> List[tuple]:

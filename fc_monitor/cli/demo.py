@@ -66,11 +66,12 @@ def run(args: argparse.Namespace) -> int:
 def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     """Publish the scenario in real time and print the node's alerts as they come."""
     from diagnostic_msgs.msg import DiagnosticStatus
+    from fc_monitor.ros.messages import spectrum_message
     from fc_monitor.ros.outputs import INPUTS, LATCHED
     from fc_monitor.scenario import scenario_messages
     import rclpy
     from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+    from std_msgs.msg import Float64MultiArray
 
     rclpy.init()
     peer = rclpy.create_node('fc_monitor_demo')
@@ -106,11 +107,7 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
                                           position=list(message.values)))
             else:
                 n = message.bins
-                msg = Float64MultiArray(data=list(message.values))
-                msg.layout.dim = [MultiArrayDimension(label='omega_rad_s;S_m2s_rad', size=2,
-                                                      stride=2 * n),
-                                  MultiArrayDimension(label='bin', size=n, stride=n)]
-                spectra.publish(msg)
+                spectra.publish(spectrum_message(message.values[:n], message.values[n:]))
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
             rclpy.spin_once(peer, timeout_sec=0.1)

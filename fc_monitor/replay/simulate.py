@@ -14,15 +14,15 @@ from pathlib import Path
 from typing import Dict, Iterator, Union
 
 from builtin_interfaces.msg import Time
-from fc_monitor.assessment import LAYOUT_OMEGA
 from fc_monitor.errors import LogError
 from fc_monitor.replay.driver import open_output
 from fc_monitor.replay.scenario_file import DEFAULT_START_UTC, scenario_from_dict
+from fc_monitor.ros import messages
 from fc_monitor.ros.outputs import INPUTS
 from fc_monitor.scenario import Scenario, scenario_messages, TimedMessage
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 
 #: what a crane driver's publisher offers: rclpy's default (reliable, keep last 10)
 JOINT_STATE_QOS = QoSProfile(depth=10)
@@ -60,12 +60,7 @@ def joint_state_message(m: TimedMessage, stamp_ns: int) -> JointState:
 
 def spectrum_message(m: TimedMessage) -> Float64MultiArray:
     """Return the documented ``Float64MultiArray`` of a scenario spectrum (rad/s layout)."""
-    n = m.bins
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label=LAYOUT_OMEGA, size=2, stride=2 * n),
-                      MultiArrayDimension(label='bin', size=n, stride=n)]
-    msg.data = [float(v) for v in m.values]
-    return msg
+    return messages.spectrum_message(m.values[:m.bins], m.values[m.bins:])
 
 
 def bag_messages(scenario: Scenario) -> Iterator[tuple]:

@@ -3,6 +3,7 @@
 from typing import Iterable, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fc_monitor.assessment.spectrum import LAYOUT_OMEGA
 from fc_monitor.model import ModalResult
 from fc_monitor.monitor.core import Status
 import numpy as np
@@ -47,6 +48,17 @@ def diagnostics_message(statuses: Iterable[Status], stamp) -> DiagnosticArray:
     """Return a ``DiagnosticArray`` of ``statuses`` stamped ``stamp``."""
     msg = DiagnosticArray(status=[status_message(s) for s in statuses])
     msg.header.stamp = stamp
+    return msg
+
+
+def spectrum_message(omega_rad_s: Sequence[float],
+                     s_m2s_rad: Sequence[float]) -> Float64MultiArray:
+    """Return a ``wave_spectrum`` message: N frequencies then N densities, rad/s layout."""
+    n = len(omega_rad_s)
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=LAYOUT_OMEGA, size=2, stride=2 * n),
+                      MultiArrayDimension(label='bin', size=n, stride=n)]
+    msg.data = [float(x) for x in omega_rad_s] + [float(x) for x in s_m2s_rad]
     return msg
 
 
