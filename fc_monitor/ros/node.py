@@ -294,6 +294,11 @@ def main(args: Optional[List[str]] = None) -> int:
     except FcMonitorError as err:
         print(f'fc_monitor: error: {err}', file=sys.stderr)
         return 2
+    except Exception:
+        if rclpy.ok():
+            raise                   # a real failure while running
+        # a callback cut short by the shutdown (SIGINT/SIGTERM arrived during it):
+        # publishing on a context that has just been shut down raises; a clean stop
     finally:
         if node is not None:
             node.close_log()

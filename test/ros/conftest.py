@@ -130,17 +130,18 @@ class NodeProcess:
                 '-r', f'__ns:={namespace}']
         for key, value in parameters.items():
             args += ['-p', f'{key}:={value}']
-        self.log = open(tmp_path / 'node.log', 'w+', encoding='utf-8')
+        self.log_path = tmp_path / f'node_{namespace.strip("/")}.log'
+        self.log = open(self.log_path, 'w', encoding='utf-8')
         env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1',
                'ROS_HOME': str(tmp_path / 'ros_home')}
         self.process = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT,
                                         env=env)
 
     def output(self) -> str:
-        """Return what the node printed so far."""
-        self.log.flush()
-        self.log.seek(0)
-        return self.log.read()
+        """Return what the node printed so far (also after :meth:`stop`)."""
+        if not self.log.closed:
+            self.log.flush()
+        return self.log_path.read_text(encoding='utf-8')
 
     def stop(self, sig=signal.SIGINT, timeout_s: float = 15.0) -> int:
         """Stop the node with ``sig``; return its exit code."""
@@ -152,6 +153,9 @@ class NodeProcess:
                 self.process.kill()
                 self.process.wait()
         self.log.close()
+        if self.process.returncode != 0:          # say how it ended, for the assertion
+            with open(self.log_path, 'a', encoding='utf-8') as f:
+                f.write(f'\n[test] exit code {self.process.returncode} after {sig!r}\n')
         return self.process.returncode
 
 
