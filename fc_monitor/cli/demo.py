@@ -66,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
 def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     """Publish the scenario in real time and print the node's alerts as they come."""
     from diagnostic_msgs.msg import DiagnosticStatus
+    from fc_monitor.errors import FcMonitorError
     from fc_monitor.ros.messages import spectrum_message
     from fc_monitor.ros.outputs import INPUTS, LATCHED
     from fc_monitor.scenario import scenario_messages
@@ -78,7 +79,10 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     start: Optional[float] = None
     state = {'slew': None}
 
+    seen = []
+
     def on_alert(msg: DiagnosticStatus) -> None:
+        seen.append(msg)
         t = 0.0 if start is None else (time.monotonic() - start) * rate
         level = ('OK', 'WARN', 'ERROR', 'STALE')[msg.level[0]]
         slew = '    -' if state['slew'] is None else f'{state["slew"]:5.1f}'
@@ -90,9 +94,11 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     spectra = peer.create_publisher(Float64MultiArray, INPUTS['wave_spectrum'].name, 10)
     try:
         deadline = time.monotonic() + 30.0
-        while peer.count_subscribers(INPUTS['joint_states'].name) == 0:
+        # start once the node listens and its first (latched) alert has arrived here
+        while (peer.count_subscribers(INPUTS['joint_states'].name) == 0
+               or peer.count_subscribers(INPUTS['wave_spectrum'].name) == 0 or not seen):
             if node.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError('the fc_monitor node did not start')
+                raise FcMonitorError('the fc_monitor node did not start within 30 s')
             rclpy.spin_once(peer, timeout_sec=0.1)
         start = time.monotonic()
         for message in scenario_messages(scenario):
