@@ -222,11 +222,11 @@ def stale_inputs(time_s: float, spectrum_time_s: float, configuration_time_s: fl
              thresholds.configuration_max_age_s)):
         age_s = time_s - input_time_s
         if age_s > limit_s:
-            reasons.append(f'{name} {_seconds(age_s)} old, limit {_seconds(limit_s)}')
+            reasons.append(f'{name} {seconds_text(age_s)} old, limit {seconds_text(limit_s)}')
     return tuple(reasons)
 
 
-def _seconds(value_s: float) -> str:
+def seconds_text(value_s: float) -> str:
     """Format a duration for people: '2.5 s', '42 s', '1800 s'."""
     return f'{value_s:.1f} s' if value_s < 10.0 else f'{value_s:.0f} s'
 

@@ -14,7 +14,7 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import (AlarmState, AlarmThresholds, assess, Decision, Level,
                                    WaveSpectrum, with_advice)
-from fc_monitor.assessment.alarm import _seconds
+from fc_monitor.assessment.alarm import seconds_text
 from fc_monitor.assessment.decision import assessment_metrics, is_clearing
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
@@ -309,8 +309,8 @@ class Monitor:
                        (f'{name}_last_rejection', stats.last_rejection)]
             if age is not None and age > limit_s:
                 level = Level.STALE
-                problems.append(f'{name.replace("_", " ")} {_seconds(age)} old (limit '
-                                f'{_seconds(limit_s)})')
+                problems.append(f'{name.replace("_", " ")} {seconds_text(age)} old (limit '
+                                f'{seconds_text(limit_s)})')
             if (stats.last_rejection_time_s is not None
                     and 0.0 <= time_s - stats.last_rejection_time_s <= REJECTION_WARN_S):
                 level = max(level, Level.WARN)

@@ -6,7 +6,7 @@ core; what the core says changed is published and logged. The node adds no
 physics and no decisions of its own.
 """
 
-from dataclasses import fields, replace
+from dataclasses import fields
 import datetime
 import os
 from pathlib import Path
@@ -14,6 +14,7 @@ import sys
 from typing import Any, Dict, List, Optional
 
 from fc_monitor.assessment import AlarmThresholds
+from fc_monitor.assessment.advice import advise_sentence
 from fc_monitor.errors import FcMonitorError, LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import FORMULATIONS, load_model
@@ -96,7 +97,7 @@ class MonitorNode(Node):
         if formulation not in FORMULATIONS:
             raise FcMonitorError(f'parameter formulation {formulation!r} is not one of '
                                  f'{", ".join(FORMULATIONS)}')
-        self.monitor = Monitor(self._model, self._settings_from({}), advisor=_advisor())
+        self.monitor = Monitor(self._model, self._settings_from({}), advisor=advise_sentence)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self._outputs = {key: self.create_publisher(out.msg_class, out.name, out.qos)
@@ -269,17 +270,8 @@ class MonitorNode(Node):
             settings = self._settings_from({p.name: p.value for p in parameters})
         except (FcMonitorError, TypeError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
-        self.monitor.update_settings(replace(settings))
+        self.monitor.update_settings(settings)
         return SetParametersResult(successful=True)
-
-
-def _advisor():
-    """Return the advice function of the assessment, if that module is installed."""
-    try:
-        from fc_monitor.assessment import advice
-    except ImportError:
-        return None
-    return getattr(advice, 'advise_sentence', None)
 
 
 def main(args: Optional[List[str]] = None) -> int:
