@@ -13,6 +13,19 @@ _WARNINGS = 'error,ignore:module:DeprecationWarning'
 
 
 @pytest.fixture()
+def refused():
+    """Check a refused command: exit 2, nothing on stdout, one sentence naming ``words``."""
+    def check(out, *words):
+        assert out.returncode == 2, out.stdout + out.stderr
+        assert out.stdout == ''
+        for word in words:
+            assert word in out.stderr, out.stderr
+        assert 'Traceback' not in out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+    return check
+
+
+@pytest.fixture()
 def fc_monitor():
     """Call ``fc-monitor ARGS...``; return the completed process (text output)."""
     def run(*args, timeout=120):

@@ -150,16 +150,10 @@ BAD_FILES = [
 
 @pytest.mark.parametrize('text, words', BAD_FILES, ids=[w for _, w in BAD_FILES])
 def test_a_bad_spectrum_file_is_one_sentence_naming_file_and_line(
-        fc_monitor, tmp_path, text, words):
+        fc_monitor, refused, tmp_path, text, words):
     path = tmp_path / 'bad.csv'
     path.write_text(text, encoding='utf-8')
-    out = fc_monitor('assess', '--spectrum', path)
-    assert out.returncode == 2
-    assert out.stdout == ''
-    assert words in out.stderr
-    assert str(path) in out.stderr
-    assert 'Traceback' not in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+    refused(fc_monitor('assess', '--spectrum', path), words, str(path))
 
 
 def test_a_spectrum_error_at_a_bin_names_its_line(fc_monitor, tmp_path):
@@ -187,13 +181,8 @@ BAD_ARGS = [
 
 
 @pytest.mark.parametrize('args, words', BAD_ARGS, ids=[' '.join(a) for a, _ in BAD_ARGS])
-def test_bad_sea_arguments_are_one_sentence_and_exit_2(fc_monitor, args, words):
-    out = fc_monitor('assess', *args)
-    assert out.returncode == 2
-    assert out.stdout == ''
-    assert words in out.stderr
-    assert 'Traceback' not in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+def test_bad_sea_arguments_are_one_sentence_and_exit_2(fc_monitor, refused, args, words):
+    refused(fc_monitor('assess', *args), words)
 
 
 def test_help_documents_the_spectrum_file(fc_monitor):

@@ -70,22 +70,14 @@ BAD = [
 
 
 @pytest.mark.parametrize('args, words', BAD, ids=[' '.join(a) for a, _ in BAD])
-def test_bad_input_is_one_sentence_and_exit_2(fc_monitor, args, words):
-    out = fc_monitor('modes', *args)
-    assert out.returncode == 2
-    assert out.stdout == ''
-    assert words in out.stderr
-    assert 'Traceback' not in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+def test_bad_input_is_one_sentence_and_exit_2(fc_monitor, refused, args, words):
+    refused(fc_monitor('modes', *args), words)
 
 
-def test_bad_model_file_from_the_cli(fc_monitor, tmp_path):
+def test_bad_model_file_from_the_cli(fc_monitor, refused, tmp_path):
     path = tmp_path / 'crane.yaml'
     path.write_text('barge: {}\n', encoding='utf-8')
-    out = fc_monitor('modes', '--config', path)
-    assert out.returncode == 2
-    assert f"{path}: missing key 'crane'" in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1
+    refused(fc_monitor('modes', '--config', path), f"{path}: missing key 'crane'")
 
 
 def test_help_and_version(fc_monitor):

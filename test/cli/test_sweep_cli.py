@@ -59,8 +59,5 @@ def test_table_names_the_modes(fc_monitor):
     (['--step', '1e-5'], 'use a larger step'),
     (['--json', '--csv'], 'not allowed with argument'),
 ])
-def test_bad_sweeps_are_refused(fc_monitor, args, words):
-    out = fc_monitor('sweep', *args)
-    assert out.returncode == 2
-    assert words in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1
+def test_bad_sweeps_are_refused(fc_monitor, refused, args, words):
+    refused(fc_monitor('sweep', *args), words)
