@@ -22,6 +22,8 @@ import tempfile
 import time
 from typing import Callable, List, Optional
 
+from fc_monitor.benchmarks import loopback_only
+
 #: a swell on the load's slow pendulum at the wire length of the joint states: ERROR
 SWELL_HS_TP = (2.0, 2 * math.pi / 0.3418)
 WIRE_M = 12.837
@@ -42,6 +44,7 @@ class _Peer:
         from fc_monitor.ros.outputs import LATCHED
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray
+        loopback_only()
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('faults_peer', namespace=namespace, context=self.context)

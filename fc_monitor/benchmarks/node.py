@@ -17,6 +17,7 @@ import tempfile
 import time
 from typing import Dict, List
 
+from fc_monitor.benchmarks import loopback_only
 import numpy as np
 
 #: the benchmark cycles the slew through 0 to 170 deg, where every angle gives other
@@ -105,6 +106,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
         server = subprocess.Popen(cmd, env=env)
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 8.0)],
                                     env=env, stdout=subprocess.PIPE, text=True)
+        loopback_only()
         context = Context()
         rclpy.init(context=context, domain_id=domain_id)
         try:

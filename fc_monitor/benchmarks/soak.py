@@ -23,6 +23,7 @@ import tempfile
 import time
 from typing import Dict, List
 
+from fc_monitor.benchmarks import loopback_only
 from fc_monitor.benchmarks.node import _proc_stats
 import numpy as np
 
@@ -139,6 +140,7 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
         server = subprocess.Popen(cmd, env=env)
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 10.0)],
                                     env=env, stdout=subprocess.PIPE, text=True)
+        loopback_only()
         context = Context()
         rclpy.init(context=context, domain_id=domain_id)
         try:
