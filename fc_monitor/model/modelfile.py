@@ -52,6 +52,8 @@ class CraneModel:
     centre_of_buoyancy_override_m: Optional[np.ndarray] = None  # (3,) p^LB
     load_added_mass: Optional['LoadAddedMass'] = None  # by immersion; None: fixed M^L
     barge_added_mass_by_frequency: Optional['FrequencyTable'] = None  # A(omega), optional
+    load_drag_coefficient: float = 1.0     # Morison C_D of the load (response only)
+    load_inertia_coefficient: float = 2.0  # Morison C_M of the load (response only)
     hydrodynamics: Mapping[str, Any] = field(default_factory=dict)  # carried as written
 
     def zeta(self, n_modes: int) -> np.ndarray:
@@ -96,6 +98,12 @@ class FrequencyTable:
     own_mass_matrix: np.ndarray       # (6, 6)
     omega_rad_s: np.ndarray           # (n,) increasing, > 0
     matrices: np.ndarray              # (n, 6, 6) A(omega)
+    # for the frequency-domain response (optional; None in files without them):
+    damping: Optional[np.ndarray] = None        # (n, 6, 6) radiation damping B(omega)
+    heading_deg: Optional[np.ndarray] = None    # (h,) wave headings of `excitation`, deg,
+    #                                             waves coming FROM, rel. to the bow, CCW
+    excitation: Optional[np.ndarray] = None     # (h, n, 6) complex first-order wave force
+    #                                             per metre of wave amplitude about the CG
 
     def total_at(self, omega_rad_s: float) -> np.ndarray:
         """Return own + A(omega), A interpolated linearly (held beyond the table's ends)."""
