@@ -25,7 +25,9 @@ setup(
     license='Apache-2.0',
     # `pip install .[hydro]`: Capytaine for `fc-monitor hydro` (the rest never imports it)
     extras_require={'test': ['pytest'],
-                    'hydro': ['capytaine==3.0.0', 'xarray==2026.9.0']},
+                    'hydro': ['capytaine==3.0.0', 'xarray==2026.9.0'],
+                    # `pip install .[verify]`: MuJoCo for `fc-monitor verify`
+                    'verify': ['mujoco==4.0.0']},
     entry_points={
         'console_scripts': [
             'fc-monitor = fc_monitor.cli.main:main',
