@@ -151,10 +151,13 @@ def engine_modes(engine: CraneEngine, n_modes: int, step: float = FD_STEP):
     """Return (omega (n_modes,), right eigenvectors (12, n_modes), left rows (n_modes, 12))."""
     k = engine.stiffness(step=step)
     lam, vec = np.linalg.eig(k)
-    order = np.argsort(lam.real)
+    order = np.argsort(lam.real)[-n_modes:]
     lam, vec = lam[order].real, vec[:, order].real
-    left = np.linalg.inv(vec)
-    lam, vec, left = lam[-n_modes:], vec[:, -n_modes:], left[-n_modes:]
+    # left eigenvectors (rows): of K^T, matched by eigenvalue, scaled to left . right = 1
+    lam_t, vec_t = np.linalg.eig(k.T)
+    pick = [int(np.argmin(np.abs(lam_t - x))) for x in lam]
+    left = vec_t[:, pick].real.T
+    left = left / np.sum(left * vec.T, axis=1, keepdims=True)
     if lam.min() <= 0.0:
         raise VerificationError(f'the engine is statically unstable at slew '
                                 f'{engine.setup.slew_deg:g} deg (omega^2 = {lam.min():.3g})')
