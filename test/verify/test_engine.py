@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 
-
 def test_a_rigid_body_matrix_is_held_exactly():
     inertia = np.array([[4.0e9, 0.0, 1.0e8], [0.0, 9.0e9, 0.0], [1.0e8, 0.0, 7.0e9]])
     target = rigid_body_matrix(5.0e6, np.array([1.0, -0.5, 2.0]), inertia)
@@ -28,7 +27,7 @@ def test_the_papers_masses_are_approximated_and_say_by_how_much(paper):
     # surge 6.5e6, sway 6.8e6, heave 3.4e7: one mass plus armature holds the diagonal exactly
     np.testing.assert_allclose(np.diag(barge.represented), np.diag(paper.barge_mass_matrix))
     i, j, value = barge.largest_dropped()
-    assert {i, j} == {0, 4}          # surge-pitch 1.0e7 is not a mass at an offset (sway-roll 2.7e6)
+    assert {i, j} == {0, 4}   # surge-pitch 1.0e7 and sway-roll 2.7e6: not a mass at an offset
     assert 0.0 < barge.dropped_fraction < 1e-3
     load = fit_rigid_body(paper.load_mass_matrix, armature=False)
     assert load.mass_kg == 8.3e4     # the swing mass; the heave entry 4.5e4 is dropped
