@@ -243,28 +243,26 @@ def static_equilibrium(engine: CraneEngine, model: CraneModel,
 
     The unloaded float is where the barge's hydrostatic force alone vanishes;
     the wire and load are hung vertically from the tip there, and Newton steps
-    dq = K^-1 qacc (K the engine's finite-difference stiffness restricted to the
-    coordinates that have stiffness; surge, sway and yaw drift freely without
-    mooring and stay where they are) bring the whole system to rest.
+    dq = K^+ qacc (K the engine's finite-difference stiffness, its pseudo-inverse:
+    surge, sway and yaw drift freely without mooring) bring the whole system to
+    rest. Heel and trim are the change of the barge's rotation vector in earth axes.
     """
     q_unl = engine.unloaded_float()
     q = q_unl.copy()
     zero = np.zeros(NV)
-    k0 = engine.stiffness(step=FD_STEP)
-    diag = np.abs(np.diag(k0))
-    stiff = np.flatnonzero(diag > 1e-9 * diag.max())   # free drift coordinates stay
     iterations = 0
     for iterations in range(1, max_iterations + 1):
         acc = engine.acceleration(q, zero)
         if np.abs(acc).max() < 1e-12:
             break
         k = engine.stiffness(q, step=FD_STEP)
-        dq = np.zeros(NV)
-        dq[stiff] = np.linalg.solve(k[np.ix_(stiff, stiff)], acc[stiff])
+        dq, *_ = np.linalg.lstsq(k, acc, rcond=1e-10)
         q = engine.displaced(dq, q)
     acc = engine.acceleration(q, zero)
-    moved = engine.difference(q, q_unl)
     to_ref = engine.difference(q)
+    # heave and the earth-axes rotation vector of the barge, loaded minus unloaded
+    moved = np.concatenate((q[0:3] - q_unl[0:3],
+                            _earth_rotation(q[3:7]) - _earth_rotation(q_unl[3:7])))
     # the linear static balance: C^C delta = the wrench of the net tip load about CG^C
     p_c = np.array(engine.setup.preload_point_m)
     f = engine.setup.net_tip_load_n
@@ -278,6 +276,12 @@ def static_equilibrium(engine: CraneEngine, model: CraneModel,
         linear_heel_deg=float(np.degrees(lin[3])), linear_trim_deg=float(np.degrees(lin[4])),
         distance_to_reference=float(np.abs(to_ref[_STIFF]).max()),
         residual_qacc=float(np.abs(acc).max()), iterations=iterations)
+
+
+def _earth_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+    w, x, y, z = quat_wxyz
+    return Rotation.from_quat([x, y, z, w]).as_rotvec()
 
 
 def amplitude_study(model: CraneModel, slew_deg: float, wire_length_m: Optional[float],
