@@ -124,8 +124,15 @@ def to_dict(v: Verification, seconds: float) -> Dict[str, Any]:
             'shift': list(a.shift),
             'limits': [{'shift': s, 'load_tilt_deg': lim} for s, lim in zip(SHIFTS, a.limit_deg)],
         } for a in v.amplitude],
+        'linear_range_load_tilt_deg': _linear_range(v),
         'seconds': seconds,
     }
+
+
+def _linear_range(v: Verification):
+    """Smallest load tilt (deg) at which some studied mode's frequency moved 1 %, or None."""
+    reached = [a.limit_deg[0] for a in v.amplitude if a.limit_deg[0] is not None]
+    return min(reached) if reached else None
 
 
 def _entry(e) -> Dict[str, Any]:
@@ -173,6 +180,12 @@ def format_text(v: Verification, seconds: float) -> str:
         lines.append(f'amplitude, {a.label} (slew {a.slew_deg:g} deg, wire '
                      f'{a.wire_length_m:g} m): frequency moves {limits} of load tilt '
                      f'({100 * a.shift[-1]:+.2f} % at {a.amplitudes_deg[-1]:g} deg)')
+    reached = [(lim, a) for a in v.amplitude for lim in a.limit_deg[:1] if lim is not None]
+    if reached:
+        lim, a = min(reached, key=lambda r: r[0])
+        lines.append(f'linear range: the frequencies hold within 1 % up to {lim:.1f} deg of load '
+                     f'tilt (the {a.label}, slew {a.slew_deg:g} deg, wire {a.wire_length_m:g} m, '
+                     f'the first to move)')
     lines.append(f'({seconds:.0f} s)')
     return '\n'.join(lines)
 

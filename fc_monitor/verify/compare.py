@@ -87,7 +87,7 @@ class ConfigurationComparison:
 
 @dataclass(frozen=True)
 class AmplitudeStudy:
-    """Free-decay frequency against load tilt for one mode (first configuration)."""
+    """Free-decay frequency against load tilt for one mode at one configuration."""
 
     label: str
     slew_deg: float
@@ -337,7 +337,7 @@ def verify(model: CraneModel, slews_deg: Sequence[float],
            wire_lengths_m: Sequence[Optional[float]],
            preload: str = 'buoyancy', amplitude: bool = True) -> Verification:
     """
-    Run the whole comparison over slews x wire lengths; the amplitude study at the first.
+    Run the comparison over slews x wire lengths; the amplitude study at the first slew.
 
     Returns
     -------
@@ -366,7 +366,8 @@ def verify(model: CraneModel, slews_deg: Sequence[float],
                       for c in configs for m in c.modes)
     engine = build(model, slews_deg[0], wire_lengths_m[0], preload=preload)
     bfit, lfit = engine.setup.barge_fit, engine.setup.load_fit
-    amp = amplitude_study(model, slews_deg[0], wire_lengths_m[0], preload) if amplitude else ()
+    amp = tuple(a for w in (wire_lengths_m if amplitude else ())
+                for a in amplitude_study(model, slews_deg[0], w, preload))
     return Verification(
         model_name=model.name, model_source=model.source, preload=preload,
         barge_mass_dropped=bfit.dropped_fraction,
