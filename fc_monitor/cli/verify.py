@@ -35,7 +35,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--slew', type=float, nargs='+', default=[90.0, 135.0, 180.0],
                    metavar='DEG', help='slew angles, deg (default 90 135 180)')
     p.add_argument('--wire-length', type=float, nargs='+', metavar='M',
-                   help="wire lengths, m (default: the model's and twice it)")
+                   help="wire lengths, m (default: the model's and twice it, or halfway "
+                        'from it to the water if twice is too long)')
     p.add_argument('--preload', choices=PRELOADS, default='buoyancy',
                    help='how the barge carries the static crane load in the engine: '
                         'buoyancy, a vertical force turning with the barge (physical, '
@@ -50,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     wires = args.wire_length
     if wires is None:
         default = model.default_wire_length_m
-        wires = [default, 2.0 * default]
+        z_tip = model.cg_height_above_water_m + model.tip_height_m
+        wires = [default, min(2.0 * default, 0.5 * (default + z_tip))]
     for value, what in [(s, 'slew') for s in args.slew] + [(w, 'wire length') for w in wires]:
         if value != value or value in (float('inf'), float('-inf')):
             raise ConfigurationError(f'--{what.replace(" ", "-")} {value} is not a finite number')
