@@ -164,6 +164,13 @@ def engine_modes(engine: CraneEngine, n_modes: int, step: float = FD_STEP):
     return np.sqrt(lam), vec, left
 
 
+def matching_mode(engine: CraneEngine, left: np.ndarray, delta: np.ndarray) -> int:
+    """Index of the engine mode a start along the linear shape ``delta`` (12,) excites most."""
+    v0 = engine.difference(engine.qpos_from_delta(delta))
+    rows = left / np.linalg.norm(left, axis=1, keepdims=True)
+    return int(np.argmax(np.abs(rows @ v0)))
+
+
 def decay_frequency(signal: np.ndarray, dt_s: float, omega_guess: float) -> float:
     """
     Frequency (rad/s) of a free-decay record: a least-squares sinusoid with offset.
@@ -220,15 +227,16 @@ def compare_configuration(model: CraneModel, slew_deg: float, wire_length_m: Opt
     modes = []
     for j, mode in enumerate(lin['paper'].modes):
         delta = SMALL_AMPLITUDE * mode.shape / np.abs(mode.shape).max()
-        w1 = free_decay(engine, delta, omega_eng[j], left[j])
-        w2 = free_decay(engine, delta, omega_eng[j], left[j],
+        k = matching_mode(engine, left, delta)
+        w1 = free_decay(engine, delta, omega_eng[k], left[k])
+        w2 = free_decay(engine, delta, omega_eng[k], left[k],
                         steps_per_period=2 * STEPS_PER_PERIOD)
         modes.append(ModeComparison(
             label=mode.label, omega_file_masses_rad_s=file_res.modes[j].omega_rad_s,
             omega_paper_rad_s=mode.omega_rad_s,
             omega_symmetric_rad_s=lin['symmetric'].modes[j].omega_rad_s,
             omega_consistent_rad_s=float(consistent[j]),
-            omega_engine_linear_rad_s=float(omega_eng[j]), omega_engine_decay_rad_s=w2,
+            omega_engine_linear_rad_s=float(omega_eng[k]), omega_engine_decay_rad_s=w2,
             decay_step_halving=abs(w1 / w2 - 1.0)))
     return ConfigurationComparison(
         slew_deg=float(slew_deg), wire_length_m=wire, immersion_m=engine.setup.immersion_m,
@@ -307,15 +315,16 @@ def amplitude_study(model: CraneModel, slew_deg: float, wire_length_m: Optional[
         if tilt <= 0.0:
             continue
         omegas, rolls = [], []
+        k = matching_mode(engine, left, 1e-3 * shape / tilt)
         for a in amplitudes_deg:
             delta = np.radians(a) * shape / tilt
             rolls.append(float(np.degrees(delta[3])))
-            omegas.append(free_decay(engine, delta, omega_eng[j], left[j]))
-        shift = np.array(omegas) / omega_eng[j] - 1.0
+            omegas.append(free_decay(engine, delta, omega_eng[k], left[k]))
+        shift = np.array(omegas) / omega_eng[k] - 1.0
         limits = tuple(_crossing(np.array(amplitudes_deg), np.abs(shift), s) for s in SHIFTS)
         out.append(AmplitudeStudy(label=res.modes[j].label, slew_deg=float(slew_deg),
                                   wire_length_m=engine.setup.wire_length_m,
-                                  omega_small_rad_s=float(omega_eng[j]),
+                                  omega_small_rad_s=float(omega_eng[k]),
                                   amplitudes_deg=tuple(float(a) for a in amplitudes_deg),
                                   barge_roll_deg=tuple(rolls), omega_rad_s=tuple(omegas),
                                   shift=tuple(float(s) for s in shift), limit_deg=limits))
