@@ -98,6 +98,7 @@ def to_dict(v: Verification, seconds: float) -> Dict[str, Any]:
             },
             'fd_step_error': c.fd_step_error,
             'wire_mass_error': c.wire_mass_error,
+            'transition_error': c.transition_error,
             'modes': [{
                 'label': m.label,
                 'omega_file_masses_rad_s': m.omega_file_masses_rad_s,
@@ -171,7 +172,8 @@ def format_text(v: Verification, seconds: float) -> str:
                 f'{100 * (m.omega_engine_linear_rad_s / m.omega_paper_rad_s - 1):+8.3f}%')
         lines.append(f'  numerical: finite-difference step x10 {c.fd_step_error:.1e}, wire mass '
                      f'x10 {c.wire_mass_error:.1e}, time step halved '
-                     f'{max(m.decay_step_halving for m in c.modes):.1e}')
+                     f'{max(m.decay_step_halving for m in c.modes):.1e}, mjd_transitionFD '
+                     f'{c.transition_error:.1e}')
         lines.append('')
     lines.append(verdict(v))
     for a in v.amplitude:

@@ -9,7 +9,9 @@ engine linearized at its equilibrium (central differences of mj_forward
 accelerations, eigenvalues of -d qacc / d q); and free decays started along
 each linear mode shape, whose frequency is a least-squares sinusoid fitted to
 the decay projected on the engine's mode. Numerical error: the finite-difference
-step times ten, the time step halved, the wire's mass times ten.
+step times ten, the time step halved, the wire's mass times ten, and MuJoCo's own
+mjd_transitionFD (one 1 ms Euler step, forces in a control callback) against the
+linearization.
 """
 
 import dataclasses
@@ -33,6 +35,8 @@ STEPS_PER_PERIOD = 50
 DECAY_PERIODS = 4.0
 #: Finite-difference step of the linearization (m, rad).
 FD_STEP = 1e-6
+#: Time step of the cross-check by MuJoCo's own mjd_transitionFD (semi-implicit Euler), s.
+TRANSITION_STEP_S = 1e-3
 #: Load tilts of the amplitude study, degrees.
 AMPLITUDES_DEG = (1.0, 2.0, 5.0, 10.0, 15.0, 20.0)
 #: Frequency shifts whose amplitude is reported.
@@ -82,6 +86,7 @@ class ConfigurationComparison:
     modes: Tuple[ModeComparison, ...]
     fd_step_error: float               # max |omega(step) / omega(10 step) - 1| over modes
     wire_mass_error: float             # max |omega(m_w) / omega(10 m_w) - 1|
+    transition_error: float            # max |omega(mjd_transitionFD) / omega(linearization) - 1|
     equilibrium: Equilibrium
 
 
@@ -223,6 +228,8 @@ def compare_configuration(model: CraneModel, slew_deg: float, wire_length_m: Opt
                   preload=preload)
     omega_heavy, _, _ = engine_modes(heavy, n)
     wire_error = float(np.max(np.abs(omega_eng / omega_heavy - 1.0)))
+    omega_transition = engine.transition_frequencies(TRANSITION_STEP_S)[-n:]
+    transition_error = float(np.max(np.abs(omega_transition / omega_eng - 1.0)))
 
     modes = []
     for j, mode in enumerate(lin['paper'].modes):
@@ -241,6 +248,7 @@ def compare_configuration(model: CraneModel, slew_deg: float, wire_length_m: Opt
     return ConfigurationComparison(
         slew_deg=float(slew_deg), wire_length_m=wire, immersion_m=engine.setup.immersion_m,
         modes=tuple(modes), fd_step_error=fd_error, wire_mass_error=wire_error,
+        transition_error=transition_error,
         equilibrium=static_equilibrium(engine, model))
 
 
@@ -369,7 +377,7 @@ def verify(model: CraneModel, slews_deg: Sequence[float],
                 if dev >= worst[0]:
                     worst = (dev, (c.slew_deg, c.wire_length_m, m.label))
         deviation[form], where[form] = worst
-    numerical = max(max(c.fd_step_error, c.wire_mass_error,
+    numerical = max(max(c.fd_step_error, c.wire_mass_error, c.transition_error,
                         max(m.decay_step_halving for m in c.modes)) for c in configs)
     mass_effect = max(abs(m.omega_paper_rad_s / m.omega_file_masses_rad_s - 1.0)
                       for c in configs for m in c.modes)

@@ -103,9 +103,9 @@ class CraneEngine:
         self._xfrc = np.zeros((self.m.nbody, 6))
 
     # -- forces and accelerations ---------------------------------------------------------
-    def _forces(self) -> np.ndarray:
+    def _forces(self, d=None) -> np.ndarray:
         """xfrc_applied (nbody, 6) [force, torque] at each body's centre of mass, earth axes."""
-        d = self.d
+        d = self.d if d is None else d
         x = self._xfrc
         x[:] = 0.0
         # barge: hydrostatics + mooring about the loaded equilibrium, and the static reaction
@@ -249,6 +249,34 @@ class CraneEngine:
             minus = self.acceleration(self.displaced(-e, base), zero)
             out[:, j] = -(plus - minus) / (2.0 * step)
         return out
+
+    def transition_frequencies(self, dt_s: float, eps: float = 1e-6) -> np.ndarray:
+        """
+        Frequencies (rad/s, ascending, zero modes included) from MuJoCo's own mjd_transitionFD.
+
+        The forces are computed in a control callback (inside every mj_forward
+        that MuJoCo's RK4 step and its finite differences make); the discrete
+        transition matrix A of one step dt_s has eigenvalues exp(+-i omega dt_s).
+        """
+        mj = self.mujoco
+        self.m.opt.integrator = mj.mjtIntegrator.mjINT_EULER
+        self.m.opt.timestep = dt_s
+        d = self.d
+        d.qpos[:] = self.qpos_eq
+        d.qvel[:] = 0.0
+
+        def control(m, data):
+            data.xfrc_applied[:] = self._forces(data)
+
+        mj.set_mjcb_control(control)
+        try:
+            a = np.zeros((2 * NV, 2 * NV))
+            mj.mjd_transitionFD(self.m, d, eps, True, a, None, None, None)
+        finally:
+            mj.set_mjcb_control(None)
+        mu = np.linalg.eigvals(a)
+        omega = np.abs(np.angle(mu)) / dt_s
+        return np.sort(omega)[::2]
 
     # -- time integration ----------------------------------------------------------------
     def simulate(self, qpos0: np.ndarray, duration_s: float, dt_s: float,

@@ -82,6 +82,17 @@ def test_a_moment_fixed_in_earth_axes_gives_the_papers_form(paper):
     np.testing.assert_allclose(omega, paper_form, rtol=1e-4)
 
 
+def test_mujocos_own_transition_derivative_agrees(paper):
+    # mjd_transitionFD of a semi-implicit Euler step, forces in a control callback:
+    # MuJoCo's finite differences, not ours; the error falls as the step squared
+    engine = build(paper, 90.0)
+    omega, _, _ = engine_modes(engine, 7)
+    coarse = engine.transition_frequencies(2e-3)[-7:] / omega - 1.0
+    fine = engine.transition_frequencies(1e-3)[-7:] / omega - 1.0
+    assert np.abs(fine).max() < 1e-6
+    np.testing.assert_allclose(coarse, 4.0 * fine, rtol=0.05)
+
+
 def test_free_decays_along_linear_modes(paper):
     engine = build(paper, 180.0)
     res = solve(same_mass_model(paper, engine), Configuration(180.0, None), 'paper')
