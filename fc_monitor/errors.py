@@ -42,3 +42,7 @@ class LogError(FcMonitorError, OSError):
 
 class HydroError(FcMonitorError, ValueError):
     """BEM data (a file, a dataset, a mesh request) that cannot be mapped to the time domain."""
+
+
+class OutputError(FcMonitorError, OSError):
+    """An output a command would write exists already, or its folder cannot be made."""

@@ -15,7 +15,8 @@ import time
 from typing import Any, Dict, Optional
 
 from fc_monitor.cli.common import print_json
-from fc_monitor.errors import HydroError, ModelFileError
+from fc_monitor.cli.outputs import check_new_output, new_output
+from fc_monitor.errors import HydroError, ModelFileError, OutputError
 from fc_monitor.hydro import bodies
 from fc_monitor.hydro.retardation import (DOF_NAMES, move_matrix, rigid_body_mass_matrix,
                                           time_domain)
@@ -69,6 +70,7 @@ def _common_options(p: argparse.ArgumentParser, role: str) -> None:
     p.add_argument('--out', metavar='FILE.yaml',
                    help=f"write a model file: --config (default the paper's) with the "
                         f"{role}'s total mass matrix replaced")
+    p.add_argument('--force', action='store_true', help='replace --out if it exists')
     p.add_argument('--role', choices=('barge', 'load'), default=role,
                    help=f'which body of the model file --out replaces (default {role})')
     p.add_argument('--config', metavar='PATH', help='model file --out starts from')
@@ -97,6 +99,8 @@ def _progress(start: float):
 
 def run(args: argparse.Namespace) -> int:
     """Solve, map, print and optionally write the model file."""
+    if args.out:
+        check_new_output(args.out, args.force)      # before a solve of minutes
     start = time.monotonic()
     rho = 1025.0
     if args.body == 'box':
@@ -191,7 +195,10 @@ def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float
     header += [f'#   {w}' for w in quality['warnings']]
     text = '\n'.join(header) + '\n' + yaml.safe_dump(data, sort_keys=False)
     try:
-        Path(args.out).write_text(text, encoding='utf-8')
+        with new_output(args.out, args.force) as partial:
+            partial.write_text(text, encoding='utf-8')
+    except OutputError:
+        raise
     except OSError as err:
         raise ModelFileError(f'{args.out}: cannot write the model file ({err.strerror})') \
             from err

@@ -14,6 +14,8 @@ from typing import List, Optional
 from fc_monitor import __version__
 from fc_monitor.cli import (assess, bench, demo, hydro, modes, play, recover, replay, report,
                             run, simulate, sweep)
+from fc_monitor.cli.outputs import (EXIT_INTERRUPTED, interruption_note,
+                                    raise_keyboard_interrupt_on_sigterm)
 from fc_monitor.errors import FcMonitorError
 
 #: exit code for bad input (arguments, files, configurations), as argparse uses
@@ -45,13 +47,18 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[List[str]] = None) -> int:
     """Run ``fc-monitor`` with ``argv`` (default: the process arguments)."""
     args = build_parser().parse_args(argv)
+    if args.command != 'run':               # the node handles its own signals
+        raise_keyboard_interrupt_on_sigterm()
     try:
         return args.run(args) or 0
     except FcMonitorError as err:
         print(f'fc-monitor {args.command}: error: {err}', file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as err:
+        how = str(err) or 'SIGINT'
+        print(f'fc-monitor {args.command}: interrupted ({how}): {interruption_note()}',
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # e.g. `fc-monitor sweep | head`
         sys.stderr.close()
         return 0

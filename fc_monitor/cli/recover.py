@@ -7,10 +7,14 @@ where the damaged file stops.
 """
 
 import argparse
+from dataclasses import replace
+from pathlib import Path
 from typing import Any, Dict
 
 from fc_monitor.cli.common import print_json
-from fc_monitor.log.recovery import recover, Recovery
+from fc_monitor.cli.outputs import new_output
+from fc_monitor.errors import LogError
+from fc_monitor.log.recovery import default_output, recover, Recovery
 
 
 def add_parser(sub: Any) -> None:
@@ -45,7 +49,13 @@ def summary(result: Recovery) -> Dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Recover and print."""
-    result = recover(args.file, args.out, overwrite=args.force)
+    out = Path(args.out) if args.out else default_output(args.file)
+    if out.resolve() == Path(args.file).resolve():
+        raise LogError(f'--out {out}: the recovered file would replace the damaged one; '
+                       'choose another --out')
+    with new_output(out, args.force) as partial:
+        result = recover(args.file, partial)
+    result = replace(result, output=out)
     if args.json:
         print_json(summary(result))
         return 0

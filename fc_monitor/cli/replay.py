@@ -13,6 +13,9 @@ from pathlib import Path
 from typing import Any, Dict, List
 
 from fc_monitor.cli.common import model_from, print_json
+from fc_monitor.cli.outputs import (check_new_output, expect_outputs, new_output,
+                                    require_match)
+from fc_monitor.errors import InputError
 
 
 def add_parser(sub: Any) -> None:
@@ -64,17 +67,49 @@ def replay_one(bags: List[str], out: Any, options: Dict[str, Any]) -> Dict[str, 
     """Replay ``bags`` as one recording; return the summary as plain data."""
     from fc_monitor.monitor.core import MonitorSettings
     from fc_monitor.replay.driver import read_params_file, replay, settings_from_parameters
+    from fc_monitor.replay.reader import Bag, BagError
 
     model = model_from(argparse.Namespace(config=options['config']))
     settings = MonitorSettings()
     if options['params_file']:
-        settings = settings_from_parameters(read_params_file(options['params_file']))
-    if out is not None and options['force'] and Path(out).suffix == '.mcap' \
-            and Path(out).is_file():
-        Path(out).unlink()
-    summary = replay(bags, model, settings, out, joint_state_topic=options['slew_topic'],
-                     spectrum_topic=options['spectrum_topic'])
-    return summary.as_dict()
+        try:
+            settings = settings_from_parameters(read_params_file(options['params_file']))
+        except BagError as err:
+            text = str(err)
+            raise BagError(text if text.startswith(str(options['params_file']))
+                           else f'--params-file {options["params_file"]}: {text}') from err
+    bag = Bag(bags)
+    check_topic_options(bag, options)
+    if out is None:
+        return replay(bag, model, settings, None, joint_state_topic=options['slew_topic'],
+                      spectrum_topic=options['spectrum_topic']).as_dict()
+    with new_output(out, options['force']) as partial:
+        result = replay(bag, model, settings, partial, joint_state_topic=options['slew_topic'],
+                        spectrum_topic=options['spectrum_topic']).as_dict()
+    result['notes'] = [n.replace(str(partial), str(out)) for n in result['notes']]
+    if result['out'] is not None:
+        result['out'] = str(out)
+    return result
+
+
+def check_topic_options(bag: Any, options: Dict[str, Any]) -> None:
+    """Refuse a --slew-topic or --spectrum-topic that names no usable topic of the bag."""
+    from fc_monitor.replay.driver import choose_topics
+
+    used, skipped = choose_topics(bag.topics, bag.conflicts,
+                                  joint_state_topic=options['slew_topic'],
+                                  spectrum_topic=options['spectrum_topic'])
+    where = 'the bag ' + ', '.join(str(p) for p in bag.paths)
+    for option, role in (('--slew-topic', 'joint_states'), ('--spectrum-topic', 'wave_spectrum')):
+        key = 'slew_topic' if role == 'joint_states' else 'spectrum_topic'
+        if options[key] is None:
+            continue
+        topic = options[key] if options[key].startswith('/') else '/' + options[key]
+        require_match(option, topic, bag.topics, where)
+        if used.get(role) != topic:
+            reason = next((s.reason for s in skipped if s.topic == topic), 'not usable')
+            raise InputError(f'{option} {topic}: {where} has that topic but the replay '
+                             f'cannot use it ({reason})')
 
 
 def _job(item: tuple) -> Dict[str, Any]:
@@ -111,10 +146,12 @@ def run(args: argparse.Namespace) -> int:
         names.add(name)
         out = None if args.out is None else str(Path(args.out) / f'{name}.mcap')
         items.append((bag, out, _options(args)))
-    if args.out is not None:
-        Path(args.out).mkdir(parents=True, exist_ok=True)
+    outs = [out for _, out, _ in items if out is not None]
+    for out in outs:
+        check_new_output(out, args.force)
     context = multiprocessing.get_context('spawn')
-    with concurrent.futures.ProcessPoolExecutor(args.jobs, mp_context=context) as pool:
+    with expect_outputs(outs), \
+            concurrent.futures.ProcessPoolExecutor(args.jobs, mp_context=context) as pool:
         results = list(pool.map(_job, items))
     failed = [r for r in results if 'error' in r]
     if args.json:

@@ -13,26 +13,15 @@ import base64
 import datetime
 import html
 from pathlib import Path
-import struct
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Sequence, Tuple
 
-from fc_monitor.assessment import Level, summarize
-from fc_monitor.errors import FcMonitorError, InputError, LogError
-from fc_monitor.monitor.core import MonitorSettings, STATUS_RESONANCE
-from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
+from fc_monitor.assessment import Level
+from fc_monitor.cli.outputs import check_new_output, new_output, require_match, warn
+from fc_monitor.errors import LogError
+from fc_monitor.log.decisions import read_decisions
+from fc_monitor.monitor.core import MonitorSettings
 import numpy as np
-import yaml
 
-#: what the report reads, by the end of the topic name (any namespace in front)
-SUFFIXES = {
-    'joint_states': 'crane/joint_states',
-    'wave_spectrum': 'wave_spectrum',
-    'natural_frequencies': 'fc_monitor/natural_frequencies',
-    'resonance_alert': 'fc_monitor/resonance_alert',
-}
 REPORT_SUFFIXES = ('.png', '.html')
 
 
@@ -58,6 +47,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--hoist-joint', default=defaults.hoist_joint, metavar='NAME',
                    help='JointState name of the hoist joint, m of wire (default '
                         f'{defaults.hoist_joint})')
+    p.add_argument('--force', action='store_true', help='replace --out if it exists')
     p.set_defaults(run=run)
 
 
@@ -74,18 +64,22 @@ def run(args: argparse.Namespace) -> int:
     from fc_monitor.plots import png_bytes, save             # matplotlib only here
     from fc_monitor.plots.timeline import alert_changes, timeline_figure
 
+    out = check_new_output(args.out, args.force)
     series = read_decisions(args.log, args.namespace, args.slew_joint, args.hoist_joint)
+    check_joint_names(args, series)
     title, subtitle = titles(series)
     figure, drawn = timeline_figure(series, title, subtitle)
-    out = Path(args.out)
-    if out.suffix.lower() == '.png':
-        save(figure, out)
-    else:
-        page = report_html(title, subtitle, png_bytes(figure), alert_changes(series), series)
-        try:
-            out.write_text(page, encoding='utf-8')
-        except OSError as err:
-            raise LogError(f'cannot write the report {out}: {err.strerror or err}') from err
+    with new_output(out, args.force) as partial:
+        if out.suffix.lower() == '.png':
+            save(figure, partial)
+        else:
+            page = report_html(title, subtitle, png_bytes(figure), alert_changes(series),
+                               series)
+            try:
+                partial.write_text(page, encoding='utf-8')
+            except OSError as err:
+                raise LogError(f'cannot write the report {out}: {err.strerror or err}') \
+                    from err
     print(f'wrote {out}: {series.duration_s:.1f} s of {series.source}, '
           f'{series.joint_time_s.size} joint states, {series.sea_time_s.size} spectra, '
           f'{series.modes_time_s.size} mode updates, {len(alert_changes(series))} alert '
@@ -93,187 +87,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-# --- reading the log ------------------------------------------------------------------
-
-def log_files(path: str) -> List[Path]:
-    """
-    Return the MCAP files of a decision log: a bag folder's in order, or the one file.
-
-    Raises
-    ------
-    LogError
-        For a path that does not exist, a folder without ``.mcap`` files, or a file
-        that is not ``.mcap``.
-
-    """
-    where = Path(path)
-    if where.is_dir():
-        files = _files_in_order(where)
-        if not files:
-            raise LogError(f'{where} holds no .mcap files; give the bag folder the monitor '
-                           'wrote (with metadata.yaml) or one .mcap file')
-        return files
-    if not where.exists():
-        raise LogError(f'decision log {where} does not exist')
-    if where.suffix.lower() != '.mcap':
-        raise LogError(f'{where} is not a decision log: give a bag folder or a .mcap file')
-    return [where]
-
-
-def _files_in_order(folder: Path) -> List[Path]:
-    """Order the files as metadata.yaml lists them (rotation order), else by name."""
-    found = sorted(folder.glob('*.mcap'))
-    try:
-        meta = yaml.safe_load((folder / 'metadata.yaml').read_text(encoding='utf-8'))
-        listed = meta['rosbag2_bagfile_information']['relative_file_paths']
-        ordered = [folder / name for name in listed if (folder / name).is_file()]
-    except (OSError, yaml.YAMLError, KeyError, TypeError):
-        return found
-    return ordered + [f for f in found if f not in ordered]
-
-
-def _topic_names(topics: Sequence[str], namespace: Optional[str], source: str
-                 ) -> Dict[str, str]:
-    """Map each key of :data:`SUFFIXES` to the log's topic of that monitor's namespace."""
-    found: Dict[str, Dict[str, str]] = {}
-    for topic in topics:
-        for key, suffix in SUFFIXES.items():
-            if topic == suffix or topic.endswith('/' + suffix):
-                ns = topic[:-len(suffix)].rstrip('/') or '/'
-                found.setdefault(ns, {})[key] = topic
-    if namespace is not None:
-        ns = '/' + namespace.strip('/') if namespace.strip('/') else '/'
-        if ns not in found:
-            raise LogError(f'{source} holds no topic of the monitor under namespace {ns!r}'
-                           + (f' (namespaces: {", ".join(sorted(found))})' if found else ''))
-        return found[ns]
-    if not found:
-        raise LogError(f"{source} holds none of the monitor's topics "
-                       f'({", ".join(SUFFIXES.values())}, under any namespace)')
-    if len(found) > 1:
-        raise LogError(f'{source} holds the topics of {len(found)} monitors (namespaces '
-                       f'{", ".join(sorted(found))}); choose one with --namespace')
-    return next(iter(found.values()))
-
-
-def _level(value: Any) -> int:
-    """Return a DiagnosticStatus level as an int (bytes from rclpy, int from mcap_ros2)."""
-    return value[0] if isinstance(value, (bytes, bytearray)) else int(value)
-
-
-def _read_file(path: Path) -> Tuple[List[Tuple[str, int, Any]], Dict[str, str]]:
-    """Return (topic, log time ns, decoded message) of every message and the custom data."""
-    messages = []
-    custom: Dict[str, str] = {}
-    try:
-        with open(path, 'rb') as stream:
-            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
-            for record in reader.iter_metadata():
-                if record.name == 'rosbag2':
-                    meta = yaml.safe_load(record.metadata.get('serialized_metadata', '')) or {}
-                    custom.update(meta.get('custom_data') or {})
-            for _, channel, message, decoded in reader.iter_decoded_messages(
-                    log_time_order=True):
-                if any(channel.topic == s or channel.topic.endswith('/' + s)
-                       for s in SUFFIXES.values()):
-                    messages.append((channel.topic, message.log_time, decoded))
-    except OSError as err:
-        raise LogError(f'cannot read the decision log {path}: {err.strerror or err}') from err
-    except (McapError, struct.error, ValueError, KeyError, yaml.YAMLError) as err:
-        raise LogError(f'{path} is not a readable MCAP file ({type(err).__name__}: {err}); '
-                       f'if the monitor was killed, fc-monitor recover {path} makes a '
-                       'readable copy') from err
-    return messages, custom
-
-
-def read_decisions(path: str, namespace: Optional[str] = None, slew_joint: str = 'slew',
-                   hoist_joint: str = 'hoist'):
-    """
-    Read a decision log into a :class:`~fc_monitor.plots.timeline.DecisionSeries`.
-
-    Parameters
-    ----------
-    path : str
-        A bag folder or one ``.mcap`` file.
-    namespace : str, optional
-        The monitor's namespace, when the log holds several.
-    slew_joint, hoist_joint : str
-        Joint names of slew (rad) and hoist (m) in the joint states.
-
-    Returns
-    -------
-    DecisionSeries
-        Times in seconds from the log's first message of any topic read. Joint
-        states and spectra the monitor would reject are left out.
-
-    Raises
-    ------
-    LogError
-        For a log that cannot be found or read, or holds none of the monitor's topics.
-
-    """
-    from fc_monitor.plots.timeline import DecisionSeries
-
-    files = log_files(path)
-    source = str(Path(path))
-    messages: List[Tuple[str, int, Any]] = []
-    custom: Dict[str, str] = {}
-    for file in files:
-        found, data = _read_file(file)
-        messages += found
-        custom.update(data)
-    names = _topic_names(sorted({t for t, _, _ in messages}), namespace, source)
-    messages.sort(key=lambda m: m[1])
-    if not messages:
-        raise LogError(f'{source} holds no message of the monitor')
-    start_ns = messages[0][1]
-    joints: List[Tuple[float, float, float]] = []
-    seas: List[Tuple[float, float, float]] = []
-    modes: List[Tuple[float, List[float]]] = []
-    alerts: List[Tuple[float, int, str]] = []
-    hardware = ''
-    wire = float('nan')
-    for topic, time_ns, msg in messages:
-        t = (time_ns - start_ns) * 1e-9
-        if topic == names.get('joint_states'):
-            try:
-                reading = read_joint_state(list(msg.name), list(msg.position), slew_joint,
-                                           hoist_joint)
-            except InputError:
-                continue
-            if reading.wire_length_m is not None:
-                wire = reading.wire_length_m
-            joints.append((t, reading.slew_deg, wire))
-        elif topic == names.get('wave_spectrum'):
-            dims = [(d.label, int(d.size), int(d.stride)) for d in msg.layout.dim]
-            try:
-                summary = summarize(read_spectrum(dims, list(msg.data), topic))
-            except (InputError, FcMonitorError):
-                continue
-            seas.append((t, summary.hs_m, summary.tp_s))
-        elif topic == names.get('natural_frequencies'):
-            modes.append((t, [float(w) for w in msg.data]))
-        elif topic == names.get('resonance_alert') and msg.name in ('', STATUS_RESONANCE):
-            alerts.append((t, _level(msg.level), str(msg.message)))
-            hardware = hardware or str(msg.hardware_id)
-    k = max((len(w) for _, w in modes), default=0)
-    omega = np.full((len(modes), k), np.nan)
-    for i, (_, w) in enumerate(modes):
-        omega[i, :len(w)] = w
-    return DecisionSeries(
-        joint_time_s=_column(joints, 0), slew_deg=_column(joints, 1),
-        wire_length_m=_column(joints, 2),
-        sea_time_s=_column(seas, 0), hs_m=_column(seas, 1), tp_s=_column(seas, 2),
-        modes_time_s=np.array([t for t, _ in modes], dtype=float), omega_rad_s=omega,
-        alert_time_s=np.array([t for t, _, _ in alerts], dtype=float),
-        alert_level=np.array([level for _, level, _ in alerts], dtype=int),
-        alert_message=tuple(m for _, _, m in alerts),
-        duration_s=(messages[-1][1] - start_ns) * 1e-9, start_ns=start_ns,
-        model=custom.get('model', '') or hardware, source=source)
-
-
-def _column(rows: List[Tuple[float, ...]], j: int) -> np.ndarray:
-    return np.array([row[j] for row in rows], dtype=float)
+def check_joint_names(args: argparse.Namespace, series: Any) -> None:
+    """Refuse a --slew-joint that names no joint of the log; warn of a missing hoist."""
+    if not series.joint_names:
+        return
+    where = f'the joint states of {series.source}'
+    require_match('--slew-joint', args.slew_joint, series.joint_names, where, 'joint')
+    if args.hoist_joint not in series.joint_names:
+        warn('report', f'--hoist-joint {args.hoist_joint}: {where} have no joint of that '
+                       f'name (joints: {", ".join(series.joint_names)}); the wire length is '
+                       'not drawn')
 
 
 # --- the page -------------------------------------------------------------------------

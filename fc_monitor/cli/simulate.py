@@ -8,10 +8,12 @@ and a wave radar would have published, as ``ros2 bag record`` writes them.
 """
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from fc_monitor.cli.common import print_json
+from fc_monitor.cli.outputs import new_output
 
 
 def add_parser(sub: Any) -> None:
@@ -24,7 +26,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument('scenario', metavar='SCENARIO', help='scenario file (YAML)')
     p.add_argument('--out', metavar='FILE.mcap', required=True,
                    help='bag to write: FILE.mcap (one file) or a new folder (bag directory)')
-    p.add_argument('--force', action='store_true', help='replace FILE.mcap if it exists')
+    p.add_argument('--force', action='store_true',
+                   help='replace FILE.mcap (or the bag folder) if it exists')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
 
@@ -35,7 +38,9 @@ def run(args: argparse.Namespace) -> int:
     from fc_monitor.replay.simulate import write_scenario_bag
 
     scenario = load_scenario(args.scenario)
-    result = write_scenario_bag(scenario, Path(args.out), overwrite=args.force)
+    with new_output(args.out, args.force) as partial:
+        result = write_scenario_bag(scenario, partial)
+    result = replace(result, path=Path(args.out))
     if args.json:
         print_json({'scenario': scenario.name, 'out': str(result.path),
                     'messages': result.messages, 'start_time_ns': result.start_ns,

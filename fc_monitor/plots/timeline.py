@@ -6,7 +6,7 @@ period Tp and significant height Hs; the natural periods of the modes with Tp
 laid over them (a mode on the dashed line is in the peak of the sea); and the
 alert level as a coloured band, each change numbered and its message listed
 under the figure. The series are a :class:`DecisionSeries`, read from the log
-by the command line (:mod:`fc_monitor.cli.report`).
+by :func:`fc_monitor.log.decisions.read_decisions`.
 """
 
 from dataclasses import dataclass
@@ -15,6 +15,7 @@ import textwrap
 from typing import List, Tuple
 
 from fc_monitor.assessment import Level
+from fc_monitor.log.decisions import DecisionSeries
 from fc_monitor.plots.style import (
     figure_style, LEVEL_COLOURS, mode_colour, new_figure, SEA_COLOUR)
 from matplotlib.figure import Figure
@@ -35,62 +36,8 @@ MESSAGE_LINES = 2
 
 _PERIOD_TICKS = (0.5, 1, 2, 3, 5, 7, 10, 15, 20, 30, 50)
 
-
-@dataclass(frozen=True)
-class DecisionSeries:
-    """
-    The series of one decision log, times in seconds from its first message.
-
-    Attributes
-    ----------
-    joint_time_s, slew_deg, wire_length_m : numpy.ndarray, shape (n,)
-        Crane joint states: slew [deg] as read (0 = boom over the bow) and wire
-        paid out [m]; NaN where a message has no hoist joint.
-    sea_time_s, hs_m, tp_s : numpy.ndarray, shape (m,)
-        Wave spectra: significant height [m] and peak period [s].
-    modes_time_s : numpy.ndarray, shape (p,)
-        Times of the natural-frequency messages.
-    omega_rad_s : numpy.ndarray, shape (p, k)
-        Natural frequencies [rad/s], ascending as published; NaN where a
-        message had fewer than k modes.
-    alert_time_s : numpy.ndarray, shape (q,)
-        Times of the operator alerts (``resonance_alert``).
-    alert_level : numpy.ndarray of int, shape (q,)
-        Their levels (``Level`` values); each holds until the next alert.
-    alert_message : tuple of str, shape (q,)
-        Their messages.
-    duration_s : float
-        Time of the last message of the log.
-    start_ns : int
-        Log time of the first message, ns since the epoch.
-    model : str
-        The model the monitor ran with ('' if the log does not say).
-    source : str
-        The log it came from, for the title.
-
-    """
-
-    joint_time_s: np.ndarray
-    slew_deg: np.ndarray
-    wire_length_m: np.ndarray
-    sea_time_s: np.ndarray
-    hs_m: np.ndarray
-    tp_s: np.ndarray
-    modes_time_s: np.ndarray
-    omega_rad_s: np.ndarray
-    alert_time_s: np.ndarray
-    alert_level: np.ndarray
-    alert_message: Tuple[str, ...]
-    duration_s: float
-    start_ns: int = 0
-    model: str = ''
-    source: str = ''
-
-    @property
-    def period_s(self) -> np.ndarray:
-        """Natural periods [s], shape (p, k)."""
-        with np.errstate(divide='ignore'):
-            return 2.0 * np.pi / self.omega_rad_s
+__all__ = ['DecisionSeries', 'TimelineDrawn', 'alert_changes', 'alert_spans', 'time_unit',
+           'timeline_figure']
 
 
 @dataclass(frozen=True)

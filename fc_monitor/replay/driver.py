@@ -134,7 +134,7 @@ def settings_from_parameters(values: Mapping[str, Any],
     """
     names = {f.name: f.name for f in fields(AlarmThresholds)}
     names['joint_state_max_age_s'] = names.pop('configuration_max_age_s')
-    changes = {attribute: float(values[name]) for name, attribute in names.items()
+    changes = {attribute: _number(values, name) for name, attribute in names.items()
                if name in values}
     thresholds = replace(base.thresholds, **changes)
     formulation = str(values.get('formulation', base.formulation))
@@ -145,8 +145,17 @@ def settings_from_parameters(values: Mapping[str, Any],
         base, thresholds=thresholds, formulation=formulation,
         slew_joint=str(values.get('slew_joint', base.slew_joint)),
         hoist_joint=str(values.get('hoist_joint', base.hoist_joint)),
-        slew_deadband_deg=float(values.get('slew_deadband_deg', base.slew_deadband_deg)),
-        wire_deadband_m=float(values.get('wire_deadband_m', base.wire_deadband_m)))
+        slew_deadband_deg=_number(values, 'slew_deadband_deg', base.slew_deadband_deg),
+        wire_deadband_m=_number(values, 'wire_deadband_m', base.wire_deadband_m))
+
+
+def _number(values: Mapping[str, Any], name: str, default: Optional[float] = None) -> float:
+    """Return parameter ``name`` as a float; refuse a text such as '60 s' in one sentence."""
+    value = values.get(name, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise BagError(f'parameter {name}: {value!r} is not a number; write the value in '
+                       'the unit its name says, without the unit (e.g. off_delay_s: 60.0)')
+    return float(value)
 
 
 def read_params_file(path: Union[str, Path]) -> Dict[str, Any]:

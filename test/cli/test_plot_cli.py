@@ -105,5 +105,5 @@ def test_report_of_a_file_that_is_not_mcap(fc_monitor, tmp_path):
     bad.write_bytes(b'not an mcap file at all')
     run = fc_monitor('report', bad, '--out', tmp_path / 'r.png')
     assert run.returncode == 2
-    assert 'is not a readable MCAP file' in run.stderr and 'fc-monitor recover' in run.stderr
+    assert 'is not an MCAP file' in run.stderr
     assert run.stderr.count('\n') == 1

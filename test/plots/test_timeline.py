@@ -4,9 +4,9 @@ import math
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from fc_monitor.assessment import jonswap, Level, summarize
-from fc_monitor.cli.report import read_decisions
 from fc_monitor.errors import LogError
 from fc_monitor.log import DecisionLog
+from fc_monitor.log.decisions import read_decisions
 from fc_monitor.plots.timeline import alert_spans, timeline_figure
 import numpy as np
 import pytest
