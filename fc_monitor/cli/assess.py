@@ -16,6 +16,7 @@ from typing import Any, Dict, List, Optional
 from fc_monitor.assessment import (
     Advice, advise, AlarmThresholds, assess, Decision, jonswap, LAYOUT_HZ, LAYOUT_OMEGA, Level,
     mode_levels, REFUSED, WaveSpectrum, with_advice)
+from fc_monitor.assessment.sea_state import check_sea_state
 from fc_monitor.cli.common import (add_configuration_options, add_model_options, boom_direction,
                                    model_from, print_json)
 from fc_monitor.errors import SpectrumError
@@ -96,7 +97,9 @@ def spectrum_from(args: argparse.Namespace) -> WaveSpectrum:
         return read_spectrum_csv(args.spectrum)
     if args.tp is None:
         raise SpectrumError('--hs needs --tp, the peak period of the sea in s')
-    return jonswap(args.hs, args.tp, 3.3 if args.gamma is None else args.gamma)
+    gamma = 3.3 if args.gamma is None else args.gamma
+    check_sea_state(args.hs, args.tp, gamma, ('--hs', '--tp', '--gamma'))
+    return jonswap(args.hs, args.tp, gamma)
 
 
 def read_spectrum_csv(path: str) -> WaveSpectrum:
@@ -232,7 +235,26 @@ def format_report(decision: Decision, advice: Advice, thresholds: AlarmThreshold
         f'  wire lengths at slew {advice.slew_deg:g} deg: '
         + _level_runs(advice.wire_lengths_m, advice.wire_levels, 'm', advice),
     ]
+    lines += graded_note(decision.level, advice.current_level)
     return '\n'.join(lines)
+
+
+def graded_note(level: Level, settled: Level) -> List[str]:
+    """
+    Say why the advice grades the current configuration differently, if it does.
+
+    The level above is a fresh alarm's (the rising thresholds); the advice grades
+    every place at the level the alarm settles at if the crane stays there (the
+    thresholds minus their deadbands), so that a place advised as clearing the
+    alarm really lets it fall. Between the two thresholds they differ.
+    """
+    if level == settled or level not in (Level.OK, Level.WARN, Level.ERROR):
+        return []
+    return ['  (the advice grades each place at the level the alarm settles at if the crane '
+            'stays there:',
+            f'  the thresholds minus their deadbands. Here that is {settled.name}, while a '
+            f'fresh alarm rises to {level.name}:',
+            '  the metrics lie between the two thresholds; see docs/assessment.md)']
 
 
 def _mode_levels(decision: Decision, thresholds: AlarmThresholds) -> np.ndarray:

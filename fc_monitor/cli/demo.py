@@ -16,6 +16,9 @@ import sys
 import time
 from typing import Any, Optional
 
+#: how long the demo's alerts are held after the metrics fall, s of scenario time
+DEMO_OFF_DELAY_S = 5.0
+
 
 def add_parser(sub: Any) -> None:
     """Register the sub-command."""
@@ -40,13 +43,18 @@ def run(args: argparse.Namespace) -> int:
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
     log_dir = Path(args.log_dir).resolve()
-    off_delay_s = 5.0
+    # the node runs on the wall clock: at --rate X its off-delay is 1/X of the scenario's,
+    # so that alerts clear DEMO_OFF_DELAY_S of scenario time after the metrics fall
+    off_delay_s = DEMO_OFF_DELAY_S / args.rate
     print(f'fc-monitor demo: {DEMO.description}.')
-    print(f'Alerts clear {off_delay_s:g} s after the metrics fall (off_delay_s; 60 s on '
-          f'board). DDS on loopback, ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}.\n')
+    played = '' if args.rate == 1.0 else \
+        (f' Played {args.rate:g} times faster: times are scenario seconds, and the node '
+         f'holds an alert {off_delay_s:.3g} s of wall time.')
+    print(f'Alerts clear {DEMO_OFF_DELAY_S:g} s after the metrics fall (off_delay_s; 60 s on '
+          f'board).{played} DDS on loopback, ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}.\n')
     node = subprocess.Popen(
         [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
-         '-p', f'off_delay_s:={off_delay_s}', '-p', f'log_dir:={log_dir}',
+         '-p', f'off_delay_s:={off_delay_s!r}', '-p', f'log_dir:={log_dir}',
          '--log-level', 'warn'])
     try:
         _play(DEMO, args.rate, node)

@@ -15,7 +15,7 @@ import time
 from typing import Any, Dict, Optional
 
 from fc_monitor.cli.common import print_json
-from fc_monitor.cli.outputs import check_new_output, new_output
+from fc_monitor.cli.outputs import check_new_output, new_output, warn
 from fc_monitor.errors import HydroError, ModelFileError, OutputError
 from fc_monitor.hydro import bodies
 from fc_monitor.hydro.retardation import (DOF_NAMES, move_matrix, rigid_body_mass_matrix,
@@ -57,7 +57,8 @@ def _common_options(p: argparse.ArgumentParser, role: str) -> None:
                         'the matrices are given about it (default: the centre of the '
                         'waterplane)')
     p.add_argument('--mass', type=float, metavar='KG',
-                   help='own mass, kg (default: the displaced mass)')
+                   help='own mass, kg (box: default the displaced mass, as it floats; '
+                        'cylinder: needed with --out, the pile is heavier than its buoyancy)')
     p.add_argument('--radii-of-gyration', type=float, nargs=3, metavar=('RX', 'RY', 'RZ'),
                    help='own radii of gyration about the CG, m (default: box 0.35 B, 0.25 L, '
                         '0.26 L; cylinder: solid cylinder of the immersed length)')
@@ -101,6 +102,13 @@ def run(args: argparse.Namespace) -> int:
     """Solve, map, print and optionally write the model file."""
     if args.out:
         check_new_output(args.out, args.force)      # before a solve of minutes
+    if args.body == 'cylinder' and args.mass is None:
+        displaced_kg = 1025.0 * math.pi * args.diameter ** 2 / 4.0 * args.immersed_length
+        if args.out:
+            raise HydroError(
+                "--mass KG is needed with --out for a cylinder: the load's own mass (the "
+                f'{displaced_kg:.4g} kg of water its immersed part displaces is not the '
+                "pile's mass, and a load no heavier than its buoyancy slackens the wire)")
     start = time.monotonic()
     rho = 1025.0
     if args.body == 'box':
@@ -122,6 +130,9 @@ def run(args: argparse.Namespace) -> int:
 
     cog = np.zeros(3) if args.cog is None else np.asarray(args.cog, float)
     mass = displaced if args.mass is None else args.mass
+    if args.body == 'cylinder' and args.mass is None:
+        warn('hydro', f'no --mass: own mass taken as the displaced mass, {displaced:.4g} kg, '
+                      "which is not the pile's; give its mass with --mass KG")
     radii = radii if args.radii_of_gyration is None else tuple(args.radii_of_gyration)
     own = rigid_body_mass_matrix(mass, np.asarray(radii), cog, cog)
     a_ogilvie = move_matrix(result.added_mass_inf, data.reference_point_m, cog)

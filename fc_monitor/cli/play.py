@@ -13,6 +13,7 @@ import time
 from typing import Any
 
 from fc_monitor.cli.common import print_json
+from fc_monitor.cli.outputs import require_match, warn
 
 
 def add_parser(sub: Any) -> None:
@@ -26,7 +27,7 @@ def add_parser(sub: Any) -> None:
                    help='playback speed factor (default 1: real time)')
     p.add_argument('--loop', action='store_true', help='play again and again until Ctrl-C')
     p.add_argument('--topics', nargs='+', metavar='T', help='only these topics')
-    p.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
+    p.add_argument('--wait-for-subscribers', type=_seconds, default=0.0, metavar='S',
                    help='wait up to S seconds until every topic has a subscriber before '
                         'starting (default: start at once)')
     p.add_argument('--json', action='store_true', help='print one JSON object at the end')
@@ -43,6 +44,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number of seconds') from None
+    if not 0.0 <= value <= 3600.0:
+        raise argparse.ArgumentTypeError(f'{text} is not 0 to 3600 seconds')
+    return value
+
+
 def run(args: argparse.Namespace) -> int:
     """Play and print."""
     from fc_monitor.replay.player import (message_class, play, PlayProgress, qos_profile,
@@ -50,6 +61,9 @@ def run(args: argparse.Namespace) -> int:
     from fc_monitor.replay.reader import Bag
 
     bag = Bag(args.bags)
+    for topic in args.topics or []:
+        require_match('--topics', topic if topic.startswith('/') else '/' + topic,
+                      bag.topics, 'the bag ' + ', '.join(args.bags))
     topics, skipped = select_topics(bag, args.topics)
     for topic, reason in skipped:
         if not args.json:
@@ -81,6 +95,10 @@ def run(args: argparse.Namespace) -> int:
         while time.monotonic() < end and not all(
                 p.get_subscription_count() > 0 for p in publishers.values()):
             time.sleep(0.05)
+        alone = sorted(t for t, p in publishers.items() if p.get_subscription_count() == 0)
+        if args.wait_for_subscribers > 0 and alone:
+            warn('play', f'after {args.wait_for_subscribers:g} s nothing subscribes to '
+                         f'{", ".join(alone)}; playing anyway')
         start = time.monotonic()
         if not args.json:
             print(f'playing {", ".join(args.bags)}: {len(publishers)} topics at rate '

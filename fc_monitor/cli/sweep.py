@@ -246,8 +246,9 @@ def longest_wire(model: CraneModel, slew_deg: float, start_m: float,
             break
         count = batch.omega_rad_s.shape[1]
         if modes is not None and count != modes:
-            why = (f'at {float(length):g} m {modes - count} of the {modes} modes are slower '
-                   'than the rigid-body limit (200 s)')
+            why = (f'statically unstable above {longest:g} m (at {float(length):g} m '
+                   f'{modes - count} of the {modes} modes have lost their restoring '
+                   'stiffness: slower than the rigid-body limit, 200 s)')
             break
         longest, modes = float(length), count
     return longest, why

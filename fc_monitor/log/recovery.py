@@ -22,6 +22,9 @@ from mcap.stream_reader import breakup_chunk, StreamReader
 from mcap.writer import CompressionType, Writer
 
 MAGIC = b'\x89MCAP0\r\n'
+#: why a file stops where a record cannot be read (a crash can leave zeros or a torn write)
+DAMAGED_RECORD = ('from there on the bytes are not a readable MCAP record (a crash or a full '
+                  'disk can leave them torn, or zeros)')
 #: a chunk claiming to hold more than this many times its compressed size (plus 1 MiB)
 #: is damaged: decompressing it would allocate that much
 MAX_CHUNK_EXPANSION = 1024
@@ -190,9 +193,9 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
     except InvalidMagic:
         if not complete:
             reason = 'a record is damaged (MCAP magic bytes expected)'
-    except Exception as err:  # a torn or corrupt record: whatever it raises, stop there
+    except Exception:  # a torn or corrupt record: whatever it raises, stop there
         if not complete:
-            reason = f'a record is damaged ({type(err).__name__}: {err})'
+            reason = DAMAGED_RECORD
     if complete and expected is not None and copied.message_count + orphans != expected:
         complete = False        # a damaged record was skipped as one of unknown type
         reason = (f'the file is finished but holds {copied.message_count + orphans} readable '

@@ -14,7 +14,7 @@ import math
 import textwrap
 from typing import List, Tuple
 
-from fc_monitor.assessment import Level
+from fc_monitor.assessment import AlarmThresholds, Level
 from fc_monitor.log.decisions import DecisionSeries
 from fc_monitor.plots.style import (
     figure_style, LEVEL_COLOURS, mode_colour, new_figure, SEA_COLOUR)
@@ -35,6 +35,9 @@ MESSAGE_LINE_CHARS = 135
 MESSAGE_LINES = 2
 
 _PERIOD_TICKS = (0.5, 1, 2, 3, 5, 7, 10, 15, 20, 30, 50)
+#: the monitor's default ages: a joint-state gap longer than its limit breaks the crane's
+#: lines; a spectrum is drawn held for as long as the monitor would use it
+_DEFAULTS = AlarmThresholds()
 
 __all__ = ['DecisionSeries', 'TimelineDrawn', 'alert_changes', 'alert_spans', 'time_unit',
            'timeline_figure']
@@ -165,6 +168,53 @@ def _break_wraps(slew_deg: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     return wrapped, np.concatenate(([False], jumps))
 
 
+def held(time_s: np.ndarray, value: np.ndarray, end_s: float,
+         max_age_s: float = math.inf) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return a step series (drawn ``steps-post``) held to the end of the log, or gapped.
+
+    Each value holds until the next, or for ``max_age_s`` when the next comes later
+    (a NaN step then shows the gap); the last holds to ``end_s``, or for ``max_age_s``.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray, shape (n,)
+        Times of the values, s, ascending.
+    value : numpy.ndarray, shape (n,)
+        The values.
+    end_s : float
+        Time of the log's last message, s.
+    max_age_s : float, optional
+        How long a value stays valid without a newer one, s.
+
+    Returns
+    -------
+    time_s, value : numpy.ndarray, shape (m,)
+
+    """
+    if time_s.size == 0:
+        return time_s, value
+    t, v = [], []
+    for i in range(time_s.size):
+        t.append(time_s[i])
+        v.append(value[i])
+        until = time_s[i + 1] if i + 1 < time_s.size else end_s
+        if until - time_s[i] > max_age_s:
+            t += [time_s[i] + max_age_s, time_s[i] + max_age_s]
+            v += [value[i], math.nan]
+        elif i + 1 == time_s.size and end_s > time_s[i]:
+            t.append(end_s)
+            v.append(value[i])
+    return np.asarray(t, dtype=float), np.asarray(v, dtype=float)
+
+
+def broken(time_s: np.ndarray, value: np.ndarray, max_gap_s: float
+           ) -> Tuple[np.ndarray, np.ndarray]:
+    """Return a line series with a NaN wherever two samples are more than ``max_gap_s`` apart."""
+    at = np.flatnonzero(np.diff(time_s) > max_gap_s) + 1
+    return np.insert(time_s.astype(float), at, np.nan), np.insert(value.astype(float), at, np.nan)
+
+
 def _crane_panel(ax, series: DecisionSeries, scale: float) -> None:
     slew, jumps = _break_wraps(series.slew_deg)
     t = series.joint_time_s / scale
@@ -172,6 +222,9 @@ def _crane_panel(ax, series: DecisionSeries, scale: float) -> None:
         at = np.flatnonzero(jumps)
         t = np.insert(t, at, np.nan)
         slew = np.insert(slew, at, np.nan)
+    # a joint-state gap (a sensor that stopped) is not drawn through
+    t_gapped, slew = broken(t * scale, slew, _DEFAULTS.configuration_max_age_s)
+    t = t_gapped / scale
     line, = ax.plot(t, slew, color=mode_colour(0), gid='slew', label='slew angle, deg')
     ax.set_ylabel('slew, deg')
     ax.set_ylim(0.0, 360.0)
@@ -179,8 +232,10 @@ def _crane_panel(ax, series: DecisionSeries, scale: float) -> None:
     ax.set_yticks([0, 90, 180, 270, 360], ['0 bow', '90 port', '180 stern', '270 stbd',
                                            '360 bow'])
     twin = ax.twinx()
-    wire, = twin.plot(series.joint_time_s / scale, series.wire_length_m, color=mode_colour(5),
-                      gid='wire', label='wire length, m')
+    t_wire, wire_m = broken(series.joint_time_s, series.wire_length_m,
+                            _DEFAULTS.configuration_max_age_s)
+    wire, = twin.plot(t_wire / scale, wire_m, color=mode_colour(5), gid='wire',
+                      label='wire length, m')
     twin.set_ylabel('wire length, m')
     twin.grid(False)
     _colour_axis(ax, 'y', mode_colour(0))
@@ -193,15 +248,21 @@ def _crane_panel(ax, series: DecisionSeries, scale: float) -> None:
     _legend_above(ax, [line, wire], 'crane:')
 
 
+def _sea(series: DecisionSeries, values: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Hold each spectrum's value until the next, for as long as the monitor uses it."""
+    return held(series.sea_time_s, values, series.duration_s, _DEFAULTS.spectrum_max_age_s)
+
+
 def _sea_panel(ax, series: DecisionSeries, scale: float) -> None:
-    t = series.sea_time_s / scale
-    tp, = ax.plot(t, series.tp_s, color=SEA_COLOUR, ls='--', drawstyle='steps-post', gid='tp',
+    t, tp_s = _sea(series, series.tp_s)
+    t = t / scale
+    tp, = ax.plot(t, tp_s, color=SEA_COLOUR, ls='--', drawstyle='steps-post', gid='tp',
                   label='peak period Tp, s')
     ax.set_ylabel('Tp, s')
     ax.set_ylim(bottom=0.0, top=max(float(np.nanmax(series.tp_s, initial=0.0)) * 1.15, 5.0))
     twin = ax.twinx()
-    hs, = twin.plot(t, series.hs_m, color=mode_colour(1), drawstyle='steps-post', gid='hs',
-                    label='significant height Hs, m')
+    hs, = twin.plot(t, _sea(series, series.hs_m)[1], color=mode_colour(1),
+                    drawstyle='steps-post', gid='hs', label='significant height Hs, m')
     twin.set_ylabel('Hs, m')
     # Hs drawn lower than Tp, so that the two lines do not lie on each other
     twin.set_ylim(bottom=0.0, top=max(float(np.nanmax(series.hs_m, initial=0.0)) * 1.8, 0.5))
@@ -212,14 +273,16 @@ def _sea_panel(ax, series: DecisionSeries, scale: float) -> None:
 
 
 def _modes_panel(ax, series: DecisionSeries, scale: float) -> None:
-    t = series.modes_time_s / scale
     periods = series.period_s
     handles = []
     for j in range(periods.shape[1]):
-        line, = ax.plot(t, periods[:, j], color=mode_colour(j), drawstyle='steps-post',
+        # the modes hold until the next recompute, to the end of the log
+        t, period_s = held(series.modes_time_s, periods[:, j], series.duration_s)
+        line, = ax.plot(t / scale, period_s, color=mode_colour(j), drawstyle='steps-post',
                         gid=f'mode-{j}', label=f'mode {j + 1}')
         handles.append(line)
-    tp, = ax.plot(series.sea_time_s / scale, series.tp_s, color=SEA_COLOUR, ls='--', lw=1.6,
+    t, tp_s = _sea(series, series.tp_s)
+    tp, = ax.plot(t / scale, tp_s, color=SEA_COLOUR, ls='--', lw=1.6,
                   drawstyle='steps-post', gid='tp-over-modes', label='wave peak Tp')
     handles.append(tp)
     ax.set_ylabel('natural period, s (log)')

@@ -135,7 +135,8 @@ class _File:
         except Exception as err:  # a torn or corrupt record: whatever it raises, stop there
             reason = ('the file ends inside a record: it was never finished'
                       if type(err).__name__ == 'EndOfFile' else
-                      f'a record is damaged ({type(err).__name__}: {err})')
+                      'from there on the bytes are not a readable MCAP record (a crash or '
+                      'a full disk can leave them torn, or zeros)')
         if not self.finished and not reason:
             reason = 'the file has no footer: it was never finished'
         if reason:
@@ -223,8 +224,9 @@ def mcap_files(path: Path) -> List[Path]:
             files = [path / str(p) for p in info.get('relative_file_paths') or []]
             storage = info.get('storage_identifier', 'mcap') or 'mcap'
         except (OSError, yaml.YAMLError, TypeError, KeyError) as err:
-            raise BagError(f'{meta} is not a rosbag2 metadata file ({type(err).__name__}: '
-                           f'{err})') from err
+            reason = getattr(err, 'strerror', None) or ('not YAML' if isinstance(
+                err, yaml.YAMLError) else 'no rosbag2_bagfile_information section')
+            raise BagError(f'{meta} is not a rosbag2 metadata file ({reason})') from err
         if storage != 'mcap':
             raise BagError(f'{path} is a {storage} bag; only MCAP storage is read (convert it '
                            'with ros2 bag convert)')

@@ -27,7 +27,8 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Tuple, Union
 
-from fc_monitor.errors import FcMonitorError
+from fc_monitor.assessment.sea_state import check_sea_state
+from fc_monitor.errors import FcMonitorError, SpectrumError
 from fc_monitor.scenario import Scenario, SeaState
 import yaml
 
@@ -136,10 +137,16 @@ def scenario_from_dict(data: Any, source: str = 'scenario') -> Scenario:
         gamma = float(_number(f'{where}.gamma', sea.get('gamma', 3.3)))
         if not 1.0 <= gamma <= 7.0:
             raise ScenarioError(f'{where}.gamma is {gamma:g}; expected 1 to 7')
-        sea_states.append(SeaState(
+        state = SeaState(
             start_s=float(_number(f'{where}.start_s', sea['start_s'], 0.0)),
             hs_m=float(_number(f'{where}.hs_m', sea['hs_m'], positive=True)),
-            tp_s=float(_number(f'{where}.tp_s', sea['tp_s'], positive=True)), gamma=gamma))
+            tp_s=float(_number(f'{where}.tp_s', sea['tp_s'], positive=True)), gamma=gamma)
+        try:
+            check_sea_state(state.hs_m, state.tp_s, state.gamma,
+                            (f'{where}.hs_m', f'{where}.tp_s', f'{where}.gamma'))
+        except SpectrumError as err:
+            raise ScenarioError(str(err)) from err
+        sea_states.append(state)
     gaps = []
     for i, gap in enumerate(data.get('joint_state_gaps') or []):
         if not isinstance(gap, list) or len(gap) != 2:

@@ -73,7 +73,7 @@ def test_the_json_contract(fc_monitor, pendulum_period_s):
 
 
 def test_a_4_s_wind_sea_is_ok(fc_monitor):
-    doc = _assess_json(fc_monitor, '--hs', '2', '--tp', '4')
+    doc = _assess_json(fc_monitor, '--hs', '1', '--tp', '4')     # Hs 2 m at 4 s would break
     assert doc['level'] == 'OK'
     assert doc['critical_mode'] is None
     assert doc['message'].startswith('No crane mode is in the energetic part of the sea')

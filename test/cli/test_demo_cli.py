@@ -4,8 +4,9 @@ import pytest
 
 
 @pytest.mark.timeout(120)
-def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path):
-    out = fc_monitor('demo', '--rate', '4', '--log-dir', tmp_path / 'logs', timeout=100)
+@pytest.mark.parametrize('rate', ['4', '10'])
+def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path, rate):
+    out = fc_monitor('demo', '--rate', rate, '--log-dir', tmp_path / 'logs', timeout=100)
     assert out.returncode == 0, out.stdout + out.stderr
     lines = out.stdout.splitlines()
     levels = [line.split()[5] for line in lines if ' s  slew ' in line]
@@ -14,7 +15,12 @@ def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path):
     assert levels[-1] == 'OK'                            # the swell went, the alert cleared
     error = next(line for line in lines if ' ERROR ' in line)
     assert 'load pendulum' in error and 'wave peak period 18.4 s' in error
-    assert any('Clearing' in line for line in lines)
+    clearing = next(line for line in lines if 'Clearing' in line)
+    # the printed times are the scenario's at any --rate: cleared 5 s after it began clearing
+    assert 'Alerts clear 5 s after the metrics fall' in out.stdout
+    cleared = [line for line in lines if ' s  slew ' in line][-1]
+    cleared_after_s = float(cleared.split()[0]) - float(clearing.split()[0])
+    assert 5.0 <= cleared_after_s <= 5.0 + 2.0 * float(rate) * 0.1 + 1.0, lines
     runs = list((tmp_path / 'logs').glob('fc_monitor_*'))
     assert len(runs) == 1 and (runs[0] / 'metadata.yaml').is_file()
     assert f'Decision log: {runs[0]}' in out.stdout

@@ -3,7 +3,7 @@
 import math
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from fc_monitor.assessment import jonswap, Level, summarize
+from fc_monitor.assessment import AlarmThresholds, jonswap, Level, summarize
 from fc_monitor.errors import LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.log.decisions import read_decisions
@@ -71,13 +71,18 @@ def test_figure_draws_the_series(tmp_path, logkit):
     lines = {line.get_gid(): line for ax in figure.axes for line in ax.get_lines()}
     assert drawn.time_unit == 's'
     np.testing.assert_allclose(lines['wire'].get_ydata(), series.wire_length_m)
-    np.testing.assert_allclose(lines['hs'].get_ydata(), series.hs_m)
-    np.testing.assert_allclose(lines['tp'].get_ydata(), series.tp_s)
-    np.testing.assert_allclose(lines['tp-over-modes'].get_ydata(), series.tp_s)
+    # every step series holds its last value to the end of the log (10 s)
+    np.testing.assert_allclose(lines['hs'].get_ydata(), np.append(series.hs_m, series.hs_m[-1]))
+    np.testing.assert_allclose(lines['hs'].get_xdata(), [0.0, 5.0, 10.0], atol=1e-8)
+    np.testing.assert_allclose(lines['tp'].get_ydata(), np.append(series.tp_s, series.tp_s[-1]))
+    np.testing.assert_allclose(lines['tp-over-modes'].get_ydata(),
+                               np.append(series.tp_s, series.tp_s[-1]))
     for j in range(3):
+        periods = 2 * np.pi / series.omega_rad_s[:, j]
         np.testing.assert_allclose(lines[f'mode-{j}'].get_ydata(),
-                                   2 * np.pi / series.omega_rad_s[:, j])
-        np.testing.assert_allclose(lines[f'mode-{j}'].get_xdata(), [1.0, 2.0], atol=1e-8)
+                                   np.append(periods, periods[-1]))
+        np.testing.assert_allclose(lines[f'mode-{j}'].get_xdata(), [1.0, 2.0, 10.0],
+                                   atol=1e-8)
     # slew is drawn in [0, 360), the line broken where it passes through the bow
     slew = np.asarray(lines['slew'].get_ydata(), dtype=float)
     assert np.isnan(slew).sum() == 1
@@ -88,6 +93,28 @@ def test_figure_draws_the_series(tmp_path, logkit):
     assert [entry[3] for entry in drawn.listed] == [a[2] for a in ALERTS]
     texts = ' '.join(t.get_text() for t in figure.texts)
     assert 'Resonance: mode 1, worse.' in texts
+
+
+def test_a_joint_state_gap_breaks_the_crane_lines_and_a_stale_sea_stops(tmp_path, logkit):
+    series = read_decisions(str(write_log(logkit, tmp_path / 'run')))
+    keep = np.r_[0:4, 8:11]                       # joint states at 0-3 s and 8-10 s
+    gapped = series.__class__(**{
+        **series.__dict__, 'joint_time_s': series.joint_time_s[keep],
+        'slew_deg': np.full(keep.size, 90.0), 'wire_length_m': series.wire_length_m[keep],
+        'duration_s': 4000.0})
+    figure, drawn = timeline_figure(gapped, 'test crane', 'log')
+    lines = {line.get_gid(): line for ax in figure.axes for line in ax.get_lines()}
+    scale = drawn.time_scale_s
+    for gid in ('slew', 'wire'):
+        y = np.asarray(lines[gid].get_ydata(), dtype=float)
+        assert np.isnan(y).sum() == 1 and np.isnan(y[4]), (gid, y)
+    # the last spectrum holds for as long as the monitor would use it, then the line stops
+    hs_t = np.asarray(lines['hs'].get_xdata(), dtype=float)
+    hs = np.asarray(lines['hs'].get_ydata(), dtype=float)
+    age = AlarmThresholds().spectrum_max_age_s
+    assert hs_t[-1] * scale == pytest.approx(5.0 + age, abs=1e-6) and np.isnan(hs[-1])
+    # the modes hold to the end of the log
+    assert lines['mode-0'].get_xdata()[-1] * scale == pytest.approx(4000.0)
 
 
 def test_spans_merge_equal_levels(tmp_path, logkit):
