@@ -17,6 +17,7 @@ from typing import Any, Dict, List, Optional, Tuple
 from fc_monitor.assessment import AlarmThresholds, Level, summarize, WaveSpectrum
 from fc_monitor.cli.assess import spectrum_from
 from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
+from fc_monitor.cli.outputs import check_new_output, new_output
 from fc_monitor.errors import ConfigurationError, SolverError, SpectrumError
 from fc_monitor.model import CraneModel, geometry, solve_batch
 from fc_monitor.model.tracking import MAC_WARNING, Sweep, sweep
@@ -59,6 +60,8 @@ def add_parser(sub: Any) -> None:
     out.add_argument('--plot', type=_plot_file, metavar='FILE.png|.svg',
                      help='draw a Campbell diagram into FILE (PNG or SVG) instead of printing')
     plot = p.add_argument_group('Campbell diagram (with --plot)')
+    plot.add_argument('--force', action='store_true',
+                      help='replace the --plot file if it exists')
     plot.add_argument('--axis', choices=('period', 'frequency'),
                       help='natural periods, s (default) or frequencies, rad/s')
     plot.add_argument('--over', choices=('slew', 'wire'),
@@ -258,6 +261,7 @@ def plot(args: argparse.Namespace) -> int:
     """Draw the Campbell diagram of ``--plot``."""
     from fc_monitor.plots import campbell_data, campbell_figure, save   # matplotlib only here
 
+    check_new_output(args.plot, args.force, '--plot')
     over = args.over or 'slew'
     axis = args.axis or 'period'
     if over == 'slew':
@@ -305,7 +309,8 @@ def plot(args: argparse.Namespace) -> int:
         subtitle += f'\n{_sea_text(spectrum)}'
         notes.insert(0, 'WARN/ERROR: as fc-monitor assess grades each configuration (effective '
                         'metrics: waves short against the barge hardly move it)')
-    save(campbell_figure(data, model.name, subtitle, tuple(notes)), args.plot)
+    with new_output(args.plot, args.force, '--plot') as partial:
+        save(campbell_figure(data, model.name, subtitle, tuple(notes)), partial)
     print(f'wrote {args.plot}: {len(result.labels)} modes, {len(data.x)} configurations '
           f'{sweep_text}' + (f'; {_level_summary(data)}' if data.levels is not None else ''))
     return 0

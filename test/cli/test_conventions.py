@@ -194,3 +194,12 @@ def test_an_interrupted_replay_leaves_no_output_and_says_so(long_bag, tmp_path, 
                            env=os.environ)
     assert rerun.returncode == 0, rerun.stderr
     assert out.is_file()
+
+
+@pytest.mark.timeout(120)
+def test_sweep_plot_refuses_to_replace_without_force(fc_monitor, refused, tmp_path):
+    out = tmp_path / 'pictures' / 'c.png'
+    args = ('sweep', '--config', PAPER, '--step', '30', '--plot', out)
+    assert fc_monitor(*args).returncode == 0
+    refused(fc_monitor(*args), '--plot', str(out), '--force')
+    assert fc_monitor(*args, '--force').returncode == 0
