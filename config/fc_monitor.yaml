@@ -1,6 +1,6 @@
 # Parameters of the fc_monitor node:
 #   ros2 run fc_monitor monitor --ros-args --params-file config/fc_monitor.yaml
-# Every value here is the default; the README ("ROS interface") says what each means.
+# docs/ros.md and docs/assessment.md say what each value means.
 fc_monitor:
   ros__parameters:
     model_file: ''                 # empty: the paper's example (config/omae2011_barge.yaml)

@@ -4,7 +4,7 @@ The model file: a validated YAML description of barge, crane, wire and load.
 The file is read once, checked key by key, and turned into a frozen
 :class:`CraneModel`. Every problem raises :class:`ModelFileError` with the file,
 the key, the value found and what was expected, so an engineer can fix it
-without reading code. The format is described in the README ("Model file").
+without reading code. The format is described in docs/model.md ("Model file").
 """
 
 from dataclasses import dataclass, field
