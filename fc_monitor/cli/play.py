@@ -80,8 +80,12 @@ def run(args: argparse.Namespace) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
+    from rclpy.signals import SignalHandlerOptions
+
     context = rclpy.Context()
-    rclpy.init(context=context)
+    # Ctrl-C and SIGTERM end the play as they end every command (fc_monitor.cli.outputs)
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    interrupted = ''
     node = rclpy.create_node('fc_monitor_play', context=context)
     publishers = {}
     progress = PlayProgress()
@@ -107,8 +111,10 @@ def run(args: argparse.Namespace) -> int:
         play(bag, lambda topic, data: publishers[topic].publish(data), list(publishers),
              rate=args.rate, loop=args.loop, should_stop=lambda: not context.ok(),
              progress=progress)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+    except KeyboardInterrupt as err:
+        interrupted = str(err) or 'SIGINT'
+    except ExternalShutdownException:
+        interrupted = 'the ROS context was shut down'
     finally:
         for p in publishers.values():
             try:
@@ -126,4 +132,6 @@ def run(args: argparse.Namespace) -> int:
         total = sum(published.values())
         print(f'published {total} messages on {len(published)} topics in {wall:.1f} s '
               f'({passes} pass{"" if passes == 1 else "es"} through the bag)')
+    if interrupted:
+        raise KeyboardInterrupt(interrupted)        # exit 130, as every command
     return 0

@@ -67,6 +67,10 @@ def run(args: argparse.Namespace) -> int:
     out = check_new_output(args.out, args.force)
     series = read_decisions(args.log, args.namespace, args.slew_joint, args.hoist_joint)
     check_joint_names(args, series)
+    if series.modes_time_s.size == 0 and series.alert_time_s.size == 0:
+        warn('report', f'{series.source} holds no output of the monitor (natural '
+                       'frequencies, alerts): a recording of its inputs? fc-monitor replay '
+                       f'{series.source} --out DECISIONS.mcap decides on it')
     title, subtitle = titles(series)
     figure, drawn = timeline_figure(series, title, subtitle)
     with new_output(out, args.force) as partial:

@@ -163,8 +163,13 @@ def read_params_file(path: Union[str, Path]) -> Dict[str, Any]:
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except (OSError, yaml.YAMLError) as err:
-        raise BagError(f'{path}: cannot read the parameter file ({err})') from err
+    except OSError as err:
+        raise BagError(f'{path}: cannot read the parameter file ({err.strerror or err})') \
+            from err
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        raise BagError(f'{path}: the parameter file is not valid YAML{where}') from err
     if not isinstance(data, dict):
         raise BagError(f'{path}: a parameter file maps node names to ros__parameters')
     for name in ('fc_monitor', '/fc_monitor', '/**'):

@@ -203,3 +203,15 @@ def test_sweep_plot_refuses_to_replace_without_force(fc_monitor, refused, tmp_pa
     assert fc_monitor(*args).returncode == 0
     refused(fc_monitor(*args), '--plot', str(out), '--force')
     assert fc_monitor(*args, '--force').returncode == 0
+
+
+@pytest.mark.timeout(60)
+def test_a_play_ended_by_sigterm_says_so_and_exits_130():
+    proc = subprocess.Popen([str(BIN / 'fc-monitor'), 'play', str(BAG), '--loop', '--rate', '20'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 130, stderr
+    assert stderr.strip() == 'fc-monitor play: interrupted (SIGTERM): it was writing no output'
+    assert stdout.splitlines()[-1].startswith('published ')

@@ -95,7 +95,8 @@ def test_play_loops_until_interrupted(tmp_path):
     time.sleep(6.0)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=30)
-    assert proc.returncode == 0, stderr
+    assert proc.returncode == 130, stderr          # an interruption, as for every command
+    assert stderr.strip() == 'fc-monitor play: interrupted (SIGINT): it was writing no output'
     doc = json.loads(stdout)
     assert doc['passes'] >= 2 and list(doc['published']) == ['/wave_spectrum']
     assert doc['published']['/wave_spectrum'] >= 2 * 11
