@@ -97,7 +97,7 @@ def new_output(path: _PathLike, force: bool = False, option: str = '--out'
             shutil.rmtree(scratch)
         scratch.mkdir()
     except OSError as err:
-        raise OutputError(f'{option} {final}: cannot create the folder {parent}: '
+        raise OutputError(f'{option} {final}: cannot write in the folder {parent}: '
                           f'{err.strerror or err}') from err
     existed = final.exists()
     try:
