@@ -15,81 +15,16 @@ import math
 import os
 from pathlib import Path
 import random
-import signal
-import subprocess
 import sys
 import tempfile
 import time
-from typing import Callable, List, Optional
+from typing import Optional
 
-from fc_monitor.benchmarks import loopback_only
+from fc_monitor.ros.harness import level, NodeProcess, Peer
 
 #: a swell on the load's slow pendulum at the wire length of the joint states: ERROR
 SWELL_HS_TP = (2.0, 2 * math.pi / 0.3418)
 WIRE_M = 12.837
-
-
-def _level(value) -> int:
-    return value[0] if isinstance(value, bytes) else int(value)
-
-
-class _Peer:
-    """Publishes the crane and the sea to the node, records its alerts and frequencies."""
-
-    def __init__(self, domain_id: int, namespace: str) -> None:
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
-        from diagnostic_msgs.msg import DiagnosticStatus
-        from fc_monitor.ros.outputs import LATCHED
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64MultiArray
-        loopback_only()
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node('faults_peer', namespace=namespace, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.alerts: List[int] = []
-        self.frequencies: List[list] = []
-        self.joints = self.node.create_publisher(JointState, 'crane/joint_states', 10)
-        self.spectra = self.node.create_publisher(Float64MultiArray, 'wave_spectrum', 10)
-        self.node.create_subscription(DiagnosticStatus, 'fc_monitor/resonance_alert',
-                                      lambda m: self.alerts.append(_level(m.level)), LATCHED)
-        self.node.create_subscription(Float64MultiArray, 'fc_monitor/natural_frequencies',
-                                      lambda m: self.frequencies.append(list(m.data)),
-                                      LATCHED)
-        self._joint_state = JointState
-        self._swell = _spectrum_message(*SWELL_HS_TP)
-
-    def joint_state(self, slew_rad: float) -> None:
-        """Publish the crane at ``slew_rad``."""
-        self.joints.publish(self._joint_state(name=['slew', 'hoist'],
-                                              position=[slew_rad, WIRE_M],
-                                              velocity=[0.0, 0.0], effort=[0.0, 0.0]))
-
-    def swell(self) -> None:
-        """Publish the swell."""
-        self.spectra.publish(self._swell)
-
-    def spin_until(self, predicate: Callable[[], bool], timeout_s: float = 20.0,
-                   publish: Optional[Callable[[], None]] = None) -> bool:
-        """Spin until ``predicate()`` holds; call ``publish()`` every 0.1 s meanwhile."""
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            if publish is not None:
-                publish()
-            self.executor.spin_once(timeout_sec=0.1)
-            if predicate():
-                return True
-        return False
-
-    def close(self) -> None:
-        """Leave the graph."""
-        import rclpy
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
 
 
 def _spectrum_message(hs_m: float, tp_s: float):
@@ -132,19 +67,15 @@ def kill_once(folder: Path, domain_id: int, namespace: str, hold_s: float) -> di
 
     """
     from fc_monitor.log import recover
-    folder.mkdir(parents=True, exist_ok=True)
-    out = open(folder / 'node.log', 'w+', encoding='utf-8')
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1',
-           'ROS_HOME': str(folder / 'ros_home'), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    process = subprocess.Popen([sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
-                                '-r', f'__ns:={namespace}'], stdout=out,
-                               stderr=subprocess.STDOUT, env=env)
-    peer = _Peer(domain_id, namespace)
+    from sensor_msgs.msg import JointState
+    node = NodeProcess(domain_id, namespace, {}, folder)
+    peer = Peer(domain_id, namespace, name='faults_peer')
+    swell = _spectrum_message(*SWELL_HS_TP)
     result = {'hold_s': hold_s, 'published': 0, 'old': 0, 'missing': None, 'logged': 0,
               'recovered_messages': 0, 'readable': False, 'error': None}
     try:
         if not peer.spin_until(lambda: peer.alerts, 30.0):
-            raise RuntimeError('the node did not come up:\n' + _output(out))
+            raise RuntimeError('the node did not come up:\n' + node.output())
         sent = []                                   # (wall time published, slew rad)
         counter = iter(range(10**6))
 
@@ -153,19 +84,20 @@ def kill_once(folder: Path, domain_id: int, namespace: str, hold_s: float) -> di
             # each one distinct, all within the slew deadband: the node logs them at the
             # rate they come instead of recomputing (and advising) on each
             slew = math.pi + 1e-6 * i
-            peer.joint_state(slew)
+            peer.joints.publish(JointState(name=['slew', 'hoist'], position=[slew, WIRE_M],
+                                           velocity=[0.0, 0.0], effort=[0.0, 0.0]))
             sent.append((time.time(), slew))
             if i % 5 == 0:
-                peer.swell()
+                peer.spectra.publish(swell)
         # logging for real: the node has taken a joint state and a spectrum
-        if not peer.spin_until(lambda: bool(peer.frequencies and peer.alerts[-1] == 2),
+        if not peer.spin_until(lambda: bool(peer.frequencies
+                                            and level(peer.alerts[-1].level) == 2),
                                publish=publish):
-            raise RuntimeError('the node did not turn ERROR:\n' + _output(out))
+            raise RuntimeError('the node did not turn ERROR:\n' + node.output())
         del sent[:]                 # what went before the subscription matched may be lost
         peer.spin_until(lambda: False, hold_s, publish)
         killed_at = time.time()
-        process.send_signal(signal.SIGKILL)
-        process.wait(10)
+        node.kill()
         files = sorted((folder / 'ros_home' / 'fc_monitor').glob('*/*.mcap'))
         result['published'] = len(sent)
         old = [slew for t, slew in sent if t < killed_at - 1.0]
@@ -188,16 +120,7 @@ def kill_once(folder: Path, domain_id: int, namespace: str, hold_s: float) -> di
         return result
     finally:
         peer.close()
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-        out.close()
-
-
-def _output(out) -> str:
-    out.flush()
-    out.seek(0)
-    return out.read()
+        node.kill()
 
 
 def run(kills: int = 20, seed: int = 8, domain_id: Optional[int] = None) -> dict:

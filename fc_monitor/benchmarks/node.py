@@ -11,13 +11,14 @@ recognised by its values, so a dropped message does not shift the others).
 
 import math
 import os
+from pathlib import Path
 import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List
+from typing import Dict, List, Optional
 
-from fc_monitor.benchmarks import loopback_only
+from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
 import numpy as np
 
 #: the benchmark cycles the slew through 0 to 170 deg, where every angle gives other
@@ -91,31 +92,26 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     message (beyond the 0.5 deg deadband); 0.1 deg one recompute in six.
     """
     slews_deg = np.arange(0.0, SLEW_RANGE_DEG, step_deg)
-    import rclpy
-    from rclpy.context import Context
     from sensor_msgs.msg import JointState
 
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
-           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     with tempfile.TemporaryDirectory() as tmp:
         if kind == 'node':
-            cmd = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args', '-p',
-                   f'log_dir:={tmp}', '--log-level', 'warn']
+            server = NodeProcess(domain_id, None, {'log_dir': tmp}, Path(tmp) / 'out',
+                                 ros_args=['--log-level', 'warn'])
         else:
-            cmd = [sys.executable, '-c', ECHO]
-        server = subprocess.Popen(cmd, env=env)
+            server = NodeProcess(domain_id, None, {}, Path(tmp) / 'out',
+                                 command=[sys.executable, '-c', ECHO])
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 8.0)],
-                                    env=env, stdout=subprocess.PIPE, text=True)
-        loopback_only()
-        context = Context()
-        rclpy.init(context=context, domain_id=domain_id)
+                                    env=loopback_env(domain_id), stdout=subprocess.PIPE,
+                                    text=True)
+        peer = Peer(domain_id, '', name='bench_crane', subscribe=False)
         try:
-            peer = rclpy.create_node('bench_crane', context=context)
-            pub = peer.create_publisher(JointState, 'crane/joint_states', 10)
+            pub = peer.joints
             deadline = time.time() + 20.0
             while pub.get_subscription_count() < 1:
                 if time.time() > deadline:
-                    raise RuntimeError(f'the {kind} process did not subscribe')
+                    raise RuntimeError(f'the {kind} process did not subscribe:\n'
+                                       + server.output())
                 time.sleep(0.05)
             time.sleep(2.0)                   # the receiver has discovered the server too
             cpu0, _ = _proc_stats(server.pid)
@@ -134,13 +130,9 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
             time.sleep(1.0)
             cpu1, rss = _proc_stats(server.pid)
         finally:
-            rclpy.shutdown(context=context)
+            peer.close()
         out, _ = receiver.communicate(timeout=duration_s + 30.0)
-        server.send_signal(2)
-        try:
-            server.wait(20)
-        except subprocess.TimeoutExpired:
-            server.kill()
+        server.stop(timeout_s=20.0)
     keys = _keys(kind, slews_deg)
     received = [(float(t), keys.get(float(v))) for t, v in
                 (line.split() for line in out.splitlines() if line.strip())]
@@ -167,9 +159,17 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     }
 
 
-def run(quick: bool = False) -> dict:
-    """Run the latency (50 Hz) and keep-up (1 kHz) benchmarks, node and echo."""
-    base = 60 + os.getpid() % 30
+def run(quick: bool = False, domain_id: Optional[int] = None) -> dict:
+    """
+    Run the latency (50 Hz) and keep-up (1 kHz) benchmarks, node and echo.
+
+    The four runs use domains ``domain_id`` to ``domain_id + 3`` (default: the
+    caller's ``ROS_DOMAIN_ID``, else one picked from the process id).
+    """
+    if domain_id is None:
+        env = os.environ.get('ROS_DOMAIN_ID', '')
+        domain_id = int(env) if env.isdigit() else 60 + os.getpid() % 30
+    base = domain_id
     seconds = 2.0 if quick else 20.0
     results = {
         'latency_50hz': {kind: run_one(kind, 50.0, seconds, base + k)

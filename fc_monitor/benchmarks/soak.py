@@ -17,14 +17,15 @@ growth of memory or latency), not about speed.
 
 import math
 import os
+from pathlib import Path
 import subprocess
 import sys
 import tempfile
 import time
 from typing import Dict, List
 
-from fc_monitor.benchmarks import loopback_only
 from fc_monitor.benchmarks.node import _proc_stats
+from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
 import numpy as np
 
 RATE_HZ = 200.0
@@ -121,32 +122,25 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
     """
     duration_s, window_s = (30.0, 5.0) if quick else (600.0, 60.0)
     if domain_id is None:
-        domain_id = 10 + os.getpid() % 40
+        env_id = os.environ.get('ROS_DOMAIN_ID', '')
+        domain_id = int(env_id) if env_id.isdigit() else 10 + os.getpid() % 40
     slews_deg = np.arange(0.0, SLEW_RANGE_DEG, STEP_DEG)
     seas = [_spectrum_message(hs, tp) for hs, tp in SEA]
-    import rclpy
-    from rclpy.context import Context
     from sensor_msgs.msg import JointState
 
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
-           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     n_windows = int(round(duration_s / window_s))
     samples = []                                  # (time, cpu s, rss MiB) at window edges
     sent: List[tuple] = []                        # (time published, slew index)
     spectra_sent: List[float] = []
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args', '-p',
-               f'log_dir:={tmp}', '--log-level', 'warn']
-        server = subprocess.Popen(cmd, env=env)
+        server = NodeProcess(domain_id, None, {'log_dir': tmp}, Path(tmp) / 'out',
+                             ros_args=['--log-level', 'warn'])
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 10.0)],
-                                    env=env, stdout=subprocess.PIPE, text=True)
-        loopback_only()
-        context = Context()
-        rclpy.init(context=context, domain_id=domain_id)
+                                    env=loopback_env(domain_id), stdout=subprocess.PIPE,
+                                    text=True)
+        peer = Peer(domain_id, '', name='soak_crane', subscribe=False)
         try:
-            peer = rclpy.create_node('soak_crane', context=context)
-            joints = peer.create_publisher(JointState, 'crane/joint_states', 10)
-            spectra = peer.create_publisher(type(seas[0]), 'wave_spectrum', 10)
+            joints, spectra = peer.joints, peer.spectra
             deadline = time.time() + 20.0
             while joints.get_subscription_count() < 1 or spectra.get_subscription_count() < 1:
                 if time.time() > deadline:
@@ -179,13 +173,9 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
             samples.append((t, *_proc_stats(server.pid)))
             time.sleep(1.0)
         finally:
-            rclpy.shutdown(context=context)
+            peer.close()
         out, _ = receiver.communicate(timeout=duration_s + 40.0)
-        server.send_signal(2)
-        try:
-            server.wait(20)
-        except subprocess.TimeoutExpired:
-            server.kill()
+        server.stop(timeout_s=20.0)
     keys = _keys(slews_deg)
     frequencies, alerts, recomputes = [], [], []
     for line in out.splitlines():

@@ -20,7 +20,11 @@ small, yet the repeated field names, frame ids and diagnostic strings of one sec
 of messages still shrink several times at a cost of microseconds; every reader
 named above decompresses zstd.  A crash loses at most the last ``flush_period_s``:
 a background thread finishes the chunk in progress and hands it to the OS that
-often (``kill -9`` keeps what the OS has; a power cut may not, no fsync is made).
+often (``kill -9`` keeps what the OS has), and ``fsync`` s it at least every
+``sync_period_s`` (a power cut loses at most that much; None: never).  After a write
+failure :meth:`DecisionLog.resume` recovers the failed file (so that every file of
+the bag reads) and continues in a new file of the same bag; ``metadata.yaml`` lists
+every file and states the gap in ``custom_data`` (key ``gaps``).
 """
 
 import json
@@ -302,7 +306,8 @@ class DecisionLog:
                  compression: str = 'zstd',
                  chunk_bytes: int = DEFAULT_CHUNK_BYTES,
                  custom_data: Optional[Mapping[str, str]] = None,
-                 single_file: bool = False) -> None:
+                 single_file: bool = False,
+                 sync_period_s: Optional[float] = None) -> None:
         """
         Create the folder and open the first file.
 
@@ -329,6 +334,9 @@ class DecisionLog:
             Write the one MCAP file ``folder`` (its directory is created if
             missing) instead of a bag directory; ``max_file_bytes`` and
             ``name_prefix`` do not apply.
+        sync_period_s
+            ``os.fsync`` the file at least this often, s (with a flush); None or 0:
+            never (the OS writes back when it likes).
 
         """
         if compression not in _COMPRESSION:
@@ -349,6 +357,10 @@ class DecisionLog:
         self._compression = _COMPRESSION[compression]
         self._flush_period_s = None if flush_period_s is None else float(flush_period_s)
         self._custom_data = dict(custom_data) if custom_data else None
+        self._sync_period_s = float(sync_period_s) if sync_period_s else None
+        self._synced_at = time.monotonic()
+        self._gaps: List[str] = []
+        self._file_counts: Dict[str, int] = {}
         self._lock = threading.RLock()
         self._topics: Dict[str, _Topic] = {}
         self._files: List[FileInfo] = []
@@ -361,13 +373,18 @@ class DecisionLog:
         #: reaches the OS within 0.5 * flush_period_s + this
         self._wake_s = (min(0.1, 0.25 * self._flush_period_s)
                         if self._flush_period_s is not None else 0.0)
+        if self._sync_period_s is not None:
+            self._wake_s = min(self._wake_s or 0.1, 0.25 * self._sync_period_s)
+            if self._flush_period_s is None:
+                self._flush_period_s = self._sync_period_s
         self._closed = False
         self._stop = threading.Event()
         self._create_folder()
         self._open_file()
         self._flusher: Optional[threading.Thread] = None
         if self._flush_period_s is not None:
-            self._flusher = threading.Thread(target=self._flush_loop, daemon=True,
+            self._flusher = threading.Thread(target=self._flush_loop, args=(self._stop,),
+                                             daemon=True,
                                              name=f'fc_monitor log flush {self._folder}')
             self._flusher.start()
 
@@ -492,6 +509,83 @@ class DecisionLog:
             if self._single_file is None:
                 self._guarded(self._write_metadata_file)
 
+    def resume(self, gap: str = '') -> int:
+        """
+        Continue after a write failure in a new file of the same bag.
+
+        The failed file is recovered in place (what was written whole is kept, a
+        summary and footer are added), a new ``<prefix>_<N+1>.mcap`` is opened and
+        ``metadata.yaml`` rewritten with every file and ``gap`` added to
+        ``custom_data['gaps']``.
+
+        Parameters
+        ----------
+        gap : str
+            What was lost, for the bag's metadata.
+
+        Returns
+        -------
+        int
+            Messages written to the failed file that it did not keep.
+
+        Raises
+        ------
+        LogError
+            Writing still fails (the log stays failed; call again later).
+
+        """
+        from fc_monitor.log.recovery import recover
+        with self._lock:
+            if self._closed:
+                raise LogError(f'the decision log in {self._folder} is closed')
+            if self._error is None:
+                return 0
+            if self._single_file is not None:
+                raise self._error
+            lost = 0
+            if self._stream is not None or self._writer is not None:
+                self._abandon()
+                failed = self._folder / self._files[-1].path
+                tmp = failed.with_name(f'.{failed.name}.recovering')
+                try:
+                    done = recover(failed, tmp, overwrite=True)
+                    os.replace(tmp, failed)
+                except (LogError, OSError) as err:
+                    try:
+                        tmp.unlink()
+                    except OSError:
+                        pass
+                    raise LogError(f'the decision log in {self._folder} still cannot be '
+                                   f'written: recovering {failed.name}: '
+                                   f'{getattr(err, "strerror", None) or err}') from err
+                info = self._files[-1]
+                lost = max(0, info.message_count - done.message_count)
+                for topic, count in self._file_counts.items():
+                    entry = self._topics.get(topic)
+                    if entry is not None:
+                        entry.info.message_count -= max(0, count - done.messages.get(topic, 0))
+                info.message_count = done.message_count
+                if done.first_log_time_ns is not None:
+                    info.start_ns, info.end_ns = done.first_log_time_ns, done.last_log_time_ns
+            self._error = None
+            self._file_counts = {}
+            if gap:
+                self._gaps.append(f'{gap}; {lost} message(s) lost from {self._files[-1].path}')
+                self._custom_data = {**(self._custom_data or {}), 'gaps': ' | '.join(self._gaps)}
+            self._stop = threading.Event()
+            try:
+                self._open_file()
+            except LogError as err:
+                self._files.pop()           # the file that could not be created
+                self._error = err
+                raise
+            if self._flush_period_s is not None:
+                self._flusher = threading.Thread(target=self._flush_loop, args=(self._stop,),
+                                                 daemon=True,
+                                                 name=f'fc_monitor log flush {self._folder}')
+                self._flusher.start()
+            return lost
+
     def __enter__(self) -> 'DecisionLog':
         """Return the log itself."""
         return self
@@ -584,6 +678,7 @@ class DecisionLog:
         self._writer.add_message(entry.channel_id, log_time, data, publish_time, 0)
         self._files[-1].add(log_time)
         entry.info.message_count += 1
+        self._file_counts[entry.info.name] = self._file_counts.get(entry.info.name, 0) + 1
         self._mark_dirty()
         if self._flush_due():
             self._flush()
@@ -591,6 +686,10 @@ class DecisionLog:
     def _mark_dirty(self) -> None:
         if not self._dirty:
             self._dirty, self._dirty_since = True, time.monotonic()
+
+    def _sync_due(self) -> bool:
+        return (self._sync_period_s is not None and self._stream is not None
+                and time.monotonic() - self._synced_at >= 0.5 * self._sync_period_s)
 
     def _flush_due(self) -> bool:
         """Say whether data waited half the flush period (the thread's wake-up is the rest)."""
@@ -600,10 +699,16 @@ class DecisionLog:
     def _flush(self) -> None:
         if self._writer is not None and self._dirty:
             self._writer.flush()
+            self._stream.flush()
             self._dirty = False
+        if (self._sync_period_s is not None and self._stream is not None
+                and time.monotonic() - self._synced_at >= 0.5 * self._sync_period_s):
+            os.fsync(self._stream.fileno())
+            self._synced_at = time.monotonic()
 
     def _rotate(self) -> None:
         self._finish_file()
+        self._file_counts = {}
         self._open_file()
 
     def _bag_yaml(self, root: bool) -> str:
@@ -617,6 +722,9 @@ class DecisionLog:
         self._writer.finish()
         self._writer = None
         stream, self._stream = self._stream, None
+        if self._sync_period_s is not None:
+            stream.flush()
+            os.fsync(stream.fileno())
         stream.close()
 
     def _write_metadata_file(self) -> None:
@@ -631,13 +739,13 @@ class DecisionLog:
                 pass
             self._stream = None
 
-    def _flush_loop(self) -> None:
+    def _flush_loop(self, stop: threading.Event) -> None:
         assert self._flush_period_s is not None
-        while not self._stop.wait(self._wake_s):
+        while not stop.wait(self._wake_s):
             with self._lock:
                 if self._closed or self._error is not None:
                     return
-                if not self._flush_due():
+                if not self._flush_due() and not self._sync_due():
                     continue
                 try:
                     self._guarded(self._flush)

@@ -55,6 +55,7 @@ class CraneModel:
     load_drag_coefficient: float = 1.0     # Morison C_D of the load (response only)
     load_inertia_coefficient: float = 2.0  # Morison C_M of the load (response only)
     hydrodynamics: Mapping[str, Any] = field(default_factory=dict)  # carried as written
+    min_wire_length_m: float = 1.0         # a shorter wire from the crane is refused, m
 
     def zeta(self, n_modes: int) -> np.ndarray:
         """Return the damping ratio of each of ``n_modes`` ascending non-zero modes."""
@@ -181,7 +182,8 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
                       optional={'added_mass_by_frequency'})
     crane = r.mapping(top['crane'], 'crane',
                       required={'slew_axis_m', 'tip_radius_m', 'tip_height_m'})
-    wire = r.mapping(top['wire'], 'wire', required={'default_length_m'})
+    wire = r.mapping(top['wire'], 'wire', required={'default_length_m'},
+                     optional={'min_length_m'})
     load = r.mapping(top['load'], 'load', required={'mass_kg', 'length_m', 'hook_offset_m'},
                      optional={'heave_waterplane_stiffness_n_m', 'waterplane_area_m2',
                                'total_mass_matrix', 'added_mass', 'own_mass_matrix',
@@ -264,6 +266,8 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
         barge_added_mass_by_frequency=_frequency_table(
             r, barge.get('added_mass_by_frequency'), 'barge.added_mass_by_frequency'),
         hydrodynamics=dict(hydrodynamics),
+        min_wire_length_m=r.number(wire.get('min_length_m', 1.0), 'wire.min_length_m',
+                                   low=0.0, strict=True),
     )
 
 

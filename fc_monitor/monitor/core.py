@@ -28,6 +28,16 @@ STATUS_MODEL = 'fc_monitor: model'
 REJECTION_LOG_PERIOD_S = 60.0
 #: A rejected message keeps the inputs status at WARN for this long.
 REJECTION_WARN_S = 60.0
+#: A rejection reason is stored and shown cut to this many characters (the inputs
+#: quote at most 64 characters of any string from a message, so this is a backstop).
+MAX_REASON_CHARS = 300
+#: The once-a-minute limiter remembers at most this many distinct reasons.
+MAX_LOGGED_REASONS = 64
+#: A joint state stamped more than this ahead of the time it was received is suspect, s.
+FUTURE_STAMP_TOLERANCE_S = 1.0
+#: A change of only the critical mode (same level) is published at most this often, s
+#: (a level that rises is published at once).
+ALERT_MODE_CHANGE_MIN_S = 2.0
 
 #: advisor(model, slew_deg, wire_length_m, spectrum, thresholds, formulation,
 #: alarm_level=level) -> advice sentence
@@ -93,6 +103,16 @@ class _InputStats:
     last_time_s: Optional[float] = None   # last accepted message
     last_rejection: str = ''
     last_rejection_time_s: Optional[float] = None
+    ahead: int = 0                        # stamped ahead of the receipt time (suspect)
+    last_ahead_s: float = 0.0             # by how much, s
+    last_ahead_time_s: Optional[float] = None
+
+
+def bounded(text: str, limit: int = MAX_REASON_CHARS) -> str:
+    """Return ``text`` cut to ``limit`` characters (with '...' and its length if cut)."""
+    if len(text) <= limit:
+        return text
+    return f'{text[:limit - 24]}... ({len(text)} characters)'
 
 
 class Monitor:
@@ -120,7 +140,9 @@ class Monitor:
         self.spectrum: Optional[WaveSpectrum] = None
         self.decision: Optional[Decision] = None
         self.model_error = ''             # why the latest configuration could not be solved
-        self.log_error = ''               # set by the adapter when its log fails
+        self.log_error = ''               # set by an adapter whose log fails
+        #: configuration warnings (e.g. unknown parameters), a WARN in the model status
+        self.config_warnings: Tuple[str, ...] = ()
         self.recomputes = 0
         self._alarm: Optional[AlarmState] = None
         self._wire_m = model.default_wire_length_m
@@ -134,17 +156,38 @@ class Monitor:
         self._advice_time_s = 0.0
         self._metrics_key: Optional[tuple] = None
         self._metrics = None
+        self._latest_s: Optional[float] = None     # latest time seen (clock jumps)
+        self.clock_jumps = 0
+        self._last_jump: Optional[Tuple[float, float]] = None   # (time s, jumped back s)
+        self._alert_time_s: Optional[float] = None
+        self._alert_pending = False
+        #: extra (key, value) pairs and problems of the inputs status, from the adapter
+        #: (what never reaches the core: QoS, graph, rates); see :meth:`set_transport`
+        self._transport: Tuple[Level, Tuple[str, ...], Tuple[Tuple[str, str], ...]] = (
+            Level.OK, (), ())
 
     # -- inputs ---------------------------------------------------------------------
 
     def on_joint_state(self, time_s: float, names: Sequence[str],
-                       positions: Sequence[float]) -> Update:
-        """Take a joint-state message received at ``time_s`` [s]."""
+                       positions: Sequence[float], stamp_s: Optional[float] = None) -> Update:
+        """
+        Take a joint-state message received at ``time_s`` [s].
+
+        ``stamp_s`` is its header stamp [s] (same clock), if known: a message
+        stamped more than :data:`FUTURE_STAMP_TOLERANCE_S` after it was received is
+        used, counted and shown as suspect in the inputs status.
+        """
+        self._see_time(time_s)
         try:
             reading = read_joint_state(names, positions, self.settings.slew_joint,
-                                       self.settings.hoist_joint)
+                                       self.settings.hoist_joint,
+                                       self.model.min_wire_length_m)
         except InputError as err:
             return self._reject(self._joints, time_s, str(err))
+        if stamp_s is not None and stamp_s - time_s > FUTURE_STAMP_TOLERANCE_S:
+            self._joints.ahead += 1
+            self._joints.last_ahead_s = stamp_s - time_s
+            self._joints.last_ahead_time_s = time_s
         self._joints.received += 1
         self._joints.last_time_s = time_s
         if reading.wire_length_m is not None:
@@ -158,6 +201,7 @@ class Monitor:
     def on_spectrum(self, time_s: float, dims: Sequence[Tuple[str, int, int]],
                     data: Sequence[float]) -> Update:
         """Take a wave-spectrum message (layout dims and data) received at ``time_s``."""
+        self._see_time(time_s)
         try:
             spectrum = read_spectrum(dims, data, self.settings.spectrum_topic)
         except InputError as err:
@@ -169,7 +213,38 @@ class Monitor:
 
     def tick(self, time_s: float) -> Update:
         """Reassess at ``time_s`` with no new input: staleness and off-delays move on."""
+        self._see_time(time_s)
         return self._assess(time_s)
+
+    def reject(self, source: str, time_s: float, reason: str) -> Update:
+        """
+        Count a message the adapter could not even read (too large, malformed).
+
+        Parameters
+        ----------
+        source : str
+            ``'joint_states'`` or ``'wave_spectrum'``.
+        time_s : float
+            When it was received, s.
+        reason : str
+            One sentence (cut to :data:`MAX_REASON_CHARS`).
+
+        """
+        self._see_time(time_s)
+        return self._reject(self._joints if source == 'joint_states' else self._spectra,
+                            time_s, reason)
+
+    def set_transport(self, level: Level, problems: Sequence[str],
+                      values: Sequence[Tuple[str, str]]) -> None:
+        """
+        Say what the adapter sees of the inputs' transport, for the inputs status.
+
+        The node reports here what never reaches the core (incompatible QoS,
+        publishers of another type, another node of the same name, the rate of
+        messages received); ``problems`` are phrases, ``values`` key-value pairs.
+        """
+        self._transport = (level, tuple(bounded(p) for p in problems[:8]),
+                           tuple((k, bounded(v)) for k, v in values[:32]))
 
     def update_settings(self, settings: MonitorSettings) -> None:
         """Use new settings (e.g. thresholds changed at run time) from the next call on."""
@@ -197,7 +272,31 @@ class Monitor:
 
     # -- internals ------------------------------------------------------------------
 
+    def _see_time(self, time_s: float) -> None:
+        """Notice a clock that stepped back: ages are then measured from the jump."""
+        latest = self._latest_s
+        if latest is not None and time_s < latest:
+            self.clock_jumps += 1
+            self._last_jump = (time_s, latest - time_s)
+            for stats in (self._joints, self._spectra):
+                for name in ('last_time_s', 'last_rejection_time_s', 'last_ahead_time_s'):
+                    value = getattr(stats, name)
+                    if value is not None and value > time_s:
+                        setattr(stats, name, time_s)
+            for reason, last in list(self._logged.items()):
+                self._logged[reason] = min(last, time_s)
+            self._advice_time_s = min(self._advice_time_s, time_s)
+            if self._alert_time_s is not None:
+                self._alert_time_s = min(self._alert_time_s, time_s)
+            if self._alarm is not None:
+                since = self._alarm.clearing_since_s
+                self._alarm = replace(
+                    self._alarm, time_s=time_s,
+                    clearing_since_s=None if since is None else min(since, time_s))
+        self._latest_s = time_s
+
     def _reject(self, stats: _InputStats, time_s: float, reason: str) -> Update:
+        reason = bounded(reason)
         stats.rejected += 1
         stats.last_rejection = reason
         stats.last_rejection_time_s = time_s
@@ -205,7 +304,7 @@ class Monitor:
         log = last is None or time_s - last >= REJECTION_LOG_PERIOD_S or time_s < last
         if log:
             self._logged[reason] = time_s
-            if len(self._logged) > 256:                       # bounded memory
+            if len(self._logged) > MAX_LOGGED_REASONS:        # bounded memory
                 oldest = min(self._logged, key=self._logged.__getitem__)
                 del self._logged[oldest]
         return Update(time_s, rejected=reason, log_rejection=log)
@@ -259,9 +358,20 @@ class Monitor:
                None if critical is None else decision.modes[critical].label,
                is_clearing(decision))
         alert = None
-        if key != self._alert_key:
-            self._alert_key = key
-            alert = self.alert(time_s)
+        if key != self._alert_key or self._alert_pending:
+            # only the critical mode changed (same level): at most every
+            # ALERT_MODE_CHANGE_MIN_S; a change of level goes out at once
+            mode_only = (self._alert_key is not None and key[0] == self._alert_key[0]
+                         and key[3] == self._alert_key[3])
+            recent = (self._alert_time_s is not None
+                      and time_s - self._alert_time_s < ALERT_MODE_CHANGE_MIN_S)
+            if mode_only and recent:
+                self._alert_pending = key != self._alert_key or self._alert_pending
+            elif key != self._alert_key or self._alert_pending:
+                self._alert_key = key
+                self._alert_time_s = time_s
+                self._alert_pending = False
+                alert = self.alert(time_s)
         return Update(time_s, modes=modes, decision=decision, alert=alert)
 
     def _advise(self, m: ModalResult, level: Level, time_s: float) -> Optional[str]:
@@ -316,6 +426,25 @@ class Monitor:
                 level = max(level, Level.WARN)
                 problems.append(f'rejected {stats.rejected} {name.replace("_", " ")} '
                                 f'message(s), latest: {stats.last_rejection}')
+            if stats is self._joints:
+                values.append((f'{name}_stamped_ahead', str(stats.ahead)))
+            if (stats.last_ahead_time_s is not None
+                    and 0.0 <= time_s - stats.last_ahead_time_s <= REJECTION_WARN_S):
+                level = max(level, Level.WARN)
+                problems.append(f'{stats.ahead} {name.replace("_", " ")} message(s) stamped '
+                                f"ahead of the node's clock (latest by "
+                                f'{seconds_text(stats.last_ahead_s)}): suspect, check the '
+                                f'clocks')
+        values.append(('clock_jumps_back', str(self.clock_jumps)))
+        if self._last_jump is not None and 0.0 <= time_s - self._last_jump[0] <= REJECTION_WARN_S:
+            level = max(level, Level.WARN)
+            problems.append(f'the clock stepped back {seconds_text(self._last_jump[1])}; input '
+                            f'ages are measured from the jump')
+        transport_level, transport_problems, transport_values = self._transport
+        values += transport_values
+        if transport_problems:
+            level = max(level, transport_level)
+            problems += transport_problems
         if waiting:
             level = Level.STALE
             problems.insert(0, f'waiting for {" and ".join(waiting)}')
@@ -344,9 +473,17 @@ class Monitor:
                             f'{m.wire_length_m:.2f} m)')
             return Status(Level.ERROR, STATUS_MODEL, message, model.hardware_id,
                           tuple(values))
+        warnings = [bounded(w) for w in self.config_warnings[:8]]
+        if warnings:
+            values.append(('warnings', str(len(self.config_warnings))))
         if m is None:
-            return Status(Level.STALE, STATUS_MODEL, f'{model.name}: no configuration yet.',
+            return Status(Level.WARN if warnings else Level.STALE, STATUS_MODEL,
+                          '; '.join(warnings + [f'{model.name}: no configuration yet.']),
                           model.hardware_id, tuple(values))
+        if warnings:
+            return Status(Level.WARN, STATUS_MODEL, '; '.join(
+                warnings + [f'{model.name}: {len(m.modes)} modes at slew {m.slew_deg:.1f} deg, '
+                            f'wire {m.wire_length_m:.2f} m.']), model.hardware_id, tuple(values))
         return Status(Level.OK, STATUS_MODEL,
                       f'{model.name}: {len(m.modes)} modes at slew {m.slew_deg:.1f} deg, '
                       f'wire {m.wire_length_m:.2f} m.', model.hardware_id, tuple(values))

@@ -19,6 +19,26 @@ import numpy as np
 
 #: A crane has a few joints; a message with more is not from a crane (and is not read).
 MAX_JOINTS = 256
+#: A joint name or layout label longer than this is not a crane's or a spectrum's, chars.
+MAX_NAME_CHARS = 256
+#: A reason quotes at most this many characters of any string taken from a message.
+QUOTE_CHARS = 64
+#: A slew beyond this many turns either way is not a crane's slew encoder (refused);
+#: within it the slew is wrapped to one turn.
+MAX_SLEW_TURNS = 4
+
+
+def quoted(text: object, limit: int = QUOTE_CHARS) -> str:
+    """
+    Return ``repr(text)`` cut to ``limit`` characters, saying how long it was.
+
+    Every string from outside (joint names, layout labels) is quoted through this,
+    so that a reason is never longer than a few hundred characters whatever arrives.
+    """
+    text = str(text)
+    if len(text) <= limit:
+        return repr(text)
+    return f'{text[:limit]!r}... ({len(text)} characters)'
 
 
 @dataclass(frozen=True)
@@ -30,7 +50,7 @@ class JointReading:
 
 
 def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_joint: str,
-                     hoist_joint: str = '') -> JointReading:
+                     hoist_joint: str = '', min_wire_length_m: float = 0.0) -> JointReading:
     """
     Read slew (rad) and hoist (m of wire) from the fields of a joint-state message.
 
@@ -43,6 +63,8 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
     hoist_joint : str
         Name of the hoist joint; '' when the crane publishes none. A message
         without it leaves the wire length as it was.
+    min_wire_length_m : float
+        A shorter wire is refused, m (the model file's ``wire.min_length_m``).
 
     Returns
     -------
@@ -51,9 +73,11 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
     Raises
     ------
     InputError
-        An empty message, more than :data:`MAX_JOINTS` joints, names and positions
-        of different lengths, no slew joint, or a position that is not a finite
-        number.
+        An empty message, more than :data:`MAX_JOINTS` joints, a name longer than
+        :data:`MAX_NAME_CHARS`, a name given twice, names and positions of
+        different lengths, no slew joint, a position that is not a finite number, a
+        slew beyond :data:`MAX_SLEW_TURNS` turns, or a wire shorter than
+        ``min_wire_length_m``. The slew is wrapped to one turn (-360, 360) deg.
 
     """
     if len(names) == 0 and len(positions) == 0:
@@ -64,25 +88,39 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
     if len(names) != len(positions):
         raise InputError(f'joint-state message has {len(names)} names but {len(positions)} '
                          f'positions')
+    for name in names:
+        if len(name) > MAX_NAME_CHARS:
+            raise InputError(f'joint-state message has a joint name of {len(name)} characters '
+                             f'({quoted(name, 32)}), more than {MAX_NAME_CHARS}')
     index = {name: i for i, name in enumerate(names)}
+    if len(index) != len(names):
+        seen: set = set()
+        twice = next(n for n in names if n in seen or seen.add(n))
+        raise InputError(f'joint-state message names joint {quoted(twice)} more than once')
     if slew_joint not in index:
-        shown = ', '.join(repr(n) for n in list(names)[:5])
-        raise InputError(f'joint-state message has no slew joint {slew_joint!r} '
-                         f'(joints: {shown})')
+        shown = ', '.join(quoted(n, 32) for n in list(names)[:5])
+        more = f', ... ({len(names)} joints)' if len(names) > 5 else ''
+        raise InputError(f'joint-state message has no slew joint {quoted(slew_joint)} '
+                         f'(joints: {shown}{more})')
     slew_rad = float(positions[index[slew_joint]])
     if not math.isfinite(slew_rad):
-        raise InputError(f'slew joint {slew_joint!r} position {slew_rad} is not a finite '
+        raise InputError(f'slew joint {quoted(slew_joint)} position {slew_rad} is not a finite '
                          f'number')
-    slew_deg = math.degrees(slew_rad)
-    if not math.isfinite(slew_deg):                 # |rad| above about 3e306
-        raise InputError(f'slew joint {slew_joint!r} position {slew_rad} rad is not a finite '
-                         f'angle in degrees')
+    if abs(slew_rad) > MAX_SLEW_TURNS * 2.0 * math.pi:
+        raise InputError(f'slew joint {quoted(slew_joint)} position {slew_rad:.6g} rad is more '
+                         f'than {MAX_SLEW_TURNS} turns ({MAX_SLEW_TURNS * 2.0 * math.pi:.4g} rad) '
+                         f'either way; expected an angle in rad')
+    slew_deg = math.fmod(math.degrees(slew_rad), 360.0)     # one turn, sign kept
     wire = None
     if hoist_joint and hoist_joint in index:
         wire = float(positions[index[hoist_joint]])
         if not math.isfinite(wire) or wire <= 0.0:
-            raise InputError(f'hoist joint {hoist_joint!r} position {wire} m is not a '
+            raise InputError(f'hoist joint {quoted(hoist_joint)} position {wire} m is not a '
                              f'positive finite wire length')
+        if wire < min_wire_length_m:
+            raise InputError(f'hoist joint {quoted(hoist_joint)} position {wire:.6g} m is '
+                             f"shorter than the model's minimum wire length "
+                             f'{min_wire_length_m:g} m (wire.min_length_m)')
     return JointReading(slew_deg=slew_deg, wire_length_m=wire)
 
 
@@ -122,8 +160,11 @@ def read_spectrum(dims: Sequence[Tuple[str, int, int]], data: Sequence[float],
     label, size0, _ = dims[0]
     bins = int(dims[1][1])
     if label not in (LAYOUT_OMEGA, LAYOUT_HZ):
-        raise InputError(f'{source}: layout dim[0] label {label!r} is not {LAYOUT_OMEGA!r} '
-                         f'or {LAYOUT_HZ!r}')
+        raise InputError(f'{source}: layout dim[0] label {quoted(label)} is not '
+                         f'{LAYOUT_OMEGA!r} or {LAYOUT_HZ!r}')
+    if len(dims[1][0]) > MAX_NAME_CHARS:
+        raise InputError(f'{source}: layout dim[1] label has {len(dims[1][0])} characters '
+                         f'({quoted(dims[1][0], 32)}), more than {MAX_NAME_CHARS}')
     if size0 != 2:
         raise InputError(f'{source}: layout dim[0] size is {size0}; expected 2 '
                          f'(frequencies and densities)')

@@ -4,66 +4,51 @@ The live ROS 2 node ``fc_monitor``: a thin adapter around :class:`Monitor`.
 Subscriptions hand each message, with the time it was received, to the pure
 core; what the core says changed is published and logged. The node adds no
 physics and no decisions of its own.
+
+What arrives from outside is bounded before anything reads it: an input whose
+serialized size exceeds :data:`MAX_INPUT_BYTES` is refused unread, CDR that does
+not deserialize is refused, and every reason quotes at most a few dozen
+characters of a message (see :mod:`fc_monitor.monitor.inputs`). The outputs of an
+input (frequencies, then the alert) are published in its callback; the
+``/diagnostics`` array is published right after it, and the decision log is
+serialized and written by a thread of its own (:mod:`fc_monitor.ros.log_writer`).
 """
 
-from dataclasses import fields
 import datetime
 import os
 from pathlib import Path
 import sys
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 from fc_monitor.assessment import AlarmThresholds
 from fc_monitor.assessment.advice import advise_sentence
-from fc_monitor.errors import FcMonitorError, LogError
+from fc_monitor.errors import FcMonitorError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import FORMULATIONS, load_model
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
-from fc_monitor.ros import messages, outputs
+from fc_monitor.monitor.inputs import quoted
+from fc_monitor.ros import messages, outputs, parameters
+from fc_monitor.ros.log_writer import LogWriter
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType, SetParametersResult)
+from fc_monitor.ros.parameters import NODE_NAME, THRESHOLD_PARAMETERS
+from fc_monitor.ros.transport import Transport
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterEvent, SetParametersResult
 import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-NODE_NAME = 'fc_monitor'
+#: a serialized input message larger than this is refused without being read, bytes
+#: (the largest valid spectrum, 4096 bins, is about 64 KiB; a crane's joint state < 20 KiB)
+MAX_INPUT_BYTES = 256 * 1024
+#: the decision log's record of accepted parameter changes (rcl_interfaces/ParameterEvent)
+PARAMETER_EVENTS = '/parameter_events'
 
-# ROS parameter name -> AlarmThresholds field, for the thresholds changeable at run time
-_THRESHOLD_PARAMETERS = {f.name: f.name for f in fields(AlarmThresholds)}
-_THRESHOLD_PARAMETERS['joint_state_max_age_s'] = _THRESHOLD_PARAMETERS.pop(
-    'configuration_max_age_s')
-_THRESHOLD_HELP = {
-    'min_hs_m': ('below this significant wave height nothing alarms, m', 0.0, 10.0),
-    'hs_deadband_m': ('an alarm is kept until Hs falls this far below min_hs_m, m', 0.0, 5.0),
-    'warn_amplification': ('effective spectral amplification that warns', 1.0, 100.0),
-    'error_amplification': ('effective spectral amplification that is an error', 1.0, 100.0),
-    'amplification_deadband': ('amplification must fall this far below a threshold '
-                               'before the level falls', 0.0, 50.0),
-    'warn_band_energy': ('share of the wave energy near a mode that warns', 0.0, 1.0),
-    'error_band_energy': ('share of the wave energy near a mode that is an error', 0.0, 1.0),
-    'band_energy_deadband': ('band energy must fall this far below a threshold', 0.0, 1.0),
-    'off_delay_s': ('how long the metrics must stay low before the level falls, s',
-                    0.0, 3600.0),
-    'spectrum_max_age_s': ('a wave spectrum older than this makes the assessment STALE, s',
-                           1.0, 86400.0),
-    'joint_state_max_age_s': ('joint states older than this make the assessment STALE, s',
-                              0.05, 3600.0),
-}
-
-
-def _double(description: str, low: float, high: float,
-            read_only: bool = False) -> ParameterDescriptor:
-    return ParameterDescriptor(
-        type=ParameterType.PARAMETER_DOUBLE, description=description, read_only=read_only,
-        floating_point_range=[FloatingPointRange(from_value=low, to_value=high)])
-
-
-def _string(description: str) -> ParameterDescriptor:
-    return ParameterDescriptor(type=ParameterType.PARAMETER_STRING, description=description,
-                               read_only=True)
+__all__ = ['MonitorNode', 'main', 'default_log_dir', 'MAX_INPUT_BYTES', 'NODE_NAME']
 
 
 def default_log_dir() -> Path:
@@ -78,18 +63,22 @@ class MonitorNode(Node):
 
     Every input taken and every output published also goes to the decision log
     (rosbag2 MCAP under the ``log_dir`` parameter), with the time the input was
-    received. A log that cannot be written is an ERROR in ``fc_monitor: model``;
-    the monitor goes on alerting without it.
+    received; the log is its own diagnostic status, ``fc_monitor: log``, and the
+    monitor goes on alerting whatever happens to it.
 
     Parameters
     ----------
+    warnings : sequence of str
+        Warnings found before the node started (a params file's unknown keys),
+        logged and shown in ``fc_monitor: model``.
     **kwargs
         Passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``, ...).
 
     """
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, warnings: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
+        self.add_pre_set_parameters_callback(parameters.as_doubles)
         self._declare_parameters()
         model_file = self.get_parameter('model_file').value
         self._model = load_model(model_file or None)
@@ -98,90 +87,121 @@ class MonitorNode(Node):
             raise FcMonitorError(f'parameter formulation {formulation!r} is not one of '
                                  f'{", ".join(FORMULATIONS)}')
         self.monitor = Monitor(self._model, self._settings_from({}), advisor=advise_sentence)
+        self._warnings = list(warnings) + self._unknown_overrides()
+        for warning in self._warnings:
+            self.get_logger().warning(warning)
+        self.monitor.config_warnings = tuple(self._warnings)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self._outputs = {key: self.create_publisher(out.msg_class, out.name, out.qos)
                          for key, out in OUTPUTS.items()}
-        for key, callback in (('joint_states', self._on_joint_state),
-                              ('wave_spectrum', self._on_spectrum)):
+        self.transport = Transport(self, self.get_parameter('joint_state_expected_hz').value)
+        self._handlers = {'joint_states': self._on_joint_state,
+                          'wave_spectrum': self._on_spectrum}
+        for key, handler in self._handlers.items():
             topic = INPUTS[key]
-            self.create_subscription(topic.msg_class, topic.name, callback, topic.qos)
+            self.create_subscription(
+                topic.msg_class, topic.name, lambda data, k=key: self._on_input(k, data),
+                topic.qos, raw=True, event_callbacks=self.transport.event_callbacks(key))
         self.topics = {key: self.resolve_topic_name(topic.name)
                        for key, topic in INPUTS.items()}
         self.topics.update({key: pub.topic_name for key, pub in self._outputs.items()})
-        self.log: Optional[DecisionLog] = None
-        self._logged_topics: set = set()
-        self._open_log()
-        self.create_timer(self.get_parameter('diagnostics_period_s').value, self._on_timer)
+        self.topics['parameter_events'] = PARAMETER_EVENTS
+        self.log = self._open_log()
+        self._diagnostics_due = False
+        # the timer runs on the steady clock: a ROS clock that steps back (NTP, /clock)
+        # does not stop /diagnostics and the staleness check
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.get_parameter('diagnostics_period_s').value, self._on_timer,
+                          clock=steady)
+        self.create_timer(0.005, self._publish_diagnostics_if_due, clock=steady)
 
         now = self._now()
         self._publish('resonance_alert', messages.status_message(self.monitor.alert(now[0])),
                       now)
-        self._publish('diagnostics', outputs.diagnostics(self.monitor, now[0], self._stamp()),
-                      now)
-        where = f'; decision log in {self.log.folder}' if self.log else ''
+        self._publish('diagnostics', self._diagnostics(now[0]), now)
+        where = f'; decision log in {self.log.folder}' if self.log.folder else ''
         self.get_logger().info(f'monitoring {self._model.name} ({self._model.source}){where}; '
                                f'{self.monitor.alert(now[0]).message}')
 
     def _declare_parameters(self) -> None:
-        defaults = MonitorSettings()
-        self.declare_parameter('model_file', '', _string(
-            "model file (YAML); empty: the paper's example shipped in config/"))
-        self.declare_parameter('formulation', defaults.formulation, _string(
-            f'stiffness formulation, one of {", ".join(FORMULATIONS)}'))
-        self.declare_parameter('slew_joint', defaults.slew_joint, _string(
-            'JointState name of the slew joint (rad; 0 = boom over the bow, +90 deg = port)'))
-        self.declare_parameter('hoist_joint', defaults.hoist_joint, _string(
-            'JointState name of the hoist joint (m of wire, boom tip to hook); empty: none'))
-        self.declare_parameter('slew_deadband_deg', defaults.slew_deadband_deg, _double(
-            'a smaller slew change does not recompute the modes, deg', 0.0, 30.0))
-        self.declare_parameter('wire_deadband_m', defaults.wire_deadband_m, _double(
-            'a smaller wire length change does not recompute the modes, m', 0.0, 10.0))
-        self.declare_parameter('diagnostics_period_s', 1.0, _double(
-            'period of /diagnostics and of the staleness check, s', 0.05, 60.0, True))
-        self.declare_parameter('log_dir', '', _string(
-            'folder of the decision logs (one sub-folder per run, created if missing); '
-            'empty: $ROS_HOME/fc_monitor'))
-        self.declare_parameter('log_enabled', True, ParameterDescriptor(
-            type=ParameterType.PARAMETER_BOOL, read_only=True,
-            description='write the decision log'))
-        self.declare_parameter('log_max_file_mb', 256, ParameterDescriptor(
-            type=ParameterType.PARAMETER_INTEGER, read_only=True,
-            description='a log file is closed and a new one started past this size, MiB',
-            integer_range=[IntegerRange(from_value=1, to_value=65536)]))
-        thresholds = defaults.thresholds
-        for name, attribute in _THRESHOLD_PARAMETERS.items():
-            description, low, high = _THRESHOLD_HELP[name]
-            self.declare_parameter(name, float(getattr(thresholds, attribute)),
-                                   _double(description, low, high))
+        for name, default, descriptor in parameters.declarations():
+            try:
+                self.declare_parameter(name, default, descriptor)
+            except ParameterException as err:
+                given = self._parameter_overrides.get(name)
+                value = given.value if given is not None else default
+                low_high = ''
+                for r in (list(descriptor.floating_point_range)
+                          + list(descriptor.integer_range)):
+                    low_high = f' (from {r.from_value:g} to {r.to_value:g})'
+                raise FcMonitorError(
+                    f'parameter {name} = {quoted(value)} is refused: expected a '
+                    f'{_type_name(descriptor.type)}{low_high} ({type(err).__name__})') from None
+
+    def _unknown_overrides(self) -> List[str]:
+        return [parameters.unknown_key_warning(name) for name in sorted(self._parameter_overrides)
+                if name not in parameters.DECLARED and name not in parameters.ROS_OWN]
 
     # -- callbacks: message in, core, publish --------------------------------------------
 
-    def _on_joint_state(self, msg: JointState) -> None:
+    def _on_input(self, key: str, data: bytes) -> None:
         t = self._now()
-        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position), t, 'joint')
-        self._record('joint_states', msg, t[1])      # after the outputs: they wait less
+        self.transport.count(key, t[0])
+        topic = self.topics[key]
+        if len(data) > MAX_INPUT_BYTES:
+            reason = (f'{topic}: a message of {len(data)} bytes is larger than the '
+                      f'{MAX_INPUT_BYTES} bytes an input may be (not read, not logged)')
+            self._handle(self.monitor.reject(key, t[0], reason), t, key)
+            return
+        try:
+            msg = deserialize_message(data, INPUTS[key].msg_class)
+        except Exception as err:  # noqa: B902 - whatever the deserializer refuses
+            reason = f'{topic}: a message does not deserialize ({type(err).__name__})'
+            self._handle(self.monitor.reject(key, t[0], reason), t, key)
+            self._record(key, data, t[1])
+            return
+        self._handlers[key](msg, t)
+        self._record(key, data, t[1])      # after the outputs: they wait less
 
-    def _on_spectrum(self, msg: Float64MultiArray) -> None:
-        t = self._now()
+    def _on_joint_state(self, msg: JointState, t) -> None:
+        stamp = msg.header.stamp
+        stamp_s = (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None
+        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position, stamp_s), t,
+                     'joint_states')
+
+    def _on_spectrum(self, msg: Float64MultiArray, t) -> None:
         self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
-                     'spectrum')
-        self._record('wave_spectrum', msg, t[1])
+                     'wave_spectrum')
 
     def _on_timer(self) -> None:
         t = self._now()
+        self.transport.update(t[0], self.get_clock())
         self._handle(self.monitor.tick(t[0]), t, None)
-        self._publish('diagnostics', outputs.diagnostics(self.monitor, t[0], self._stamp()), t)
+        self._diagnostics_due = False
+        self._publish('diagnostics', self._diagnostics(t[0]), t)
+
+    def _publish_diagnostics_if_due(self) -> None:
+        if self._diagnostics_due:
+            self._diagnostics_due = False
+            t = self._now()
+            self._publish('diagnostics', self._diagnostics(t[0]), t)
 
     def _handle(self, update: Update, t, source: Optional[str]) -> None:
         if update.rejected and update.log_rejection:
             self.get_logger().warning(f'rejected a {source} message: {update.rejected} '
                                       f'(this reason is logged once a minute)')
         for key, msg in outputs.update_messages(self.monitor, update, self._stamp(),
-                                                with_diagnostics=source is not None):
+                                                with_diagnostics=False):
             self._publish(key, msg, t)
+        if source is not None and update.statuses_changed:
+            self._diagnostics_due = True           # published after this callback
         if update.alert is not None:
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
+
+    def _diagnostics(self, time_s: float):
+        return outputs.diagnostics(self.monitor, time_s, self._stamp(),
+                                   (self.log.status(self._model.hardware_id),))
 
     # -- outputs and the log --------------------------------------------------------
 
@@ -189,9 +209,8 @@ class MonitorNode(Node):
         self._outputs[key].publish(msg)
         self._record(key, msg, t[1])
 
-    def _open_log(self) -> None:
-        if not self.get_parameter('log_enabled').value:
-            return
+    def _open_log(self) -> LogWriter:
+        enabled = self.get_parameter('log_enabled').value
         root = Path(self.get_parameter('log_dir').value or default_log_dir()).expanduser()
         run = datetime.datetime.now(datetime.timezone.utc).strftime('fc_monitor_%Y%m%d_%H%M%S')
         folder = root / run
@@ -199,46 +218,42 @@ class MonitorNode(Node):
             if not folder.exists():
                 break
             folder = root / f'{run}_{n}'
-        try:
-            self.log = DecisionLog(
+        sync = self.get_parameter('log_sync_period_s').value
+
+        def open_log() -> DecisionLog:
+            return DecisionLog(
                 folder, max_file_bytes=self.get_parameter('log_max_file_mb').value << 20,
+                sync_period_s=sync or None,
                 custom_data={'model': self._model.name, 'model_file': self._model.source})
-        except LogError as err:
-            self.monitor.log_error = str(err)
-            self.get_logger().error(f'decision log: {err}; alerts go on without it')
+
+        def event(kind: str, text: str) -> None:
+            if kind == 'error':
+                self.get_logger().error(text)
+            else:
+                self.get_logger().info(text)
+            self._diagnostics_due = True
+
+        if not enabled:
+            return LogWriter(None, self._type_and_qos, 10, event)
+        return LogWriter(open_log, self._type_and_qos,
+                         self.get_parameter('log_queue_size').value, event)
 
     def _record(self, key: str, msg, time_ns: int) -> None:
-        log = self.log
-        if log is None:
-            return
-        if log.error is None:
-            topic = self.topics[key]
-            try:
-                if topic not in self._logged_topics:
-                    log.add_topic(topic, *self._type_and_qos(key, topic))
-                    self._logged_topics.add(topic)
-                log.write(topic, msg, time_ns)
-            except LogError:
-                pass                                # kept in log.error
-        # a write here or the log's flush thread (disk full) may have failed
-        if log.error is not None and not self.monitor.log_error:
-            self.monitor.log_error = str(log.error)
-            self.get_logger().error(f'decision log: {log.error}; alerts go on without it')
+        self.log.put(key, self.topics[key], msg, time_ns)
 
     def _type_and_qos(self, key: str, topic: str):
         if key in OUTPUTS:
             return OUTPUTS[key].type_name, OUTPUTS[key].qos
+        if key == 'parameter_events':
+            from rclpy.qos import qos_profile_parameter_events
+            return 'rcl_interfaces/msg/ParameterEvent', qos_profile_parameter_events
         # an input: record what its publishers offer, as rosbag2 does
         offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
         return INPUTS[key].type_name, offered or None
 
     def close_log(self) -> None:
-        """Finish the decision log (summary, footer, metadata.yaml)."""
-        if self.log is not None:
-            try:
-                self.log.close()
-            except LogError as err:
-                self.get_logger().error(f'decision log: {err}')
+        """Write what is queued and finish the decision log (summary, footer, metadata)."""
+        self.log.close()
 
     def _stamp(self):
         return self.get_clock().now().to_msg()
@@ -254,7 +269,7 @@ class MonitorNode(Node):
             return changed[name] if name in changed else self.get_parameter(name).value
 
         thresholds = AlarmThresholds(**{attribute: float(value(name))
-                                        for name, attribute in _THRESHOLD_PARAMETERS.items()})
+                                        for name, attribute in THRESHOLD_PARAMETERS.items()})
         return MonitorSettings(
             slew_joint=value('slew_joint'), hoist_joint=value('hoist_joint'),
             slew_deadband_deg=float(value('slew_deadband_deg')),
@@ -264,22 +279,59 @@ class MonitorNode(Node):
             spectrum_topic=self.resolve_topic_name('wave_spectrum'),
             thresholds=thresholds)
 
-    def _on_set_parameters(self, parameters: List[rclpy.parameter.Parameter]
+    def _on_set_parameters(self, changes: List[rclpy.parameter.Parameter]
                            ) -> SetParametersResult:
+        if any(p.name == 'use_sim_time' for p in changes):
+            return SetParametersResult(
+                successful=False, reason='use_sim_time is read-only while the node runs: '
+                'give it at start (-p use_sim_time:=true)')
         try:
-            settings = self._settings_from({p.name: p.value for p in parameters})
+            settings = self._settings_from({p.name: p.value for p in changes})
         except (FcMonitorError, TypeError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
+        t = self._now()
         self.monitor.update_settings(settings)
+        changed = [p for p in changes if p.name in parameters.DECLARED]
+        if changed:
+            text = ', '.join(f'{p.name} {self.get_parameter(p.name).value!r} -> {p.value!r}'
+                             for p in changed)
+            self.get_logger().info(f'parameters changed: {text}')
+            event = ParameterEvent(node=self.get_fully_qualified_name(),
+                                   changed_parameters=[ParameterMsg(
+                                       name=p.name, value=p.get_parameter_value())
+                                       for p in changed])
+            event.stamp = self._stamp()
+            self._record('parameter_events', event, t[1])
+            self._diagnostics_due = True
         return SetParametersResult(successful=True)
+
+
+def _type_name(kind: int) -> str:
+    from rcl_interfaces.msg import ParameterType
+    return {ParameterType.PARAMETER_DOUBLE: 'number', ParameterType.PARAMETER_INTEGER:
+            'integer', ParameterType.PARAMETER_BOOL: 'true or false',
+            ParameterType.PARAMETER_STRING: 'string'}.get(kind, 'value')
 
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the node until SIGINT or SIGTERM (``ros2 run fc_monitor monitor``)."""
-    rclpy.init(args=args)           # handles SIGINT and SIGTERM: spin ends, we clean up
+    argv = list(sys.argv if args is None else args)
+    try:
+        warnings = [w for path in parameters.params_files(argv)
+                    for w in parameters.check_params_file(path)]
+    except FcMonitorError as err:
+        print(f'fc_monitor: error: {err}', file=sys.stderr)
+        return 2
+    try:
+        rclpy.init(args=argv)       # handles SIGINT and SIGTERM: spin ends, we clean up
+    except Exception as err:  # noqa: B902 - rcl refuses the command line
+        print(f'fc_monitor: error: the ROS arguments {" ".join(argv[1:])!r} are refused: '
+              f'{str(err).splitlines()[0] if str(err) else type(err).__name__}',
+              file=sys.stderr)
+        return 2
     node = None
     try:
-        node = MonitorNode()
+        node = MonitorNode(warnings=warnings)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

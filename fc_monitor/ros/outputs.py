@@ -7,10 +7,10 @@ says which messages go out on which output (and so into the decision log), so
 that a replay writes exactly what the live node would have published.
 """
 
-from typing import List, NamedTuple, Tuple
+from typing import List, NamedTuple, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from fc_monitor.monitor.core import Monitor, Update
+from fc_monitor.monitor.core import Monitor, Status, Update
 from fc_monitor.ros import messages
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
@@ -83,6 +83,11 @@ def update_messages(monitor: Monitor, update: Update, stamp,
     return out
 
 
-def diagnostics(monitor: Monitor, time_s: float, stamp):
-    """Return the /diagnostics message of the monitor's three statuses at ``time_s``."""
-    return messages.diagnostics_message(monitor.statuses(time_s), stamp)
+def diagnostics(monitor: Monitor, time_s: float, stamp, extra: Sequence[Status] = ()):
+    """
+    Return the /diagnostics message of the monitor's statuses at ``time_s``.
+
+    ``extra``: the adapter's own statuses after the monitor's three (the live node's
+    ``fc_monitor: log``).
+    """
+    return messages.diagnostics_message(tuple(monitor.statuses(time_s)) + tuple(extra), stamp)

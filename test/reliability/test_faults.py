@@ -4,8 +4,8 @@ Faults injected into the live node, which runs in its own process on its own dom
 (a) ``kill -9`` at random moments while it logs: every recovered log is readable and
 holds every joint state the peer published more than a second before the kill;
 (b) a log file that cannot grow (``RLIMIT_FSIZE`` on the node process: real 'File
-too large' write errors, no privileges needed): ``fc_monitor: model`` turns ERROR
-with the reason and alerts go on; (c) the spectrum source stops and restarts: STALE,
+too large' write errors, no privileges needed): ``fc_monitor: log`` says so with
+the reason and alerts go on; (c) the spectrum source stops and restarts: STALE,
 then recovery without a restart; (d) the slew jumps 180 deg between two messages:
 one recompute, the frequencies of the new configuration.
 
@@ -49,7 +49,7 @@ def test_kill_9_at_random_moments_loses_nothing_older_than_a_second(tmp_path):
 
 
 @pytest.mark.timeout(90)
-def test_a_log_file_that_cannot_grow_is_a_model_error_and_alerts_go_on(node_graph):
+def test_a_log_file_that_cannot_grow_is_a_log_error_and_alerts_go_on(node_graph):
     # 96 KiB: the node's output and ROS's own log fit; three 2048-bin spectra do not
     # (Fast DDS cannot size its shared-memory segments under the limit either and talks
     # over UDP on loopback instead)
@@ -63,17 +63,20 @@ def test_a_log_file_that_cannot_grow_is_a_model_error_and_alerts_go_on(node_grap
                                    CALM.s_m2s_rad * rng.uniform(0.5, 1.0, CALM.omega_rad_s.size)))
 
     def log_failed():
-        s = peer.status('fc_monitor: model')
-        return s is not None and s.level == DiagnosticStatus.ERROR
+        s = peer.status('fc_monitor: log')
+        return s is not None and 'File too large' in s.message
     assert peer.spin_until(log_failed, 40.0, publish=publish_calm), node.output()
-    message = peer.status('fc_monitor: model').message
-    assert 'File too large' in message and 'decision log' in message, message
+    message = peer.status('fc_monitor: log').message
+    assert 'decision log' in message, message
+    assert peer.status('fc_monitor: log').level in (DiagnosticStatus.ERROR,
+                                                     DiagnosticStatus.WARN)
+    assert peer.status('fc_monitor: model').level != DiagnosticStatus.ERROR
     assert peer.alerts[-1].level == DiagnosticStatus.OK
     # the sea changes after the log failed: the operator is still told
     assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR,
                            publish=lambda: (peer.joint_state(180.0), peer.spectrum(SWELL)))
     assert node.process.poll() is None
-    assert 'File too large' in peer.status('fc_monitor: model').message
+    assert int(peer.values('fc_monitor: log')['failures']) >= 1
 
 
 @pytest.mark.timeout(90)

@@ -169,7 +169,8 @@ def test_diagnostics_name_hardware_and_group_by_prefix(graph):
     _, peer = graph()
     assert peer.spin_until(lambda: peer.status('fc_monitor: model') is not None)
     names = {s.name for a in peer.diagnostics for s in a.status}
-    assert names == {'fc_monitor: resonance', 'fc_monitor: inputs', 'fc_monitor: model'}
+    assert names == {'fc_monitor: resonance', 'fc_monitor: inputs', 'fc_monitor: model',
+                     'fc_monitor: log'}
     assert all(s.hardware_id == 'mali-ston-crane-barge'
                for a in peer.diagnostics for s in a.status)
     assert all(isinstance(s.level, bytes) for a in peer.diagnostics for s in a.status)
@@ -208,9 +209,9 @@ def test_thresholds_change_at_run_time_and_bad_values_are_refused(graph):
     # out of the declared range: refused by the descriptor
     result, = _set_parameters(peer, min_hs_m=-1.0)
     assert not result.successful and 'min_hs_m' in result.reason
-    # an integer for a double: refused
+    # an integer for a double: taken as the double it means
     result, = _set_parameters(peer, off_delay_s=5)
-    assert not result.successful
+    assert result.successful, result.reason
     # read-only
     result, = _set_parameters(peer, model_file='other.yaml')
     assert not result.successful

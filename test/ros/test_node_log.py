@@ -115,11 +115,13 @@ def test_an_unwritable_log_folder_is_an_error_and_alerts_go_on(graph, tmp_path):
     blocker.write_text('a file where the log folder should be', encoding='utf-8')
     node, peer = graph(log_dir=str(blocker / 'logs'))
 
-    def model_error():
-        s = peer.status('fc_monitor: model')
+    def log_error():
+        s = peer.status('fc_monitor: log')
         return s is not None and s.level == DiagnosticStatus.ERROR
-    assert peer.spin_until(model_error)
-    assert str(blocker) in peer.status('fc_monitor: model').message
+    assert peer.spin_until(log_error)
+    assert str(blocker) in peer.status('fc_monitor: log').message
+    # the log's failure is its own status: the model is not blamed for it
+    assert peer.status('fc_monitor: model').level != DiagnosticStatus.ERROR
     assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR,
                            publish=lambda: _publish(peer))
     assert node.process.poll() is None
