@@ -1,37 +1,65 @@
-"""``fc-monitor run``: start the live ROS 2 node (same as ``ros2 run fc_monitor monitor``)."""
+"""
+``fc-monitor run``: start the live ROS 2 node (same as ``ros2 run fc_monitor monitor``).
+
+``fc-monitor run [--config PATH] [--params-file PATH] [--log-dir DIR] [--ros-args ...]``:
+every option may be combined with the others; what follows ``--ros-args`` reaches the
+node unchanged, and the options become ROS arguments after it (so they win over a
+``-p`` of the same parameter there). ``fc-monitor run -- --ros-args ...`` (the older
+form) still works.
+"""
 
 import argparse
-from typing import Any
+from typing import Any, List
 
 
 def add_parser(sub: Any) -> None:
     """Register the sub-command."""
-    p = sub.add_parser('run', help='run the live ROS 2 node',
-                       description='Run the fc_monitor node until Ctrl-C or SIGTERM. '
-                                   'Further ROS arguments go after --ros-args.')
+    p = sub.add_parser(
+        'run', help='run the live ROS 2 node',
+        description='Run the fc_monitor node until Ctrl-C or SIGTERM. ROS arguments '
+                    '(remappings, -p name:=value, --log-level, ...) go after --ros-args, '
+                    'last.')
     p.add_argument('--config', metavar='PATH',
-                   help="model file (YAML); default: the paper's example")
+                   help="model file (YAML), the node's model_file parameter; default: "
+                        "the paper's example")
     p.add_argument('--params-file', metavar='PATH',
                    help='node parameters (YAML), e.g. config/fc_monitor.yaml')
-    p.add_argument('ros_args', nargs=argparse.REMAINDER,
-                   help='--ros-args ... passed to the node')
+    p.add_argument('--log-dir', metavar='DIR',
+                   help="folder of the decision logs, the node's log_dir parameter; "
+                        'default: $ROS_HOME/fc_monitor')
+    p.add_argument('--ros-args', dest='ros_args', nargs=argparse.REMAINDER, metavar='ARG',
+                   help='ROS arguments passed to the node unchanged (everything after it)')
+    p.add_argument('rest', nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
     p.set_defaults(run=run)
+
+
+def ros_arguments(args: argparse.Namespace) -> List[str]:
+    """Return the node's command line (after the program name) for the options given."""
+    if args.ros_args is not None:
+        user = ['--ros-args', *args.ros_args]
+    else:
+        user = list(args.rest)
+        if user and user[0] == '--':
+            user = user[1:]
+    extra = []
+    if args.config:
+        extra += ['-p', f'model_file:={args.config}']
+    if args.params_file:
+        extra += ['--params-file', args.params_file]
+    if args.log_dir:
+        extra += ['-p', f'log_dir:={args.log_dir}']
+    if not extra:
+        return user
+    if '--ros-args' not in user:
+        return user + ['--ros-args', *extra]
+    # within the (last) --ros-args section, before a '--' that ends it
+    start = len(user) - 1 - user[::-1].index('--ros-args')
+    end = user.index('--', start) if '--' in user[start:] else len(user)
+    return user[:end] + extra + user[end:]
 
 
 def run(args: argparse.Namespace) -> int:
     """Start the node with the options turned into ROS arguments."""
     from fc_monitor.ros.node import main      # rclpy only for this command
 
-    ros_args = list(args.ros_args)
-    if ros_args and ros_args[0] == '--':
-        ros_args = ros_args[1:]
-    extra = []
-    if args.config:
-        extra += ['-p', f'model_file:={args.config}']
-    if args.params_file:
-        extra += ['--params-file', args.params_file]
-    if extra:
-        if '--ros-args' not in ros_args:
-            ros_args.append('--ros-args')
-        ros_args += extra
-    return main(['fc-monitor'] + ros_args)
+    return main(['fc-monitor'] + ros_arguments(args))

@@ -125,19 +125,25 @@ class MonitorNode(Node):
                                f'{self.monitor.alert(now[0]).message}')
 
     def _declare_parameters(self) -> None:
+        # rclpy does not run the pre-set callback when it declares: an integer given
+        # for a double (params file, -p) is made the double it means here
+        overrides = self._parameter_overrides
+        for p in parameters.as_doubles(list(overrides.values())):
+            overrides[p.name] = p
         for name, default, descriptor in parameters.declarations():
             try:
                 self.declare_parameter(name, default, descriptor)
-            except ParameterException as err:
+            except ParameterException:
                 given = self._parameter_overrides.get(name)
                 value = given.value if given is not None else default
                 low_high = ''
                 for r in (list(descriptor.floating_point_range)
                           + list(descriptor.integer_range)):
                     low_high = f' (from {r.from_value:g} to {r.to_value:g})'
+                shown = quoted(value) if isinstance(value, str) else repr(value)
                 raise FcMonitorError(
-                    f'parameter {name} = {quoted(value)} is refused: expected a '
-                    f'{_type_name(descriptor.type)}{low_high} ({type(err).__name__})') from None
+                    f'parameter {name} = {shown} is refused: expected a '
+                    f'{_type_name(descriptor.type)}{low_high}') from None
 
     def _unknown_overrides(self) -> List[str]:
         return [parameters.unknown_key_warning(name) for name in sorted(self._parameter_overrides)
@@ -317,8 +323,9 @@ def main(args: Optional[List[str]] = None) -> int:
     """Run the node until SIGINT or SIGTERM (``ros2 run fc_monitor monitor``)."""
     argv = list(sys.argv if args is None else args)
     try:
+        fqn = parameters.node_fqn(argv)
         warnings = [w for path in parameters.params_files(argv)
-                    for w in parameters.check_params_file(path)]
+                    for w in parameters.check_params_file(path, fqn)]
     except FcMonitorError as err:
         print(f'fc_monitor: error: {err}', file=sys.stderr)
         return 2

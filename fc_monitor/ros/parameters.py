@@ -145,6 +145,22 @@ def unknown_key_warning(name: str, where: str = '') -> str:
             f'ignored{hint}')
 
 
+def node_fqn(ros_args: Sequence[str]) -> str:
+    """Return the node's fully qualified name as remapped in a ROS command line."""
+    namespace, name = '', NODE_NAME
+    for arg in ros_args:
+        for key in ('__ns:=', '__node:=', '__name:='):
+            if arg.startswith(key):
+                value = arg[len(key):]
+                if key == '__ns:=':
+                    namespace = value.rstrip('/')
+                else:
+                    name = value
+    if namespace and not namespace.startswith('/'):
+        namespace = '/' + namespace
+    return f'{namespace}/{name}'
+
+
 def params_files(ros_args: Sequence[str]) -> List[str]:
     """Return the paths given with ``--params-file`` in a ROS command line."""
     out = []
@@ -164,7 +180,7 @@ def _section_applies(section: str, node_fqn: str) -> Optional[bool]:
     if '*' in section:
         return None                 # a wildcard: rcl matches it, we do not judge it
     name = section if section.startswith('/') else '/' + section
-    return name == node_fqn or (not section.startswith('/') and section == NODE_NAME)
+    return name == node_fqn
 
 
 def check_params_file(path: str, node_fqn: str = '/' + NODE_NAME) -> List[str]:

@@ -1,0 +1,148 @@
+"""
+``fc-monitor run`` and the node's parameters, started as a person types them.
+
+Every command line here is one the docs show (README "fc-monitor run", docs/deployment.md,
+docs/security.md); each test checks that the node took what was given: the parameter's
+value through the node's parameter service, the log folder on disk, the model in
+``fc_monitor: model``.
+"""
+
+from pathlib import Path
+import subprocess
+import sys
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from fc_monitor.ros.harness import loopback_env, next_graph, NodeProcess, Peer
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+BIN = Path(sys.executable).parent
+PAPER = REPO / 'config' / 'omae2011_barge.yaml'
+
+pytestmark = pytest.mark.timeout(120)
+
+
+def fc_monitor(*args):
+    """Return the command line of ``fc-monitor ARGS...``."""
+    exe = BIN / 'fc-monitor'
+    cmd = [str(exe)] if exe.exists() else [sys.executable, '-m', 'fc_monitor.cli.main']
+    return cmd + [str(a) for a in args]
+
+
+@pytest.fixture()
+def started(tmp_path):
+    """Start a command line as the node's process with a peer; stop both afterwards."""
+    running = []
+
+    def start(*args, wait=True):
+        domain, namespace = next_graph()
+        args = [a.replace('NS', namespace) if isinstance(a, str) else a for a in args]
+        node = NodeProcess(domain, namespace, {}, tmp_path, command=fc_monitor(*args))
+        peer = Peer(domain, namespace)
+        running.append((node, peer))
+        if wait:
+            assert peer.spin_until(lambda: peer.alerts, 30.0), node.output()
+        return node, peer
+
+    yield start
+    for node, peer in running:
+        peer.close()
+        node.stop()
+
+
+def get_parameters(peer, *names):
+    """Return the node's parameter values through its parameter service."""
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.parameter_client import AsyncParameterClient
+    client = AsyncParameterClient(peer.node, f'{peer.namespace}/fc_monitor')
+    assert client.wait_for_services(10.0)
+    future = client.get_parameters(list(names))
+    assert peer.spin_until(future.done, 10.0)
+    return [parameter_value_to_python(v) for v in future.result().values]
+
+
+def refused(*args):
+    """Run a command line that must be refused; return its stderr."""
+    done = subprocess.run(fc_monitor(*args), capture_output=True, text=True, timeout=60,
+                          env=loopback_env(99))
+    assert done.returncode == 2, (done.returncode, done.stdout, done.stderr)
+    assert 'Traceback' not in done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, done.stderr
+    return lines[0]
+
+
+def test_run_ros_args_reach_the_node_unchanged(started, tmp_path):
+    # the README's form: fc-monitor run --ros-args -p log_dir:=logs
+    logs = tmp_path / 'logs'
+    node, peer = started('run', '--ros-args', '-r', '__ns:=NS', '-p', f'log_dir:={logs}',
+                         '-p', 'off_delay_s:=30')
+    assert get_parameters(peer, 'log_dir', 'off_delay_s') == [str(logs), 30.0]
+    assert list(logs.glob('fc_monitor_*/metadata.yaml')), node.output()
+
+
+def test_run_config_params_file_and_log_dir_together(started, tmp_path):
+    params = tmp_path / 'params.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    off_delay_s: 50\n'
+                      '    warn_amplification: 3\n', encoding='utf-8')
+    logs = tmp_path / 'logs'
+    node, peer = started('run', '--config', PAPER, '--params-file', params, '--log-dir', logs,
+                         '--ros-args', '-r', '__ns:=NS', '-p', 'min_hs_m:=1')
+    # integers in the file and on the command line are the doubles they mean
+    assert get_parameters(peer, 'off_delay_s', 'warn_amplification', 'min_hs_m',
+                          'model_file', 'log_dir') == [50.0, 3.0, 1.0, str(PAPER), str(logs)]
+    assert peer.spin_until(lambda: peer.values('fc_monitor: model').get('model_file')
+                           == str(PAPER))
+    assert list(logs.glob('fc_monitor_*/metadata.yaml')), node.output()
+
+
+def test_run_the_older_double_dash_form_still_works(started, tmp_path):
+    logs = tmp_path / 'old'
+    _, peer = started('run', '--log-dir', logs, '--', '--ros-args', '-r', '__ns:=NS')
+    assert get_parameters(peer, 'log_dir') == [str(logs)]
+
+
+def test_a_params_file_that_is_missing_unreadable_or_not_yaml_is_one_sentence(tmp_path):
+    missing = tmp_path / 'nope.yaml'
+    assert refused('run', '--params-file', missing) == (
+        f'fc_monitor: error: params file {missing} does not exist')
+    broken = tmp_path / 'broken.yaml'
+    broken.write_text('fc_monitor:\n  ros__parameters: [off_delay_s: 60\n', encoding='utf-8')
+    assert 'is not valid YAML at line' in refused('run', '--params-file', broken)
+    folder = tmp_path / 'a_folder.yaml'
+    folder.mkdir()
+    assert 'cannot be read' in refused('run', '--params-file', folder)
+    flat = tmp_path / 'flat.yaml'
+    flat.write_text('off_delay_s: 60\n', encoding='utf-8')
+    assert 'is not a ROS 2 parameter file' in refused('run', '--params-file', flat)
+    # the node's own entry point (ros2 run fc_monitor monitor) says the same
+    done = subprocess.run([sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
+                           '--params-file', str(missing)], capture_output=True, text=True,
+                          timeout=60, env=loopback_env(99))
+    assert done.returncode == 2 and 'does not exist' in done.stderr, done.stderr
+    assert 'Traceback' not in done.stderr
+
+
+def test_a_value_of_the_wrong_type_is_one_sentence(tmp_path):
+    line = refused('run', '--log-dir', tmp_path, '--ros-args', '-p', 'off_delay_s:=soon')
+    assert 'off_delay_s' in line and "'soon'" in line and 'expected a number' in line
+
+
+def test_a_misspelt_key_or_node_name_is_a_warning_naming_the_nearest(started, tmp_path):
+    params = tmp_path / 'params.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    warn_amplificaton: 3.0\n'
+                      'fc_monitr:\n  ros__parameters:\n    off_delay_s: 5.0\n',
+                      encoding='utf-8')
+    node, peer = started('run', '--params-file', params, '--log-dir', tmp_path / 'logs',
+                         '--ros-args', '-r', '__ns:=NS', '-p', 'of_delay_s:=4.0')
+
+    def warned():
+        s = peer.status('fc_monitor: model')
+        return s is not None and s.level == DiagnosticStatus.WARN
+    assert peer.spin_until(warned), node.output()
+    message = peer.status('fc_monitor: model').message
+    assert "'warn_amplificaton'" in message and "did you mean 'warn_amplification'" in message
+    assert "'of_delay_s'" in message and "did you mean 'off_delay_s'" in message
+    assert "section 'fc_monitr'" in message and "did you mean 'fc_monitor'" in message
+    out = node.output()
+    assert "did you mean 'warn_amplification'" in out and '[WARN]' in out
