@@ -321,6 +321,31 @@ class _Run:
                                       Level(int(status.level)), status.message))
 
 
+#: the live node logs each accepted parameter change here (rcl_interfaces/ParameterEvent)
+PARAMETER_EVENTS = '/parameter_events'
+
+
+def _apply_parameter_event(monitor: Monitor, data: bytes, node: str, notes: List[str]) -> None:
+    """Apply a logged parameter change of ``node`` to the monitor, at its log time."""
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import parameter_value_to_python
+    try:
+        event = deserialize_message(data, ParameterEvent)
+    except Exception:  # noqa: B902 - any CDR the deserializer refuses
+        return
+    if event.node != node:
+        return
+    # changes only: the parameters the node started with (new_parameters, logged at
+    # its start) are the caller's to choose (replay --params-file)
+    values = {p.name: parameter_value_to_python(p.value) for p in event.changed_parameters}
+    if not values:
+        return
+    try:
+        monitor.update_settings(settings_from_parameters(values, monitor.settings))
+    except (BagError, TypeError, ValueError) as err:
+        notes.append(f'a parameter change of {node} could not be applied: {err}')
+
+
 def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:
     """Open the decision log ``out``: one MCAP file if it ends in ``.mcap``, else a bag dir."""
     out = Path(out)
@@ -435,6 +460,9 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             while next_tick <= m.log_time_ns:
                 run.tick(next_tick)
                 next_tick += period_ns
+            if m.topic == PARAMETER_EVENTS:
+                _apply_parameter_event(monitor, m.data, ns + 'fc_monitor', notes)
+                continue
             role = roles.get(m.topic)
             if role is None:
                 continue
@@ -449,7 +477,10 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             run.record(m.topic, m.data, m.log_time_ns)
             t = m.log_time_ns * 1e-9
             if role == 'joint_states':
-                update = monitor.on_joint_state(t, msg.name, msg.position)
+                stamp = msg.header.stamp
+                update = monitor.on_joint_state(
+                    t, msg.name, msg.position,
+                    (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None)
             else:
                 update = monitor.on_spectrum(t, messages.layout_dims(msg), msg.data)
             if update.rejected:

@@ -117,6 +117,8 @@ class MonitorNode(Node):
         self.create_timer(0.005, self._publish_diagnostics_if_due, clock=steady)
 
         now = self._now()
+        self._log_parameters('new_parameters', [self.get_parameter(name) for name in
+                                                sorted(parameters.DECLARED)], now)
         self._publish('resonance_alert', messages.status_message(self.monitor.alert(now[0])),
                       now)
         self._publish('diagnostics', self._diagnostics(now[0]), now)
@@ -302,14 +304,17 @@ class MonitorNode(Node):
             text = ', '.join(f'{p.name} {self.get_parameter(p.name).value!r} -> {p.value!r}'
                              for p in changed)
             self.get_logger().info(f'parameters changed: {text}')
-            event = ParameterEvent(node=self.get_fully_qualified_name(),
-                                   changed_parameters=[ParameterMsg(
-                                       name=p.name, value=p.get_parameter_value())
-                                       for p in changed])
-            event.stamp = self._stamp()
-            self._record('parameter_events', event, t[1])
+            self._log_parameters('changed_parameters', changed, t)
             self._diagnostics_due = True
         return SetParametersResult(successful=True)
+
+    def _log_parameters(self, field: str, changed: List[Any], t) -> None:
+        """Put a parameter event (the node's start values, or a change) in the log."""
+        event = ParameterEvent(node=self.get_fully_qualified_name())
+        setattr(event, field, [ParameterMsg(name=p.name, value=p.get_parameter_value())
+                               for p in changed])
+        event.stamp = self._stamp()
+        self._record('parameter_events', event, t[1])
 
 
 def _type_name(kind: int) -> str:

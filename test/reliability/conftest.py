@@ -19,6 +19,15 @@ import pytest
 set_hypothesis_home_dir(Path(tempfile.gettempdir()) / f'fc_monitor_hypothesis_{os.getuid()}')
 
 
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope='session')
+def paper_model_path():
+    """Return the paper's model file (tests whose numbers depend on it name it)."""
+    return str(REPO / 'config' / 'omae2011_barge.yaml')
+
+
 @pytest.fixture()
 def node_graph(tmp_path):
     """Return a function that starts a node and its peer; both are stopped afterwards."""
