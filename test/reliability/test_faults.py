@@ -68,8 +68,8 @@ def test_a_log_file_that_cannot_grow_is_a_log_error_and_alerts_go_on(node_graph)
     assert peer.spin_until(log_failed, 40.0, publish=publish_calm), node.output()
     message = peer.status('fc_monitor: log').message
     assert 'decision log' in message, message
-    assert peer.status('fc_monitor: log').level in (DiagnosticStatus.ERROR,
-                                                     DiagnosticStatus.WARN)
+    assert peer.status('fc_monitor: log').level in (
+        DiagnosticStatus.ERROR, DiagnosticStatus.WARN)
     assert peer.status('fc_monitor: model').level != DiagnosticStatus.ERROR
     assert peer.alerts[-1].level == DiagnosticStatus.OK
     # the sea changes after the log failed: the operator is still told

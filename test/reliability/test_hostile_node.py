@@ -13,8 +13,8 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap
 from fc_monitor.ros.harness import Peer
 from fc_monitor.ros.node import MAX_INPUT_BYTES
-from rclpy.serialization import serialize_message
 import pytest
+from rclpy.serialization import serialize_message
 
 MIB = 1024 * 1024
 SWELL = jonswap(2.0, 2 * math.pi / 0.3418, 3.3)
