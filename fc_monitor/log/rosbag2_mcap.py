@@ -361,6 +361,7 @@ class DecisionLog:
         self._synced_at = time.monotonic()
         self._gaps: List[str] = []
         self._file_counts: Dict[str, int] = {}
+        self._failed_file = False
         self._lock = threading.RLock()
         self._topics: Dict[str, _Topic] = {}
         self._files: List[FileInfo] = []
@@ -504,6 +505,12 @@ class DecisionLog:
             self._closed = True
             if self._error is not None:
                 self._abandon()
+                try:                    # leave a bag that reads, if the disk lets us
+                    self._recover_failed()
+                    if self._single_file is None:
+                        self._write_metadata_file()
+                except (LogError, OSError):
+                    pass
                 return
             self._guarded(self._finish_file)
             if self._single_file is None:
@@ -534,7 +541,6 @@ class DecisionLog:
             Writing still fails (the log stays failed; call again later).
 
         """
-        from fc_monitor.log.recovery import recover
         with self._lock:
             if self._closed:
                 raise LogError(f'the decision log in {self._folder} is closed')
@@ -542,41 +548,21 @@ class DecisionLog:
                 return 0
             if self._single_file is not None:
                 raise self._error
-            lost = 0
-            if self._stream is not None or self._writer is not None:
-                self._abandon()
-                failed = self._folder / self._files[-1].path
-                tmp = failed.with_name(f'.{failed.name}.recovering')
-                try:
-                    done = recover(failed, tmp, overwrite=True)
-                    os.replace(tmp, failed)
-                except (LogError, OSError) as err:
-                    try:
-                        tmp.unlink()
-                    except OSError:
-                        pass
-                    raise LogError(f'the decision log in {self._folder} still cannot be '
-                                   f'written: recovering {failed.name}: '
-                                   f'{getattr(err, "strerror", None) or err}') from err
-                info = self._files[-1]
-                lost = max(0, info.message_count - done.message_count)
-                for topic, count in self._file_counts.items():
-                    entry = self._topics.get(topic)
-                    if entry is not None:
-                        entry.info.message_count -= max(0, count - done.messages.get(topic, 0))
-                info.message_count = done.message_count
-                if done.first_log_time_ns is not None:
-                    info.start_ns, info.end_ns = done.first_log_time_ns, done.last_log_time_ns
+            lost = self._recover_failed()
             self._error = None
+            self._failed_file = False
             self._file_counts = {}
             if gap:
                 self._gaps.append(f'{gap}; {lost} message(s) lost from {self._files[-1].path}')
                 self._custom_data = {**(self._custom_data or {}), 'gaps': ' | '.join(self._gaps)}
             self._stop = threading.Event()
+            known = len(self._files)
             try:
                 self._open_file()
             except LogError as err:
-                self._files.pop()           # the file that could not be created
+                if len(self._files) > known:      # created, then failed: recover it next
+                    self._failed_file = True
+                    self._abandon()
                 self._error = err
                 raise
             if self._flush_period_s is not None:
@@ -585,6 +571,38 @@ class DecisionLog:
                                                  name=f'fc_monitor log flush {self._folder}')
                 self._flusher.start()
             return lost
+
+    def _recover_failed(self) -> int:
+        """Recover the file a failure left unfinished, in place; return messages lost."""
+        from fc_monitor.log.recovery import recover
+        lost = 0
+        if not self._failed_file:
+            return 0
+        failed = self._folder / self._files[-1].path
+        tmp = failed.with_name(f'.{failed.name}.recovering')
+        try:
+            done = recover(failed, tmp, overwrite=True)
+            os.replace(tmp, failed)
+        except (LogError, OSError) as err:
+            try:
+                tmp.unlink()
+            except OSError:
+                pass
+            cause = err.__cause__ if isinstance(err, LogError) else err
+            reason = getattr(cause, 'strerror', None) or err
+            raise LogError(f'the decision log still cannot be written: recovering '
+                           f'{failed.name} failed: {reason}') from err
+        info = self._files[-1]
+        lost = max(0, info.message_count - done.message_count)
+        for topic, count in self._file_counts.items():
+            entry = self._topics.get(topic)
+            if entry is not None:
+                entry.info.message_count -= max(0, count - done.messages.get(topic, 0))
+        info.message_count = done.message_count
+        if done.first_log_time_ns is not None:
+            info.start_ns, info.end_ns = done.first_log_time_ns, done.last_log_time_ns
+        self._failed_file = False
+        return lost
 
     def __enter__(self) -> 'DecisionLog':
         """Return the log itself."""
@@ -617,6 +635,10 @@ class DecisionLog:
             err.__cause__ = cause
         self._error = err
         self._stop.set()
+        # let go of the file at once (a full or read-only filesystem is not held open);
+        # resume() recovers what it holds
+        self._abandon()
+        self._failed_file = bool(self._files)
         raise err
 
     def _create_folder(self) -> None:

@@ -109,10 +109,11 @@ class _InputStats:
 
 
 def bounded(text: str, limit: int = MAX_REASON_CHARS) -> str:
-    """Return ``text`` cut to ``limit`` characters (with '...' and its length if cut)."""
+    """Return ``text`` cut to about ``limit`` characters: its start and end, and its length."""
     if len(text) <= limit:
         return text
-    return f'{text[:limit - 24]}... ({len(text)} characters)'
+    tail = limit // 3                    # the end of a sentence often says why
+    return f'{text[:limit - tail - 36]} ... ({len(text)} characters) ... {text[-tail:]}'
 
 
 class Monitor:

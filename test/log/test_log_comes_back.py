@@ -1,0 +1,122 @@
+"""
+The decision log comes back after a fault, on a real small filesystem (issue 13).
+
+A 1 MiB tmpfs is mounted by the test (skipped, with the reason, where mounting is
+refused). The live node logs into it; a filler file leaves little room, so the log
+fails with 'No space left on device' while the node keeps alerting and reports
+``fc_monitor: log``; the filesystem is then made read-only (the retries fail with
+'Read-only file system') and writable again with room; the log resumes in a new
+file of the same bag. Afterwards every file of the bag reads (mcap's seeking reader
+and rosbags), ``metadata.yaml`` lists every file and states the gap.
+"""
+
+import math
+import os
+from pathlib import Path
+import subprocess
+import uuid
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from fc_monitor.assessment import jonswap, WaveSpectrum
+from fc_monitor.ros.harness import start_graph
+from mcap.reader import make_reader
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = str(REPO / 'config' / 'omae2011_barge.yaml')
+CALM = jonswap(0.1, 6.0, 3.3)
+SWELL = jonswap(2.0, 2 * math.pi / 0.3418, 3.3)
+
+
+def _mount(*args):
+    return subprocess.run(['mount', *args], capture_output=True, text=True, timeout=20)
+
+
+@pytest.fixture()
+def small_fs(tmp_path):
+    """Mount a 1 MiB tmpfs; unmount it afterwards."""
+    point = tmp_path / f'fs_{uuid.uuid4().hex[:6]}'
+    point.mkdir()
+    done = _mount('-t', 'tmpfs', '-o', 'size=1m', 'tmpfs', str(point))
+    if done.returncode != 0:
+        pytest.skip(f'cannot mount a tmpfs here: {done.stderr.strip() or done.returncode}')
+    try:
+        yield point
+    finally:
+        subprocess.run(['umount', '-l', str(point)], capture_output=True, timeout=20)
+
+
+def _fill(folder: Path, leave_bytes: int) -> Path:
+    filler = folder / 'filler'
+    st = os.statvfs(folder)
+    free = st.f_bavail * st.f_frsize
+    with open(filler, 'wb') as f:
+        f.write(b'\0' * max(0, free - leave_bytes))
+    return filler
+
+
+@pytest.mark.timeout(150)
+def test_a_full_then_read_only_disk_is_survived_and_the_log_resumes(small_fs, tmp_path):
+    logs = small_fs / 'logs'
+    node, peer = start_graph(tmp_path, {'model_file': PAPER, 'log_dir': str(logs),
+                                        'log_sync_period_s': 0.5})
+    try:
+        filler = _fill(small_fs, 150 * 1024)
+        rng = np.random.default_rng(8)
+
+        def publish_noisy(sea=CALM):
+            # noisy densities: zstd cannot shrink them, ~16 KiB of log each
+            peer.joint_state(180.0)
+            peer.spectrum(WaveSpectrum(sea.omega_rad_s, sea.s_m2s_rad
+                                       * rng.uniform(0.5, 1.0, sea.omega_rad_s.size)))
+
+        def log_level(level):
+            s = peer.status('fc_monitor: log')
+            return s is not None and s.level == level
+
+        assert peer.spin_until(lambda: log_level(DiagnosticStatus.ERROR), 40.0,
+                               publish=publish_noisy), node.output()
+        assert 'No space left on device' in peer.status('fc_monitor: log').message
+        assert peer.status('fc_monitor: model').level != DiagnosticStatus.ERROR
+        # alerts go on without the log
+        assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR,
+                               publish=lambda: publish_noisy(SWELL))
+        # read-only now (the failed file is closed: nothing holds the filesystem)
+        done = _mount('-o', 'remount,ro', str(small_fs))
+        assert done.returncode == 0, done.stderr
+        assert peer.spin_until(lambda: 'Read-only file system' in
+                               peer.status('fc_monitor: log').message, 20.0,
+                               publish=publish_noisy), peer.status('fc_monitor: log').message
+        lost = int(peer.values('fc_monitor: log')['lost_while_failed'])
+        assert lost > 0
+        # writable again, with room: the log resumes in a new file of the same bag
+        assert _mount('-o', 'remount,rw', str(small_fs)).returncode == 0
+        filler.unlink()
+        assert peer.spin_until(lambda: log_level(DiagnosticStatus.WARN), 20.0,
+                               publish=lambda: publish_noisy(SWELL)), (
+            peer.status('fc_monitor: log').message)
+        message = peer.status('fc_monitor: log').message
+        assert 'resumed 1 time(s)' in message and 'lost' in message, message
+        peer.spin_for(1.0, publish=lambda: peer.joint_state(180.0))
+    finally:
+        peer.close()
+        assert node.stop() == 0, node.output()
+    assert 'decision log resumed in' in node.output()
+    folder, = logs.glob('fc_monitor_*')
+    files = sorted(folder.glob('*.mcap'))
+    assert len(files) >= 2, files
+    meta = yaml.safe_load((folder / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['relative_file_paths'] == [p.name for p in files]
+    assert 'message(s) lost' in meta['custom_data']['gaps']
+    for path in files:                              # every file of the bag reads
+        with open(path, 'rb') as f:
+            summary = make_reader(f).get_summary()
+        assert summary is not None and summary.statistics.message_count > 0, path
+    with AnyReader([folder]) as bag:
+        topics = {c.topic for c in bag.connections}
+        count = sum(1 for _ in bag.messages())
+    assert any(t.endswith('resonance_alert') for t in topics)
+    assert count == meta['message_count']
