@@ -107,14 +107,15 @@ class MonitorNode(Node):
                        for key, topic in INPUTS.items()}
         self.topics.update({key: pub.topic_name for key, pub in self._outputs.items()})
         self.topics['parameter_events'] = PARAMETER_EVENTS
-        self.log = self._open_log()
         self._diagnostics_due = False
+        # /diagnostics of a change goes out after the callback that made it
+        self._diagnostics_guard = self.create_guard_condition(self._publish_diagnostics_if_due)
+        self.log = self._open_log()
         # the timer runs on the steady clock: a ROS clock that steps back (NTP, /clock)
         # does not stop /diagnostics and the staleness check
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.get_parameter('diagnostics_period_s').value, self._on_timer,
                           clock=steady)
-        self.create_timer(0.005, self._publish_diagnostics_if_due, clock=steady)
 
         now = self._now()
         self._log_parameters('new_parameters', [self.get_parameter(name) for name in
@@ -203,9 +204,15 @@ class MonitorNode(Node):
                                                 with_diagnostics=False):
             self._publish(key, msg, t)
         if source is not None and update.statuses_changed:
-            self._diagnostics_due = True           # published after this callback
+            self._diagnostics_soon()
         if update.alert is not None:
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
+
+    def _diagnostics_soon(self) -> None:
+        """Publish /diagnostics once the current callback has returned."""
+        if not self._diagnostics_due:
+            self._diagnostics_due = True
+            self._diagnostics_guard.trigger()
 
     def _diagnostics(self, time_s: float):
         return outputs.diagnostics(self.monitor, time_s, self._stamp(),
@@ -239,7 +246,7 @@ class MonitorNode(Node):
                 self.get_logger().error(text)
             else:
                 self.get_logger().info(text)
-            self._diagnostics_due = True
+            self._diagnostics_soon()
 
         if not enabled:
             return LogWriter(None, self._type_and_qos, 10, event)
@@ -305,7 +312,7 @@ class MonitorNode(Node):
                              for p in changed)
             self.get_logger().info(f'parameters changed: {text}')
             self._log_parameters('changed_parameters', changed, t)
-            self._diagnostics_due = True
+            self._diagnostics_soon()
         return SetParametersResult(successful=True)
 
     def _log_parameters(self, field: str, changed: List[Any], t) -> None:
