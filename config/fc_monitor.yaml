@@ -10,6 +10,9 @@ fc_monitor:
     slew_deadband_deg: 0.5         # smaller slew changes do not recompute the modes
     wire_deadband_m: 0.05          # smaller wire changes do not recompute the modes
     diagnostics_period_s: 1.0      # /diagnostics and the staleness check
+    joint_state_expected_hz: 0.0   # the crane's joint-state rate; below half of it WARNs; 0: off
+    log_sync_period_s: 1.0         # fsync the decision log at least this often; 0: never
+    log_queue_size: 1000           # messages waiting for the log writer; more are dropped
     joint_state_max_age_s: 2.0     # older joint states make the alert STALE
     spectrum_max_age_s: 300.0      # an older wave spectrum makes the alert STALE
     min_hs_m: 0.25                 # below this Hs nothing alarms

@@ -139,7 +139,8 @@ def run(kills: int = 20, seed: int = 8, domain_id: Optional[int] = None) -> dict
     """
     rng = random.Random(seed)
     if domain_id is None:
-        domain_id = 50 + os.getpid() % 40
+        from fc_monitor.benchmarks.node import caller_domain
+        domain_id = caller_domain(50 + os.getpid() % 40)
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(kills):

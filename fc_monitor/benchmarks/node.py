@@ -95,8 +95,9 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     from sensor_msgs.msg import JointState
 
     with tempfile.TemporaryDirectory() as tmp:
-        if kind == 'node':
-            server = NodeProcess(domain_id, None, {'log_dir': tmp}, Path(tmp) / 'out',
+        if kind in ('node', 'node_no_fsync'):
+            params = {'log_dir': tmp, 'log_sync_period_s': 1.0 if kind == 'node' else 0.0}
+            server = NodeProcess(domain_id, None, params, Path(tmp) / 'out',
                                  ros_args=['--log-level', 'warn'])
         else:
             server = NodeProcess(domain_id, None, {}, Path(tmp) / 'out',
@@ -148,7 +149,8 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     lat = np.array(latencies) if latencies else np.array([float('nan')])
     half = len(lat) // 2
     return {
-        'kind': kind, 'rate_hz': rate_hz, 'step_deg': step_deg, 'sent': len(sent),
+        'kind': kind, 'domain_id': domain_id, 'rate_hz': rate_hz, 'step_deg': step_deg,
+        'sent': len(sent),
         'outputs': len(received), 'matched': len(latencies),
         'p50_ms': float(np.percentile(lat, 50) * 1e3),
         'p99_ms': float(np.percentile(lat, 99) * 1e3),
@@ -159,6 +161,14 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     }
 
 
+def caller_domain(default: Optional[int] = None) -> int:
+    """Return the caller's ``ROS_DOMAIN_ID`` (else ``default``, else one from the pid)."""
+    env = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    if env.isdigit():
+        return int(env)
+    return default if default is not None else 60 + os.getpid() % 30
+
+
 def run(quick: bool = False, domain_id: Optional[int] = None) -> dict:
     """
     Run the latency (50 Hz) and keep-up (1 kHz) benchmarks, node and echo.
@@ -166,20 +176,19 @@ def run(quick: bool = False, domain_id: Optional[int] = None) -> dict:
     The four runs use domains ``domain_id`` to ``domain_id + 3`` (default: the
     caller's ``ROS_DOMAIN_ID``, else one picked from the process id).
     """
-    if domain_id is None:
-        env = os.environ.get('ROS_DOMAIN_ID', '')
-        domain_id = int(env) if env.isdigit() else 60 + os.getpid() % 30
-    base = domain_id
+    base = caller_domain() if domain_id is None else domain_id
     seconds = 2.0 if quick else 20.0
     results = {
-        'latency_50hz': {kind: run_one(kind, 50.0, seconds, base + k)
-                         for k, kind in enumerate(('echo', 'node'))},
-        'keep_up_1khz': {kind: run_one(kind, 1000.0, seconds / 2, base + 2 + k, 0.1)
+        'latency_50hz': {kind: run_one(kind, 50.0, seconds, (base + k) % 101)
+                         for k, kind in enumerate(('echo', 'node', 'node_no_fsync'))},
+        'keep_up_1khz': {kind: run_one(kind, 1000.0, seconds / 2, (base + 3 + k) % 101, 0.1)
                          for k, kind in enumerate(('echo', 'node'))},
     }
     lat = results['latency_50hz']
     results['p99_overhead_ms'] = lat['node']['p99_ms'] - lat['echo']['p99_ms']
     results['p50_overhead_ms'] = lat['node']['p50_ms'] - lat['echo']['p50_ms']
+    # what the fsync every second (log_sync_period_s 1 s, the default) costs
+    results['fsync_p99_cost_ms'] = lat['node']['p99_ms'] - lat['node_no_fsync']['p99_ms']
     results['quick'] = quick
     return results
 
@@ -189,16 +198,18 @@ def format_report(r: dict) -> str:
     lines = ['live node, end to end: JointState (process 1) -> node (2) -> '
              'natural_frequencies (3)']
     for name, label in (('latency_50hz', '50 Hz'), ('keep_up_1khz', '1 kHz')):
-        for kind in ('echo', 'node'):
+        for kind in r[name]:
             x = r[name][kind]
             lines.append(
-                f'  {label:>5} {kind:<4}: {x["sent"]} joint states, {x["outputs"]} outputs, '
+                f'  {label:>5} {kind:<13}: {x["sent"]} joint states, {x["outputs"]} outputs, '
                 f'latency p50 {x["p50_ms"]:.2f} ms, p99 {x["p99_ms"]:.2f} ms (first half '
                 f'{x["p99_first_half_ms"]:.2f}, second half {x["p99_second_half_ms"]:.2f}), '
                 f'cpu {x["cpu_share"] * 100:.0f} %, rss {x["rss_mib"]:.0f} MiB')
     lines.append(f'  p99 overhead of the node over a bare echo at 50 Hz: '
                  f'{r["p99_overhead_ms"]:.2f} ms (goal <= 1 ms); p50 '
                  f'{r["p50_overhead_ms"]:.2f} ms')
+    lines.append(f'  p99 cost of the fsync every second (node minus node_no_fsync): '
+                 f'{r["fsync_p99_cost_ms"]:.2f} ms')
     return '\n'.join(lines)
 
 

@@ -24,7 +24,7 @@ import tempfile
 import time
 from typing import Dict, List
 
-from fc_monitor.benchmarks.node import _proc_stats
+from fc_monitor.benchmarks.node import _proc_stats, caller_domain
 from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
 import numpy as np
 
@@ -122,8 +122,7 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
     """
     duration_s, window_s = (30.0, 5.0) if quick else (600.0, 60.0)
     if domain_id is None:
-        env_id = os.environ.get('ROS_DOMAIN_ID', '')
-        domain_id = int(env_id) if env_id.isdigit() else 10 + os.getpid() % 40
+        domain_id = caller_domain(10 + os.getpid() % 40)
     slews_deg = np.arange(0.0, SLEW_RANGE_DEG, STEP_DEG)
     seas = [_spectrum_message(hs, tp) for hs, tp in SEA]
     from sensor_msgs.msg import JointState

@@ -81,3 +81,11 @@ def test_unknown_keys_name_the_nearest(tmp_path):
                         "fc_monitor and is ignored; did you mean 'warn_amplification'?"]
     assert parameters.node_fqn(['x', '--ros-args', '-r', '__ns:=/crane1']) == (
         '/crane1/fc_monitor')
+
+
+def test_the_benchmarks_take_the_callers_ros_domain_id(monkeypatch):
+    from fc_monitor.benchmarks.node import caller_domain
+    monkeypatch.setenv('ROS_DOMAIN_ID', '17')
+    assert caller_domain() == 17 and caller_domain(3) == 17
+    monkeypatch.delenv('ROS_DOMAIN_ID')
+    assert caller_domain(3) == 3
