@@ -321,29 +321,27 @@ class _Run:
                                       Level(int(status.level)), status.message))
 
 
-#: the live node logs each accepted parameter change here (rcl_interfaces/ParameterEvent)
-PARAMETER_EVENTS = '/parameter_events'
+#: the live node logs its parameters on ``<ns>fc_monitor/parameters`` as a
+#: DiagnosticStatus: message ``start`` (its start values) or ``changed`` (a change)
+PARAMETERS_TOPIC = 'fc_monitor/parameters'
 
 
-def _apply_parameter_event(monitor: Monitor, data: bytes, node: str, notes: List[str]) -> None:
-    """Apply a logged parameter change of ``node`` to the monitor, at its log time."""
-    from rcl_interfaces.msg import ParameterEvent
-    from rclpy.parameter import parameter_value_to_python
+def _apply_parameters(monitor: Monitor, data: bytes, notes: List[str]) -> None:
+    """Apply a logged parameter change to the monitor, at its log time."""
+    from diagnostic_msgs.msg import DiagnosticStatus
     try:
-        event = deserialize_message(data, ParameterEvent)
+        status = deserialize_message(data, DiagnosticStatus)
     except Exception:  # noqa: B902 - any CDR the deserializer refuses
         return
-    if event.node != node:
+    # changes only: the parameters the node started with are the caller's to choose
+    # (replay --params-file)
+    if status.message != 'changed':
         return
-    # changes only: the parameters the node started with (new_parameters, logged at
-    # its start) are the caller's to choose (replay --params-file)
-    values = {p.name: parameter_value_to_python(p.value) for p in event.changed_parameters}
-    if not values:
-        return
+    values = {kv.key: kv.value for kv in status.values}
     try:
         monitor.update_settings(settings_from_parameters(values, monitor.settings))
     except (BagError, TypeError, ValueError) as err:
-        notes.append(f'a parameter change of {node} could not be applied: {err}')
+        notes.append(f'a logged parameter change could not be applied: {err}')
 
 
 def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:
@@ -460,8 +458,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             while next_tick <= m.log_time_ns:
                 run.tick(next_tick)
                 next_tick += period_ns
-            if m.topic == PARAMETER_EVENTS:
-                _apply_parameter_event(monitor, m.data, ns + 'fc_monitor', notes)
+            if m.topic == ns + PARAMETERS_TOPIC:
+                _apply_parameters(monitor, m.data, notes)
                 continue
             role = roles.get(m.topic)
             if role is None:

@@ -20,6 +20,7 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Sequence
 
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from fc_monitor.assessment import AlarmThresholds
 from fc_monitor.assessment.advice import advise_sentence
 from fc_monitor.errors import FcMonitorError
@@ -32,7 +33,7 @@ from fc_monitor.ros.log_writer import LogWriter
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
 from fc_monitor.ros.parameters import NODE_NAME, THRESHOLD_PARAMETERS
 from fc_monitor.ros.transport import Transport
-from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterEvent, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -45,10 +46,14 @@ from std_msgs.msg import Float64MultiArray
 #: a serialized input message larger than this is refused without being read, bytes
 #: (the largest valid spectrum, 4096 bins, is about 64 KiB; a crane's joint state < 20 KiB)
 MAX_INPUT_BYTES = 256 * 1024
-#: the decision log's record of accepted parameter changes (rcl_interfaces/ParameterEvent)
-PARAMETER_EVENTS = '/parameter_events'
+#: the decision log's record of the parameters: a DiagnosticStatus on ``~/parameters``
+#: (logged, not published) whose message is ``start`` (the values the node started
+#: with) or ``changed`` (an accepted change), one key-value per parameter. Not
+#: rcl_interfaces/ParameterEvent: rosbags cannot read Fast-CDR's ParameterValue.
+PARAMETERS_STATUS = 'fc_monitor: parameters'
 
-__all__ = ['MonitorNode', 'main', 'default_log_dir', 'MAX_INPUT_BYTES', 'NODE_NAME']
+__all__ = ['MonitorNode', 'main', 'default_log_dir', 'MAX_INPUT_BYTES', 'NODE_NAME',
+           'PARAMETERS_STATUS']
 
 
 def default_log_dir() -> Path:
@@ -106,7 +111,7 @@ class MonitorNode(Node):
         self.topics = {key: self.resolve_topic_name(topic.name)
                        for key, topic in INPUTS.items()}
         self.topics.update({key: pub.topic_name for key, pub in self._outputs.items()})
-        self.topics['parameter_events'] = PARAMETER_EVENTS
+        self.topics['parameters'] = self.get_fully_qualified_name().rstrip('/') + '/parameters'
         self._diagnostics_due = False
         # /diagnostics of a change goes out after the callback that made it
         self._diagnostics_guard = self.create_guard_condition(self._publish_diagnostics_if_due)
@@ -118,8 +123,8 @@ class MonitorNode(Node):
                           clock=steady)
 
         now = self._now()
-        self._log_parameters('new_parameters', [self.get_parameter(name) for name in
-                                                sorted(parameters.DECLARED)], now)
+        self._log_parameters('start', [self.get_parameter(name) for name in
+                                       sorted(parameters.DECLARED)], now)
         self._publish('resonance_alert', messages.status_message(self.monitor.alert(now[0])),
                       now)
         self._publish('diagnostics', self._diagnostics(now[0]), now)
@@ -259,9 +264,8 @@ class MonitorNode(Node):
     def _type_and_qos(self, key: str, topic: str):
         if key in OUTPUTS:
             return OUTPUTS[key].type_name, OUTPUTS[key].qos
-        if key == 'parameter_events':
-            from rclpy.qos import qos_profile_parameter_events
-            return 'rcl_interfaces/msg/ParameterEvent', qos_profile_parameter_events
+        if key == 'parameters':
+            return 'diagnostic_msgs/msg/DiagnosticStatus', outputs.LATCHED
         # an input: record what its publishers offer, as rosbag2 does
         offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
         return INPUTS[key].type_name, offered or None
@@ -311,17 +315,19 @@ class MonitorNode(Node):
             text = ', '.join(f'{p.name} {self.get_parameter(p.name).value!r} -> {p.value!r}'
                              for p in changed)
             self.get_logger().info(f'parameters changed: {text}')
-            self._log_parameters('changed_parameters', changed, t)
+            self._log_parameters('changed', changed, t)
             self._diagnostics_soon()
         return SetParametersResult(successful=True)
 
-    def _log_parameters(self, field: str, changed: List[Any], t) -> None:
-        """Put a parameter event (the node's start values, or a change) in the log."""
-        event = ParameterEvent(node=self.get_fully_qualified_name())
-        setattr(event, field, [ParameterMsg(name=p.name, value=p.get_parameter_value())
-                               for p in changed])
-        event.stamp = self._stamp()
-        self._record('parameter_events', event, t[1])
+    def _log_parameters(self, kind: str, changed: List[Any], t) -> None:
+        """Log the parameters (``kind`` 'start': the node's values; 'changed': a change)."""
+        def text(value):
+            return ('true' if value else 'false') if isinstance(value, bool) else str(value)
+        status = DiagnosticStatus(level=DiagnosticStatus.OK, name=PARAMETERS_STATUS,
+                                  message=kind, hardware_id=self._model.hardware_id,
+                                  values=[KeyValue(key=p.name, value=text(p.value))
+                                          for p in changed])
+        self._record('parameters', status, t[1])
 
 
 def _type_name(kind: int) -> str:

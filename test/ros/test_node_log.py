@@ -65,7 +65,7 @@ def test_sigterm_leaves_a_finished_log_both_readers_read(graph, tmp_path):
         f'{ns}/fc_monitor/resonance_alert': 'diagnostic_msgs/msg/DiagnosticStatus',
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
         # the parameters the node started with (and any change), for replay
-        '/parameter_events': 'rcl_interfaces/msg/ParameterEvent',
+        f'{ns}/fc_monitor/parameters': 'diagnostic_msgs/msg/DiagnosticStatus',
     }
     alerts = [m for t, _, _, m in decoded if t.endswith('resonance_alert')]
     assert _level(alerts[0].level) == 3 and _level(alerts[-1].level) == 2   # STALE, ERROR
