@@ -10,6 +10,7 @@ is what makes a replay decide exactly as the live run did.
 """
 
 from dataclasses import dataclass, field, replace
+import math
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import (AlarmState, AlarmThresholds, assess, Decision, Level,
@@ -193,7 +194,8 @@ class Monitor:
         self._joints.last_time_s = time_s
         if reading.wire_length_m is not None:
             self._wire_m = reading.wire_length_m
-        modes = self._recompute_if_moved(reading.slew_deg, self._wire_m)
+        # the slew wrapped to one turn, sign kept (4.5 pi rad is the crane at 90 deg)
+        modes = self._recompute_if_moved(math.fmod(reading.slew_deg, 360.0), self._wire_m)
         stale = self.decision is not None and self.decision.level == Level.STALE
         if modes is None and not stale:
             return Update(time_s)          # nothing moved: the last assessment stands

@@ -77,7 +77,7 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
         :data:`MAX_NAME_CHARS`, a name given twice, names and positions of
         different lengths, no slew joint, a position that is not a finite number, a
         slew beyond :data:`MAX_SLEW_TURNS` turns, or a wire shorter than
-        ``min_wire_length_m``. The slew is wrapped to one turn (-360, 360) deg.
+        ``min_wire_length_m``.
 
     """
     if len(names) == 0 and len(positions) == 0:
@@ -110,7 +110,7 @@ def read_joint_state(names: Sequence[str], positions: Sequence[float], slew_join
         raise InputError(f'slew joint {quoted(slew_joint)} position {slew_rad:.6g} rad is more '
                          f'than {MAX_SLEW_TURNS} turns ({MAX_SLEW_TURNS * 2.0 * math.pi:.4g} rad) '
                          f'either way; expected an angle in rad')
-    slew_deg = math.fmod(math.degrees(slew_rad), 360.0)     # one turn, sign kept
+    slew_deg = math.degrees(slew_rad)     # the monitor wraps it to one turn
     wire = None
     if hoist_joint and hoist_joint in index:
         wire = float(positions[index[hoist_joint]])

@@ -7,7 +7,7 @@ says which messages go out on which output (and so into the decision log), so
 that a replay writes exactly what the live node would have published.
 """
 
-from typing import List, NamedTuple, Sequence, Tuple
+from typing import Iterator, NamedTuple, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from fc_monitor.monitor.core import Monitor, Status, Update
@@ -56,9 +56,13 @@ INPUTS = {
 
 
 def update_messages(monitor: Monitor, update: Update, stamp,
-                    with_diagnostics: bool = True) -> List[Tuple[str, object]]:
+                    with_diagnostics: bool = True) -> Iterator[Tuple[str, object]]:
     """
-    Return the (output key, message) pairs to publish after ``update``.
+    Yield the (output key, message) pairs to publish after ``update``, in order.
+
+    The natural frequencies come first and each message is built only when the
+    previous one has been taken (the live node publishes the frequencies before the
+    mode shapes are even built).
 
     Parameters
     ----------
@@ -72,15 +76,14 @@ def update_messages(monitor: Monitor, update: Update, stamp,
         Also /diagnostics when a status changed (the periodic one is the caller's).
 
     """
-    out: List[Tuple[str, object]] = []
     if update.modes is not None:
-        out.append(('natural_frequencies', messages.frequencies_message(update.modes)))
-        out.append(('mode_shapes', messages.shapes_message(update.modes)))
+        yield 'natural_frequencies', messages.frequencies_message(update.modes)
     if update.alert is not None:
-        out.append(('resonance_alert', messages.status_message(update.alert)))
+        yield 'resonance_alert', messages.status_message(update.alert)
+    if update.modes is not None:
+        yield 'mode_shapes', messages.shapes_message(update.modes)
     if with_diagnostics and update.statuses_changed:
-        out.append(('diagnostics', diagnostics(monitor, update.time_s, stamp)))
-    return out
+        yield 'diagnostics', diagnostics(monitor, update.time_s, stamp)
 
 
 def diagnostics(monitor: Monitor, time_s: float, stamp, extra: Sequence[Status] = ()):
