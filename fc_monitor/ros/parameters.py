@@ -217,8 +217,13 @@ def check_params_file(path: str, node_fqn: str = '/' + NODE_NAME) -> List[str]:
     for section, body in data.items():
         applies = _section_applies(str(section), node_fqn)
         if applies is False:
-            near = nearest(str(section).strip('/').split('/')[-1], [NODE_NAME])
-            if near:
+            last = str(section).strip('/').split('/')[-1]
+            near = nearest(last, [NODE_NAME])
+            if last == NODE_NAME:
+                warnings.append(f'params file {path}: section {str(section)!r} is for another '
+                                f'namespace than the one of this node ({node_fqn}) and is '
+                                f'ignored; use {node_fqn}: or /**:')
+            elif near:
                 warnings.append(f'params file {path}: section {str(section)!r} names no node '
                                 f'here (this node is {node_fqn}); did you mean {near!r}?')
             continue
