@@ -120,3 +120,28 @@ def test_a_full_then_read_only_disk_is_survived_and_the_log_resumes(small_fs, tm
         count = sum(1 for _ in bag.messages())
     assert any(t.endswith('resonance_alert') for t in topics)
     assert count == meta['message_count']
+
+
+def test_a_full_writer_queue_drops_and_counts_and_never_blocks(tmp_path):
+    import time as _time
+
+    from fc_monitor.log import DecisionLog
+    from fc_monitor.ros.log_writer import LogWriter
+    from std_msgs.msg import Float64MultiArray
+    events = []
+    writer = LogWriter(lambda: DecisionLog(tmp_path / 'bag', sync_period_s=0.5),
+                       lambda key, topic: ('std_msgs/msg/Float64MultiArray', None), 10,
+                       lambda kind, text: events.append((kind, text)))
+    msg = Float64MultiArray(data=[float(i) for i in range(4096)])
+    start = _time.perf_counter()
+    for i in range(5000):
+        writer.put('spectrum', '/wave_spectrum', msg, 10**18 + i)
+    put_s = _time.perf_counter() - start
+    writer.close()
+    status = writer.status('crane')
+    values = dict(status.values)
+    assert int(values['dropped_queue_full']) > 0
+    assert int(values['written']) + int(values['dropped_queue_full']) == 5000
+    assert put_s < 2.0, put_s                      # 5000 puts: never waited for the disk
+    assert 'dropped: the writer could not keep up' in status.message
+    assert not events
