@@ -82,6 +82,16 @@ def test_an_oversized_message_is_refused_unread(node_graph, paper_model_path):
     assert f'{MAX_INPUT_BYTES} bytes an input may be' in inputs_message(peer)
 
 
+def test_malformed_cdr_is_refused_and_counted(node_graph, paper_model_path):
+    node, peer = node_graph(model_file=paper_model_path)
+    # a CDR header, then a name sequence claiming 2**31 names: not a JointState
+    garbage = b'\x00\x01\x00\x00' + b'\xff\xff\xff\x7f' * 8
+    assert peer.spin_until(lambda: 'does not deserialize' in inputs_message(peer), 20.0,
+                           publish=lambda: peer.joints.publish(garbage)), inputs_message(peer)
+    assert int(peer.values('fc_monitor: inputs')['joint_states_rejected']) >= 1
+    assert node.process.poll() is None
+
+
 IMPLAUSIBLE = [
     (['slew'], [1e300], 'more than 4 turns'),
     (['slew', 'hoist'], [0.0, 0.001], "shorter than the model's minimum wire length 1 m"),
