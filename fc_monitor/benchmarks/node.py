@@ -11,13 +11,14 @@ recognised by its values, so a dropped message does not shift the others).
 
 import math
 import os
+from pathlib import Path
 import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List
+from typing import Dict, List, Optional
 
-from fc_monitor.benchmarks import loopback_only
+from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
 import numpy as np
 
 #: the benchmark cycles the slew through 0 to 170 deg, where every angle gives other
@@ -91,31 +92,27 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     message (beyond the 0.5 deg deadband); 0.1 deg one recompute in six.
     """
     slews_deg = np.arange(0.0, SLEW_RANGE_DEG, step_deg)
-    import rclpy
-    from rclpy.context import Context
     from sensor_msgs.msg import JointState
 
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
-           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     with tempfile.TemporaryDirectory() as tmp:
-        if kind == 'node':
-            cmd = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args', '-p',
-                   f'log_dir:={tmp}', '--log-level', 'warn']
+        if kind in ('node', 'node_no_fsync'):
+            params = {'log_dir': tmp, 'log_sync_period_s': 1.0 if kind == 'node' else 0.0}
+            server = NodeProcess(domain_id, None, params, Path(tmp) / 'out',
+                                 ros_args=['--log-level', 'warn'])
         else:
-            cmd = [sys.executable, '-c', ECHO]
-        server = subprocess.Popen(cmd, env=env)
+            server = NodeProcess(domain_id, None, {}, Path(tmp) / 'out',
+                                 command=[sys.executable, '-c', ECHO])
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 8.0)],
-                                    env=env, stdout=subprocess.PIPE, text=True)
-        loopback_only()
-        context = Context()
-        rclpy.init(context=context, domain_id=domain_id)
+                                    env=loopback_env(domain_id), stdout=subprocess.PIPE,
+                                    text=True)
+        peer = Peer(domain_id, '', name='bench_crane', subscribe=False)
         try:
-            peer = rclpy.create_node('bench_crane', context=context)
-            pub = peer.create_publisher(JointState, 'crane/joint_states', 10)
+            pub = peer.joints
             deadline = time.time() + 20.0
             while pub.get_subscription_count() < 1:
                 if time.time() > deadline:
-                    raise RuntimeError(f'the {kind} process did not subscribe')
+                    raise RuntimeError(f'the {kind} process did not subscribe:\n'
+                                       + server.output())
                 time.sleep(0.05)
             time.sleep(2.0)                   # the receiver has discovered the server too
             cpu0, _ = _proc_stats(server.pid)
@@ -134,13 +131,9 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
             time.sleep(1.0)
             cpu1, rss = _proc_stats(server.pid)
         finally:
-            rclpy.shutdown(context=context)
+            peer.close()
         out, _ = receiver.communicate(timeout=duration_s + 30.0)
-        server.send_signal(2)
-        try:
-            server.wait(20)
-        except subprocess.TimeoutExpired:
-            server.kill()
+        server.stop(timeout_s=20.0)
     keys = _keys(kind, slews_deg)
     received = [(float(t), keys.get(float(v))) for t, v in
                 (line.split() for line in out.splitlines() if line.strip())]
@@ -156,7 +149,8 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     lat = np.array(latencies) if latencies else np.array([float('nan')])
     half = len(lat) // 2
     return {
-        'kind': kind, 'rate_hz': rate_hz, 'step_deg': step_deg, 'sent': len(sent),
+        'kind': kind, 'domain_id': domain_id, 'rate_hz': rate_hz, 'step_deg': step_deg,
+        'sent': len(sent),
         'outputs': len(received), 'matched': len(latencies),
         'p50_ms': float(np.percentile(lat, 50) * 1e3),
         'p99_ms': float(np.percentile(lat, 99) * 1e3),
@@ -167,19 +161,34 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
     }
 
 
-def run(quick: bool = False) -> dict:
-    """Run the latency (50 Hz) and keep-up (1 kHz) benchmarks, node and echo."""
-    base = 60 + os.getpid() % 30
+def caller_domain(default: Optional[int] = None) -> int:
+    """Return the caller's ``ROS_DOMAIN_ID`` (else ``default``, else one from the pid)."""
+    env = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    if env.isdigit():
+        return int(env)
+    return default if default is not None else 60 + os.getpid() % 30
+
+
+def run(quick: bool = False, domain_id: Optional[int] = None) -> dict:
+    """
+    Run the latency (50 Hz) and keep-up (1 kHz) benchmarks, node and echo.
+
+    The four runs use domains ``domain_id`` to ``domain_id + 3`` (default: the
+    caller's ``ROS_DOMAIN_ID``, else one picked from the process id).
+    """
+    base = caller_domain() if domain_id is None else domain_id
     seconds = 2.0 if quick else 20.0
     results = {
-        'latency_50hz': {kind: run_one(kind, 50.0, seconds, base + k)
-                         for k, kind in enumerate(('echo', 'node'))},
-        'keep_up_1khz': {kind: run_one(kind, 1000.0, seconds / 2, base + 2 + k, 0.1)
+        'latency_50hz': {kind: run_one(kind, 50.0, seconds, (base + k) % 101)
+                         for k, kind in enumerate(('echo', 'node', 'node_no_fsync'))},
+        'keep_up_1khz': {kind: run_one(kind, 1000.0, seconds / 2, (base + 3 + k) % 101, 0.1)
                          for k, kind in enumerate(('echo', 'node'))},
     }
     lat = results['latency_50hz']
     results['p99_overhead_ms'] = lat['node']['p99_ms'] - lat['echo']['p99_ms']
     results['p50_overhead_ms'] = lat['node']['p50_ms'] - lat['echo']['p50_ms']
+    # what the fsync every second (log_sync_period_s 1 s, the default) costs
+    results['fsync_p99_cost_ms'] = lat['node']['p99_ms'] - lat['node_no_fsync']['p99_ms']
     results['quick'] = quick
     return results
 
@@ -189,16 +198,18 @@ def format_report(r: dict) -> str:
     lines = ['live node, end to end: JointState (process 1) -> node (2) -> '
              'natural_frequencies (3)']
     for name, label in (('latency_50hz', '50 Hz'), ('keep_up_1khz', '1 kHz')):
-        for kind in ('echo', 'node'):
+        for kind in r[name]:
             x = r[name][kind]
             lines.append(
-                f'  {label:>5} {kind:<4}: {x["sent"]} joint states, {x["outputs"]} outputs, '
+                f'  {label:>5} {kind:<13}: {x["sent"]} joint states, {x["outputs"]} outputs, '
                 f'latency p50 {x["p50_ms"]:.2f} ms, p99 {x["p99_ms"]:.2f} ms (first half '
                 f'{x["p99_first_half_ms"]:.2f}, second half {x["p99_second_half_ms"]:.2f}), '
                 f'cpu {x["cpu_share"] * 100:.0f} %, rss {x["rss_mib"]:.0f} MiB')
     lines.append(f'  p99 overhead of the node over a bare echo at 50 Hz: '
                  f'{r["p99_overhead_ms"]:.2f} ms (goal <= 1 ms); p50 '
                  f'{r["p50_overhead_ms"]:.2f} ms')
+    lines.append(f'  p99 cost of the fsync every second (node minus node_no_fsync): '
+                 f'{r["fsync_p99_cost_ms"]:.2f} ms')
     return '\n'.join(lines)
 
 

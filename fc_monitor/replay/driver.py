@@ -335,6 +335,29 @@ class _Run:
                                       Level(int(status.level)), status.message))
 
 
+#: the live node logs its parameters on ``<ns>fc_monitor/parameters`` as a
+#: DiagnosticStatus: message ``start`` (its start values) or ``changed`` (a change)
+PARAMETERS_TOPIC = 'fc_monitor/parameters'
+
+
+def _apply_parameters(monitor: Monitor, data: bytes, notes: List[str]) -> None:
+    """Apply a logged parameter change to the monitor, at its log time."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    try:
+        status = deserialize_message(data, DiagnosticStatus)
+    except Exception:  # noqa: B902 - any CDR the deserializer refuses
+        return
+    # changes only: the parameters the node started with are the caller's to choose
+    # (replay --params-file)
+    if status.message != 'changed':
+        return
+    values = {kv.key: kv.value for kv in status.values}
+    try:
+        monitor.update_settings(settings_from_parameters(values, monitor.settings))
+    except (BagError, TypeError, ValueError) as err:
+        notes.append(f'a logged parameter change could not be applied: {err}')
+
+
 def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:
     """Open the decision log ``out``: one MCAP file if it ends in ``.mcap``, else a bag dir."""
     out = Path(out)
@@ -449,6 +472,9 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             while next_tick <= m.log_time_ns:
                 run.tick(next_tick)
                 next_tick += period_ns
+            if m.topic == ns + PARAMETERS_TOPIC:
+                _apply_parameters(monitor, m.data, notes)
+                continue
             role = roles.get(m.topic)
             if role is None:
                 continue
@@ -463,7 +489,10 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             run.record(m.topic, m.data, m.log_time_ns)
             t = m.log_time_ns * 1e-9
             if role == 'joint_states':
-                update = monitor.on_joint_state(t, msg.name, msg.position)
+                stamp = msg.header.stamp
+                update = monitor.on_joint_state(
+                    t, msg.name, msg.position,
+                    (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None)
             else:
                 update = monitor.on_spectrum(t, messages.layout_dims(msg), msg.data)
             if update.rejected:

@@ -7,10 +7,10 @@ says which messages go out on which output (and so into the decision log), so
 that a replay writes exactly what the live node would have published.
 """
 
-from typing import List, NamedTuple, Tuple
+from typing import Iterator, NamedTuple, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from fc_monitor.monitor.core import Monitor, Update
+from fc_monitor.monitor.core import Monitor, Status, Update
 from fc_monitor.ros import messages
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
@@ -56,9 +56,13 @@ INPUTS = {
 
 
 def update_messages(monitor: Monitor, update: Update, stamp,
-                    with_diagnostics: bool = True) -> List[Tuple[str, object]]:
+                    with_diagnostics: bool = True) -> Iterator[Tuple[str, object]]:
     """
-    Return the (output key, message) pairs to publish after ``update``.
+    Yield the (output key, message) pairs to publish after ``update``, in order.
+
+    The natural frequencies come first and each message is built only when the
+    previous one has been taken (the live node publishes the frequencies before the
+    mode shapes are even built).
 
     Parameters
     ----------
@@ -72,17 +76,21 @@ def update_messages(monitor: Monitor, update: Update, stamp,
         Also /diagnostics when a status changed (the periodic one is the caller's).
 
     """
-    out: List[Tuple[str, object]] = []
     if update.modes is not None:
-        out.append(('natural_frequencies', messages.frequencies_message(update.modes)))
-        out.append(('mode_shapes', messages.shapes_message(update.modes)))
+        yield 'natural_frequencies', messages.frequencies_message(update.modes)
     if update.alert is not None:
-        out.append(('resonance_alert', messages.status_message(update.alert)))
+        yield 'resonance_alert', messages.status_message(update.alert)
+    if update.modes is not None:
+        yield 'mode_shapes', messages.shapes_message(update.modes)
     if with_diagnostics and update.statuses_changed:
-        out.append(('diagnostics', diagnostics(monitor, update.time_s, stamp)))
-    return out
+        yield 'diagnostics', diagnostics(monitor, update.time_s, stamp)
 
 
-def diagnostics(monitor: Monitor, time_s: float, stamp):
-    """Return the /diagnostics message of the monitor's three statuses at ``time_s``."""
-    return messages.diagnostics_message(monitor.statuses(time_s), stamp)
+def diagnostics(monitor: Monitor, time_s: float, stamp, extra: Sequence[Status] = ()):
+    """
+    Return the /diagnostics message of the monitor's statuses at ``time_s``.
+
+    ``extra``: the adapter's own statuses after the monitor's three (the live node's
+    ``fc_monitor: log``).
+    """
+    return messages.diagnostics_message(tuple(monitor.statuses(time_s)) + tuple(extra), stamp)

@@ -64,6 +64,8 @@ def test_sigterm_leaves_a_finished_log_both_readers_read(graph, tmp_path):
         f'{ns}/fc_monitor/mode_shapes': 'std_msgs/msg/Float64MultiArray',
         f'{ns}/fc_monitor/resonance_alert': 'diagnostic_msgs/msg/DiagnosticStatus',
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+        # the parameters the node started with (and any change), for replay
+        f'{ns}/fc_monitor/parameters': 'diagnostic_msgs/msg/DiagnosticStatus',
     }
     alerts = [m for t, _, _, m in decoded if t.endswith('resonance_alert')]
     assert _level(alerts[0].level) == 3 and _level(alerts[-1].level) == 2   # STALE, ERROR
@@ -115,11 +117,13 @@ def test_an_unwritable_log_folder_is_an_error_and_alerts_go_on(graph, tmp_path):
     blocker.write_text('a file where the log folder should be', encoding='utf-8')
     node, peer = graph(log_dir=str(blocker / 'logs'))
 
-    def model_error():
-        s = peer.status('fc_monitor: model')
+    def log_error():
+        s = peer.status('fc_monitor: log')
         return s is not None and s.level == DiagnosticStatus.ERROR
-    assert peer.spin_until(model_error)
-    assert str(blocker) in peer.status('fc_monitor: model').message
+    assert peer.spin_until(log_error)
+    assert str(blocker) in peer.status('fc_monitor: log').message
+    # the log's failure is its own status: the model is not blamed for it
+    assert peer.status('fc_monitor: model').level != DiagnosticStatus.ERROR
     assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR,
                            publish=lambda: _publish(peer))
     assert node.process.poll() is None
