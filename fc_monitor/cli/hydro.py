@@ -12,11 +12,12 @@ import math
 from pathlib import Path
 import sys
 import time
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 from fc_monitor.cli.common import print_json
 from fc_monitor.errors import HydroError, ModelFileError
 from fc_monitor.hydro import bodies
+from fc_monitor.hydro.excitation import haskind_quality, moved
 from fc_monitor.hydro.retardation import (DOF_NAMES, move_matrix, rigid_body_mass_matrix,
                                           time_domain)
 from fc_monitor.model.modelfile import default_model_path, model_from_dict
@@ -39,6 +40,15 @@ def add_parser(sub: Any) -> None:
     box.add_argument('--length', type=float, required=True, metavar='M', help='length L, m')
     box.add_argument('--breadth', type=float, required=True, metavar='M', help='breadth B, m')
     box.add_argument('--draught', type=float, required=True, metavar='M', help='draught T, m')
+    box.add_argument('--heading-step', type=float, default=15.0, metavar='DEG',
+                     help='diffraction problems for headings every DEG over the full circle '
+                          '(0, DEG, ... < 360; waves coming FROM, relative to the bow, '
+                          'counter-clockwise); a divisor of 360 from 5 to 90; 0: radiation '
+                          'only (default 15)')
+    box.add_argument('--hydrostatics', action='store_true',
+                     help="with --out: also replace barge.stiffness_matrix by the box's "
+                          'hydrostatic stiffness about --cog and barge.cg_height_above_water_m '
+                          'by its z')
     cyl = bodies_sub.add_parser('cylinder', help='vertical cylinder piercing the surface',
                                 description='Vertical circular cylinder (a pile), bottom at '
                                             '-d.')
@@ -87,6 +97,39 @@ def _settings(args: argparse.Namespace, draught: float, size: float,
     return s
 
 
+def _headings(step_deg: float) -> np.ndarray:
+    if step_deg == 0:
+        return np.zeros(0)
+    count = 360.0 / step_deg if step_deg > 0 else 0.0
+    if not (5.0 <= step_deg <= 90.0 and abs(count - round(count)) < 1e-9):
+        raise HydroError(f'--heading-step {step_deg:g} deg must divide 360 and lie between 5 '
+                         f'and 90 deg (or be 0 for radiation only)')
+    return step_deg * np.arange(int(round(count)))
+
+
+def _symmetric(m: np.ndarray) -> np.ndarray:
+    return 0.5 * (m + m.T)
+
+
+def _round(x: float) -> float:
+    return float(f'{x:.6g}')
+
+
+def _rows(values, floor: Optional[float] = None) -> Any:
+    """
+    Return nested lists of numbers rounded to 6 significant digits.
+
+    Entries below 1e-9 of the largest (the solver's round-off, e.g. the sway
+    of a symmetric box in head seas) are written as 0.
+    """
+    if floor is None:
+        floor = 1e-9 * float(np.abs(np.asarray(values, float)).max(initial=0.0))
+    if np.ndim(values) == 0:
+        x = float(values)
+        return 0.0 if abs(x) < floor else _round(x)
+    return [_rows(v, floor) for v in values]
+
+
 def _progress(start: float):
     def show(done: int, total: int) -> None:
         if time.monotonic() - start > 2.0 or done == total:
@@ -99,10 +142,13 @@ def run(args: argparse.Namespace) -> int:
     """Solve, map, print and optionally write the model file."""
     start = time.monotonic()
     rho = 1025.0
+    excitation = None
     if args.body == 'box':
         length, breadth, draught = args.length, args.breadth, args.draught
         settings = _settings(args, draught, max(length, breadth))
-        data = bodies.box_barge(length, breadth, draught, settings, _progress(start))
+        headings = _headings(args.heading_step)
+        data, excitation = bodies.box_barge_diffraction(length, breadth, draught, headings,
+                                                        settings, _progress(start))
         displaced = rho * length * breadth * draught
         radii = (0.35 * breadth, 0.25 * length, 0.26 * length)
         body = {'body': 'box', 'length_m': length, 'breadth_m': breadth, 'draught_m': draught}
@@ -123,6 +169,27 @@ def run(args: argparse.Namespace) -> int:
     a_ogilvie = move_matrix(result.added_mass_inf, data.reference_point_m, cog)
     a_direct = move_matrix(data.added_mass_inf, data.reference_point_m, cog)
     total = own + a_ogilvie
+    quality = result.quality.to_dict()
+    damping = [_symmetric(move_matrix(b, data.reference_point_m, cog))
+               for b in data.radiation_damping]
+    extra: Dict[str, Any] = {}
+    if excitation is not None:
+        # moments about the CG, phase referred to the still-water point below it
+        excitation = moved(excitation, cog, cog[:2])
+        radius = math.hypot(length / 2.0 + abs(cog[0]), breadth / 2.0 + abs(cog[1]))
+        haskind = haskind_quality(excitation, damping, radius)
+        quality.update({k: v for k, v in haskind.items() if k != 'warnings'})
+        quality['warnings'] = quality['warnings'] + haskind['warnings']
+        quality['ok'] = not quality['warnings']
+        extra['heading_deg'] = excitation.heading_deg
+        extra['excitation_re'] = excitation.force.real
+        extra['excitation_im'] = excitation.force.imag
+    if args.body == 'box':
+        stiffness = bodies.box_hydrostatic_stiffness(length, breadth, draught, cog, rho)
+        extra['hydrostatic_stiffness'] = stiffness
+        # GM = C / (rho g V): the hull's metacentric heights above the CG
+        extra['gm_transverse_m'] = stiffness[3, 3] / (9.81 * displaced)
+        extra['gm_longitudinal_m'] = stiffness[4, 4] / (9.81 * displaced)
     out: Dict[str, Any] = {
         **body,
         'reference_point_m': cog,
@@ -135,7 +202,9 @@ def run(args: argparse.Namespace) -> int:
         'radii_of_gyration_m': list(radii),
         'own_mass_matrix': own,
         'total_mass_matrix': total,
-        'quality': result.quality.to_dict(),
+        'radiation_damping': damping,
+        **extra,
+        'quality': quality,
         'solve_time_s': time.monotonic() - start,
     }
     if args.out:
@@ -143,11 +212,19 @@ def run(args: argparse.Namespace) -> int:
             'own_mass_matrix': own,
             'omega_rad_s': data.omega_rad_s,
             # BEM matrices are symmetric up to the solver's round-off: make them exactly so
-            'matrices': [0.5 * (m + m.T) for m in
-                         (move_matrix(a, data.reference_point_m, cog) for a in data.added_mass)],
+            'matrices': [_symmetric(move_matrix(a, data.reference_point_m, cog))
+                         for a in data.added_mass],
+            'damping_matrices': damping,
         }
-        out['model_file'] = write_model_file(args, total, mass, result.quality.to_dict(), body,
-                                             by_frequency)
+        if excitation is not None:
+            by_frequency['excitation'] = excitation
+        hydrostatics = None
+        if args.hydrostatics:
+            if args.body != 'box':
+                raise HydroError('--hydrostatics goes with hydro box (the barge)')
+            hydrostatics = (extra['hydrostatic_stiffness'], float(cog[2]))
+        out['model_file'] = write_model_file(args, total, mass, quality, body, by_frequency,
+                                             hydrostatics)
     if args.json:
         print_json(out)
     else:
@@ -157,7 +234,8 @@ def run(args: argparse.Namespace) -> int:
 
 def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float,
                      quality: Dict[str, Any], body: Dict[str, Any],
-                     by_frequency: Optional[Dict[str, Any]] = None) -> str:
+                     by_frequency: Optional[Dict[str, Any]] = None,
+                     hydrostatics: Optional[Tuple[np.ndarray, float]] = None) -> str:
     """Write the base model with the body's total mass matrix replaced; return the path."""
     base = Path(args.config) if args.config else default_model_path()
     try:
@@ -165,16 +243,22 @@ def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float
     except (OSError, yaml.YAMLError) as err:
         raise ModelFileError(f'{base}: cannot read the model file to start from ({err})') \
             from err
-    matrix = [[float(f'{x:.6g}') for x in row] for row in total]
+    matrix = _rows(total)
     if args.role == 'barge':
         data['barge']['total_mass_matrix'] = matrix
-        if by_frequency is not None:      # for fc-monitor modes --added-mass frequency-dependent
-            data['barge']['added_mass_by_frequency'] = {
-                'own_mass_matrix': [[float(f'{x:.6g}') for x in row]
-                                    for row in by_frequency['own_mass_matrix']],
-                'omega_rad_s': [float(f'{w:.6g}') for w in by_frequency['omega_rad_s']],
-                'matrices': [[[float(f'{x:.6g}') for x in row] for row in a]
-                             for a in by_frequency['matrices']]}
+        if by_frequency is not None:      # modes --added-mass frequency-dependent, response
+            table = {'own_mass_matrix': _rows(by_frequency['own_mass_matrix']),
+                     'omega_rad_s': _rows(by_frequency['omega_rad_s']),
+                     'matrices': _rows(by_frequency['matrices']),
+                     'damping_matrices': _rows(by_frequency['damping_matrices'])}
+            if 'excitation' in by_frequency:
+                ex = by_frequency['excitation']
+                table['excitation'] = {'heading_deg': _rows(ex.heading_deg),
+                                       're': _rows(ex.force.real), 'im': _rows(ex.force.imag)}
+            data['barge']['added_mass_by_frequency'] = table
+        if hydrostatics is not None:
+            data['barge']['stiffness_matrix'] = _rows(hydrostatics[0])
+            data['barge']['cg_height_above_water_m'] = _round(hydrostatics[1])
     else:
         data['load']['total_mass_matrix'] = matrix
         data['load']['mass_kg'] = float(mass_kg)
@@ -184,18 +268,37 @@ def write_model_file(args: argparse.Namespace, total: np.ndarray, mass_kg: float
     data.setdefault('hydrodynamics', {})[args.role] = {
         'source': f'fc-monitor hydro {body["body"]} ({desc})', 'quality': quality}
     model_from_dict(data, source=args.out)      # refuse to write a file modes would refuse
-    header = ['# fc_monitor model file written by fc-monitor hydro',
+    header = ['# fc_monitor model file written by fc-monitor hydro:',
+              f'#   {command_line()}',
               f'# {args.role}.total_mass_matrix: own mass + A_inf by Ogilvie (eq. 41) about '
-              f'the CG {list(args.cog or [0.0, 0.0, 0.0])} m',
-              f'# data quality: {"ok" if quality["ok"] else "WARNINGS"}']
+              f'the CG {list(args.cog or [0.0, 0.0, 0.0])} m']
+    if args.role == 'barge' and by_frequency is not None:
+        header += ['# barge.added_mass_by_frequency: A(omega), B(omega) (damping_matrices) and '
+                   'the wave excitation',
+                   '#   (Froude-Krylov + diffraction, per metre of wave amplitude, x(t) = '
+                   'Re{X exp(-i omega t)}, phase',
+                   '#   of the incident wave at the still-water point below the CG, headings: '
+                   'waves coming FROM,',
+                   '#   relative to the bow, counter-clockwise), all about the CG; see '
+                   'docs/hydrodynamics.md']
+    if hydrostatics is not None:
+        header += ["# barge.stiffness_matrix: the box's hydrostatics about the CG"]
+    header += [f'# data quality: {"ok" if quality["ok"] else "WARNINGS"}']
     header += [f'#   {w}' for w in quality['warnings']]
-    text = '\n'.join(header) + '\n' + yaml.safe_dump(data, sort_keys=False)
+    text = '\n'.join(header) + '\n' + yaml.safe_dump(data, sort_keys=False,
+                                                     default_flow_style=None, width=100)
     try:
         Path(args.out).write_text(text, encoding='utf-8')
     except OSError as err:
         raise ModelFileError(f'{args.out}: cannot write the model file ({err.strerror})') \
             from err
     return str(args.out)
+
+
+def command_line() -> str:
+    """Return the command as typed, for the header of a written model file."""
+    words = ['fc-monitor'] + sys.argv[1:]
+    return ' '.join(w if w and not any(c in w for c in ' \'"$') else repr(w) for w in words)
 
 
 def format_report(out: Dict[str, Any]) -> str:
@@ -213,6 +316,21 @@ def format_report(out: Dict[str, Any]) -> str:
         total = out['total_mass_matrix'][i, i]
         lines.append(f'{name:<6} {a:>14.4g} {d:>14.4g} {diff:>+7.1f} '
                      f'{100 * q["a_inf_spread"][name]:>8.1f} {total:>12.4g}')
+    if 'heading_deg' in out:
+        lines.append('')
+        lines.append(f'excitation: {len(out["heading_deg"])} headings every '
+                     f'{out["heading_deg"][1] - out["heading_deg"][0]:g} deg')
+        for key, what in (('haskind', 'Haskind (radiation potentials vs diffraction)'),
+                          ('haskind_far_field', 'Haskind far field (B vs |F|^2)')):
+            if key in q:
+                c = q[key]
+                lines.append(f'  {what}: worst {100 * c["worst_relative_error"]:.1f} % '
+                             f'({c["worst_at"]["dof"]} at {c["worst_at"]["omega_rad_s"]:.3g} '
+                             f'rad/s; checked to {c["omega_max_checked_rad_s"]:.3g} rad/s)')
+    if 'gm_transverse_m' in out:
+        lines.append(f'box hydrostatics about the CG: GM_T {out["gm_transverse_m"]:.2f} m, '
+                     f'GM_L {out["gm_longitudinal_m"]:.1f} m')
+    lines.append(f'solve time: {out["solve_time_s"]:.0f} s')
     lines.append('')
     lines += ['data quality: ok'] if q['ok'] else \
         ['data quality warnings:'] + [f'  - {w}' for w in q['warnings']]

@@ -17,6 +17,8 @@ import yaml
 
 #: The model shipped with the package: the paper's example.
 DEFAULT_MODEL_NAME = 'omae2011_barge.yaml'
+#: The paper's example as printed (Annex A), which reproduces its Tables 1 and 2.
+PAPER_MODEL_NAME = 'omae2011_barge.yaml'
 
 
 @dataclass(frozen=True)
@@ -120,26 +122,26 @@ def uniform_pile_mass_matrix(mass_kg: float, length_m: float, diameter_m: float)
     return np.diag([mass_kg, mass_kg, mass_kg, i_tilt, i_tilt, mass_kg * r2 / 2.0])
 
 
-def default_model_path() -> Path:
+def default_model_path(name: str = DEFAULT_MODEL_NAME) -> Path:
     """
-    Return the path of the shipped default model (the paper's example).
+    Return the path of a shipped model: the default one, or ``name`` (e.g. the paper's).
 
     Looks in the source tree's ``config/`` and in the ament share directory,
     so it works from a checkout, an editable install and a colcon install.
     """
     here = Path(__file__).resolve().parent.parent.parent
-    candidates = [here / 'config' / DEFAULT_MODEL_NAME]
+    candidates = [here / 'config' / name]
     try:
         from ament_index_python.packages import get_package_share_directory
         share = Path(get_package_share_directory('fc_monitor'))
-        candidates.append(share / 'config' / DEFAULT_MODEL_NAME)
+        candidates.append(share / 'config' / name)
     except Exception:  # noqa: B902 - not installed as an ament package: source tree only
         pass
     for path in candidates:
         if path.is_file():
             return path
     raise ModelFileError(
-        f'default model {DEFAULT_MODEL_NAME} not found (looked in '
+        f'shipped model {name} not found (looked in '
         f'{", ".join(str(p.parent) for p in candidates)}); pass --config PATH')
 
 
@@ -185,7 +187,7 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
     load = r.mapping(top['load'], 'load', required={'mass_kg', 'length_m', 'hook_offset_m'},
                      optional={'heave_waterplane_stiffness_n_m', 'waterplane_area_m2',
                                'total_mass_matrix', 'added_mass', 'own_mass_matrix',
-                               'diameter_m'})
+                               'diameter_m', 'drag_coefficient', 'inertia_coefficient'})
     over = r.mapping(top.get('overrides', {}), 'overrides', required=set(),
                      optional={'immersion_m', 'buoyancy_n', 'centre_of_buoyancy_m'})
 
@@ -263,6 +265,10 @@ def model_from_dict(data: Any, source: str = 'model') -> CraneModel:
         load_added_mass=added,
         barge_added_mass_by_frequency=_frequency_table(
             r, barge.get('added_mass_by_frequency'), 'barge.added_mass_by_frequency'),
+        load_drag_coefficient=r.number(load.get('drag_coefficient', 1.0),
+                                       'load.drag_coefficient', low=0.0),
+        load_inertia_coefficient=r.number(load.get('inertia_coefficient', 2.0),
+                                          'load.inertia_coefficient', low=0.0),
         hydrodynamics=dict(hydrodynamics),
     )
 
@@ -271,7 +277,8 @@ def _frequency_table(r: '_Reader', spec: Any, key: str) -> Optional[FrequencyTab
     """Read an ``added_mass_by_frequency`` table (own mass, omega, A(omega)), or None."""
     if spec is None:
         return None
-    spec = r.mapping(spec, key, required={'own_mass_matrix', 'omega_rad_s', 'matrices'})
+    spec = r.mapping(spec, key, required={'own_mass_matrix', 'omega_rad_s', 'matrices'},
+                     optional={'damping_matrices', 'excitation'})
     own = r.mass_matrix(spec['own_mass_matrix'], f'{key}.own_mass_matrix')
     omegas = spec['omega_rad_s']
     if not isinstance(omegas, list) or len(omegas) < 2:
@@ -289,7 +296,67 @@ def _frequency_table(r: '_Reader', spec: Any, key: str) -> Optional[FrequencyTab
     a = np.array([r.matrix(m, f'{key}.matrices[{i}]', (6, 6)) for i, m in enumerate(mats)])
     for i in range(len(w)):
         _check_total(r, own + a[i], f'{key}.matrices[{i}]')
-    return FrequencyTable(own, w, a)
+    damping = None
+    if 'damping_matrices' in spec:
+        damping = _damping_table(r, spec['damping_matrices'], f'{key}.damping_matrices', len(w))
+    heading, excitation = None, None
+    if 'excitation' in spec:
+        heading, excitation = _excitation_table(r, spec['excitation'], f'{key}.excitation',
+                                                len(w))
+    return FrequencyTable(own, w, a, damping, heading, excitation)
+
+
+def _damping_table(r: '_Reader', mats: Any, key: str, n: int) -> np.ndarray:
+    """Read B(omega): one symmetric 6x6 per frequency, no negative damping."""
+    if not isinstance(mats, list) or len(mats) != n:
+        got = len(mats) if isinstance(mats, list) else 'not a list'
+        raise ModelFileError(f'{r.source}: {key} has {got} entries; expected {n}, one 6x6 '
+                             f'matrix per frequency of omega_rad_s')
+    b = np.array([r.matrix(m, f'{key}[{i}]', (6, 6)) for i, m in enumerate(mats)])
+    for i, m in enumerate(b):
+        scale = np.abs(m).max()
+        if np.abs(m - m.T).max() > 1e-6 * scale:
+            raise ModelFileError(f'{r.source}: key {key}[{i}] is not symmetric; radiation '
+                                 f'damping matrices are symmetric')
+        low = np.linalg.eigvalsh(m)[0] if scale > 0 else 0.0
+        if low < -0.01 * scale:
+            raise ModelFileError(f'{r.source}: key {key}[{i}] has negative radiation damping '
+                                 f'(eigenvalue {low:.3g} against its largest entry '
+                                 f'{scale:.3g}); a body radiating waves takes energy out')
+    return b
+
+
+def _excitation_table(r: '_Reader', spec: Any, key: str,
+                      n: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Read the wave excitation: headings (deg) and re, im (headings x frequencies x 6)."""
+    spec = r.mapping(spec, key, required={'heading_deg', 're', 'im'})
+    headings = spec['heading_deg']
+    if not isinstance(headings, list) or not headings:
+        raise r.fail(f'{key}.heading_deg', headings, 'a list of headings, deg')
+    h = np.array([r.number(v, f'{key}.heading_deg[{i}]', low=0.0, high=360.0,
+                           strict_high=True) for i, v in enumerate(headings)])
+    if np.any(np.diff(h) <= 0.0):
+        i = int(np.argmax(np.diff(h) <= 0.0)) + 1
+        raise ModelFileError(f'{r.source}: {key}.heading_deg is not increasing at entry {i} '
+                             f'({h[i]:g} deg after {h[i - 1]:g} deg)')
+    parts = []
+    for part in ('re', 'im'):
+        value = spec[part]
+        where = f'{key}.{part}'
+        if not isinstance(value, list) or len(value) != len(h):
+            got = len(value) if isinstance(value, list) else 'not a list'
+            raise ModelFileError(f'{r.source}: {where} has {got} entries; expected '
+                                 f'{len(h)}, one per heading')
+        rows = []
+        for i, per_heading in enumerate(value):
+            if not isinstance(per_heading, list) or len(per_heading) != n:
+                got = len(per_heading) if isinstance(per_heading, list) else 'not a list'
+                raise ModelFileError(f'{r.source}: {where}[{i}] has {got} entries; expected '
+                                     f'{n}, one per frequency of omega_rad_s')
+            rows.append([r.vector(v, f'{where}[{i}][{j}]', 6)
+                         for j, v in enumerate(per_heading)])
+        parts.append(np.array(rows, dtype=float).reshape(len(h), n, 6))
+    return h, parts[0] + 1j * parts[1]
 
 
 def _load_added_mass(r: '_Reader', load: Mapping[str, Any], mass_kg: float,

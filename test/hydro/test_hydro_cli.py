@@ -6,6 +6,7 @@ from pathlib import Path
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 BIN = Path(sys.executable).parent
@@ -72,3 +73,50 @@ def test_bad_dimension_one_sentence_and_exit_2():
     run = _run('hydro', 'box', '--length', 20, '--breadth', 10, '--draught', -1)
     assert run.returncode == 2
     assert len(run.stderr.strip().splitlines()) == 1 and 'draught' in run.stderr
+
+
+def test_box_with_diffraction_writes_damping_excitation_and_hydrostatics(tmp_path):
+    """A coarse run of the paper's barge with 12 headings: the file loads as the response needs."""
+    from fc_monitor.model import load_model
+    out = tmp_path / 'barge.yaml'
+    base = Path(__file__).resolve().parent.parent.parent / 'config' / 'source' / \
+        'omae2011_consistent_base.yaml'
+    run = _run('hydro', 'box', '--length', 78.5, '--breadth', 31, '--draught', 2,
+               '--panel-size', '3', '--omega-max', '1.2', '--n-omega', '6',
+               '--heading-step', '30', '--cog', 0, 0, 0.14, '--mass', 4.8285e6,
+               '--radii-of-gyration', 25, 31, 29, '--hydrostatics', '--config', base,
+               '--out', out, '--json')
+    assert run.returncode == 0, run.stderr
+    doc = json.loads(run.stdout)
+    assert doc['heading_deg'] == [30.0 * i for i in range(12)]
+    assert np.shape(doc['excitation_re']) == (12, 6, 6) == np.shape(doc['excitation_im'])
+    assert np.shape(doc['radiation_damping']) == (6, 6, 6)
+    quality = doc['quality']
+    for check in ('haskind', 'haskind_far_field'):
+        assert set(quality[check]) >= {'worst_relative_error', 'worst_at', 'ok', 'limit'}
+    assert quality['haskind']['worst_relative_error'] < 0.10
+    assert doc['gm_transverse_m'] == pytest.approx(31.0 ** 2 / 24 - 1.0 - 0.14, rel=1e-6)
+
+    model = load_model(out)
+    table = model.barge_added_mass_by_frequency
+    assert table.damping.shape == (6, 6, 6) and table.excitation.shape == (12, 6, 6)
+    scale = np.abs(doc['excitation_re']).max()       # round-off below 1e-9 of it is 0
+    np.testing.assert_allclose(table.excitation.real, doc['excitation_re'], rtol=1e-5,
+                               atol=1e-8 * scale)
+    np.testing.assert_allclose(table.damping, doc['radiation_damping'], rtol=1e-5, atol=1e-3)
+    np.testing.assert_allclose(model.barge_stiffness_matrix, doc['hydrostatic_stiffness'],
+                               rtol=1e-5)
+    assert model.hydrodynamics['barge']['quality']['haskind'] == quality['haskind']
+    text = out.read_text(encoding='utf-8')
+    assert text.splitlines()[1].startswith('#   fc-monitor hydro box --length 78.5 ')
+    modes = _run('modes', '--config', out, '--json')
+    assert modes.returncode == 0, modes.stderr
+    assert 'WARN' not in modes.stderr
+
+
+def test_bad_heading_step_one_sentence_and_exit_2():
+    run = _run('hydro', 'box', '--length', 20, '--breadth', 10, '--draught', 2,
+               '--heading-step', 7)
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and '--heading-step 7 deg must divide 360' in lines[0]
