@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 
-.PHONY: venv test run bench lint clean
+.PHONY: venv test run bench lint clean model
 
 venv: $(STAMP)
 
@@ -24,14 +24,24 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 test: venv
 	$(BIN)/python -m pytest
 
-# the paper's two boom positions (its Tables 1 and 2), then the live demo: the node, a
-# played scenario on loopback DDS, its alerts; about a minute
+# the paper's two boom positions (its Tables 1 and 2, from its model file as printed), then
+# the live demo on the default, physically consistent model: the node, a played scenario on
+# loopback DDS, its alerts; about a minute
 run: venv
-	$(BIN)/fc-monitor modes --slew 180
+	$(BIN)/fc-monitor modes --config config/omae2011_barge.yaml --slew 180
 	@echo
-	$(BIN)/fc-monitor modes --slew 90
+	$(BIN)/fc-monitor modes --config config/omae2011_barge.yaml --slew 90
 	@echo
 	$(BIN)/fc-monitor demo
+
+# the default model config/omae2011_consistent.yaml from its hand-written part (crane, wire,
+# pile) and the box barge's hydrodynamics from Capytaine; about 4 minutes on 2 cores
+# (docs/hydrodynamics.md, "A physically consistent default model")
+model: venv
+	$(BIN)/fc-monitor hydro box --length 78.5 --breadth 31 --draught 2 --cog 0 0 0.14 \
+	    --mass 4.8285e6 --radii-of-gyration 25 31 29 \
+	    --omega-max 2.0 --n-omega 40 --panel-size 1.5 --heading-step 10 --hydrostatics \
+	    --config config/source/omae2011_consistent_base.yaml --out config/omae2011_consistent.yaml
 
 bench: venv
 	$(BIN)/fc-monitor bench

@@ -3,7 +3,7 @@
 # Every value here is the default; the README ("ROS interface") says what each means.
 fc_monitor:
   ros__parameters:
-    model_file: ''                 # empty: the paper's example (config/omae2011_barge.yaml)
+    model_file: ''                 # empty: config/omae2011_consistent.yaml (the paper's: omae2011_barge.yaml)
     formulation: paper             # or symmetric
     slew_joint: slew               # JointState joint of the slew, rad (0 = bow, +90 deg = port)
     hoist_joint: hoist             # JointState joint of the hoist, m of wire; '' for none

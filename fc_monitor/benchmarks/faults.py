@@ -25,7 +25,7 @@ from typing import Callable, List, Optional
 from fc_monitor.benchmarks import loopback_only
 
 #: a swell on the load's slow pendulum at the wire length of the joint states: ERROR
-SWELL_HS_TP = (2.0, 2 * math.pi / 0.3418)
+SWELL_HS_TP = (2.0, 2 * math.pi / 0.2322)    # on the default model's slow pendulum
 WIRE_M = 12.837
 
 

@@ -37,7 +37,9 @@ SPECTRUM_PERIOD_S = 5.0
 #: the slow pendulum of the load at the benchmark's wire length (ERROR), the moderate sea
 #: is beside it (WARN). The order makes every minute (two rounds) and the first and last
 #: thirds of the quick run (two spectra each) the same sea, so that their figures compare
-CALM, MODERATE, SWELL = (0.1, 6.0), (1.0, 2 * math.pi / 0.3418 * 0.8), (2.0, 2 * math.pi / 0.3418)
+PENDULUM = 0.2322                  # rad/s, the default model's slow pendulum at slew 180
+CALM, MODERATE, SWELL = ((0.1, 6.0), (1.0, 2 * math.pi / PENDULUM * 0.8),
+                         (2.0, 2 * math.pi / PENDULUM))
 SEA = (CALM, SWELL, MODERATE, SWELL, CALM, SWELL)
 #: memory may grow this much from the first window after warm-up to the last
 MEMORY_TOLERANCE = (0.10, 5.0)                # (fraction, MiB)

@@ -3,17 +3,20 @@
 import argparse
 import json
 import math
+import sys
 from typing import Any
 
 from fc_monitor.model import CraneModel, FORMULATIONS, load_model
+from fc_monitor.model.checks import load_mass_warning
 import numpy as np
 
 
 def add_model_options(parser: argparse.ArgumentParser) -> None:
     """Add ``--config`` and ``--formulation``, used by every command that solves."""
     parser.add_argument('--config', metavar='PATH',
-                        help="model file (YAML); default: the paper's example, "
-                             'config/omae2011_barge.yaml')
+                        help='model file (YAML); default: the physically consistent '
+                             "model, config/omae2011_consistent.yaml (the paper's example: "
+                             'config/omae2011_barge.yaml)')
     parser.add_argument('--formulation', choices=FORMULATIONS, default='paper',
                         help="stiffness: the paper's non-symmetric eqs. 33-38 (default) "
                              'or their symmetric part')
@@ -29,8 +32,12 @@ def add_configuration_options(parser: argparse.ArgumentParser) -> None:
 
 
 def model_from(args: argparse.Namespace) -> CraneModel:
-    """Load the model named by ``--config`` (or the default)."""
-    return load_model(args.config)
+    """Load the model named by ``--config`` (or the default); WARN on stderr if implausible."""
+    model = load_model(args.config)
+    warning = load_mass_warning(model)
+    if warning:
+        print(f'WARN: {model.source}: {warning}', file=sys.stderr)
+    return model
 
 
 def boom_direction(slew_deg: float) -> str:

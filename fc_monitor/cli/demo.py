@@ -1,7 +1,7 @@
 """
 ``fc-monitor demo``: the live system on this machine, end to end, in under a minute.
 
-Starts the ``fc_monitor`` node (the paper's model) in its own process, plays a
+Starts the ``fc_monitor`` node (the default model) in its own process, plays a
 bundled scenario to it over DDS on loopback (a crane slewing from port to
 starboard while a long swell comes and goes), prints the operator alerts as
 they change and where the decision log went, and stops by itself.

@@ -30,7 +30,7 @@ def add_parser(sub: Any) -> None:
                         'directory); with --jobs a folder that gets one OUT/<bag>.mcap each')
     p.add_argument('--force', action='store_true', help='replace an existing OUT.mcap')
     p.add_argument('--config', metavar='PATH',
-                   help="model file (YAML); default: the paper's example")
+                   help='model file (YAML); default: config/omae2011_consistent.yaml')
     p.add_argument('--params-file', metavar='PATH',
                    help='node parameters (YAML, as for the live node: thresholds, joint '
                         'names, deadbands)')

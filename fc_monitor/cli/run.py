@@ -10,7 +10,7 @@ def add_parser(sub: Any) -> None:
                        description='Run the fc_monitor node until Ctrl-C or SIGTERM. '
                                    'Further ROS arguments go after --ros-args.')
     p.add_argument('--config', metavar='PATH',
-                   help="model file (YAML); default: the paper's example")
+                   help='model file (YAML); default: config/omae2011_consistent.yaml')
     p.add_argument('--params-file', metavar='PATH',
                    help='node parameters (YAML), e.g. config/fc_monitor.yaml')
     p.add_argument('ros_args', nargs=argparse.REMAINDER,

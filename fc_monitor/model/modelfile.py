@@ -15,8 +15,9 @@ from fc_monitor.errors import ModelFileError
 import numpy as np
 import yaml
 
-#: The model shipped with the package: the paper's example.
-DEFAULT_MODEL_NAME = 'omae2011_barge.yaml'
+#: The default model shipped with the package: the paper's crane and pile, physically
+#: consistent (the pile's own + added mass, the barge's hydrodynamics from Capytaine).
+DEFAULT_MODEL_NAME = 'omae2011_consistent.yaml'
 #: The paper's example as printed (Annex A), which reproduces its Tables 1 and 2.
 PAPER_MODEL_NAME = 'omae2011_barge.yaml'
 

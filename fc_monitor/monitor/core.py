@@ -18,6 +18,7 @@ from fc_monitor.assessment.alarm import seconds_text
 from fc_monitor.assessment.decision import assessment_metrics, is_clearing
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
+from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
 
 #: Diagnostic status names; the common prefix groups them in diagnostic_aggregator.
@@ -330,6 +331,8 @@ class Monitor:
                   ('recomputes', str(self.recomputes)), ('log_error', self.log_error),
                   ('configuration_error', self.model_error)]
         m = self.modes
+        warning = load_mass_warning(model, None if m is None else m.immersion_m)
+        values.append(('model_warning', warning))
         if m is not None:
             values += [('slew_deg', f'{m.slew_deg:.6g}'),
                        ('wire_length_m', f'{m.wire_length_m:.6g}'),
@@ -347,9 +350,10 @@ class Monitor:
         if m is None:
             return Status(Level.STALE, STATUS_MODEL, f'{model.name}: no configuration yet.',
                           model.hardware_id, tuple(values))
-        return Status(Level.OK, STATUS_MODEL,
+        return Status(Level.WARN if warning else Level.OK, STATUS_MODEL,
                       f'{model.name}: {len(m.modes)} modes at slew {m.slew_deg:.1f} deg, '
-                      f'wire {m.wire_length_m:.2f} m.', model.hardware_id, tuple(values))
+                      f'wire {m.wire_length_m:.2f} m.' + (f' {warning}.' if warning else ''),
+                      model.hardware_id, tuple(values))
 
 
 def with_thresholds(settings: MonitorSettings, **changes: float) -> MonitorSettings:

@@ -126,7 +126,8 @@ class MonitorNode(Node):
     def _declare_parameters(self) -> None:
         defaults = MonitorSettings()
         self.declare_parameter('model_file', '', _string(
-            "model file (YAML); empty: the paper's example shipped in config/"))
+            'model file (YAML); empty: the consistent model shipped in config/ '
+            '(omae2011_consistent.yaml)'))
         self.declare_parameter('formulation', defaults.formulation, _string(
             f'stiffness formulation, one of {", ".join(FORMULATIONS)}'))
         self.declare_parameter('slew_joint', defaults.slew_joint, _string(

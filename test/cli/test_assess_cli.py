@@ -2,11 +2,16 @@
 
 import json
 import math
+from pathlib import Path
 
 from fc_monitor.assessment import jonswap
 from fc_monitor.model import Configuration, solve
 import numpy as np
 import pytest
+
+#: the paper's example, by name: its pendulum period and advice
+PAPER = ('--config',
+         str(Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'))
 
 MODE_KEYS = {
     'omega_rad_s', 'period_s', 'zeta', 'label', 'frequency_ratio', 'band_energy_fraction',
@@ -21,7 +26,7 @@ def pendulum_period_s(paper_model):
 
 
 def _assess_json(fc_monitor, *args):
-    out = fc_monitor('assess', *args, '--json')
+    out = fc_monitor('assess', *PAPER, *args, '--json')
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 
@@ -91,7 +96,7 @@ def test_a_tiny_sea_at_resonance_is_ok_and_says_the_sea_is_too_small(fc_monitor,
 
 
 def test_the_report_for_people(fc_monitor, pendulum_period_s):
-    out = fc_monitor('assess', '--hs', '2', '--tp', repr(pendulum_period_s))
+    out = fc_monitor('assess', *PAPER, '--hs', '2', '--tp', repr(pendulum_period_s))
     assert out.returncode == 0, out.stderr
     lines = out.stdout.splitlines()
     assert lines[0].startswith('ERROR: Resonance: load pendulum')

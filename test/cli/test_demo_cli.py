@@ -13,7 +13,7 @@ def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path):
     assert 'ERROR' in levels
     assert levels[-1] == 'OK'                            # the swell went, the alert cleared
     error = next(line for line in lines if ' ERROR ' in line)
-    assert 'load pendulum' in error and 'wave peak period 18.4 s' in error
+    assert 'load pendulum' in error and 'wave peak period 26.6 s' in error
     assert any('Clearing' in line for line in lines)
     runs = list((tmp_path / 'logs').glob('fc_monitor_*'))
     assert len(runs) == 1 and (runs[0] / 'metadata.yaml').is_file()

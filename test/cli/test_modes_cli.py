@@ -1,16 +1,23 @@
 """``fc-monitor modes``: the table, the JSON contract and one-sentence errors."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 TABLE_1_STERN = [0.338, 0.342, 0.679, 0.836, 0.867, 3.223, 3.254]
 TABLE_2_PORT = [0.332, 0.341, 0.679, 0.836, 0.867, 3.227, 3.254]
+#: the paper's example, by name: these numbers are its Tables 1 and 2
+PAPER = ('--config',
+         str(Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'))
+#: a model without the barge's A(omega) table (the default model's hand-written input)
+NO_TABLE = Path(__file__).resolve().parents[2] / 'config' / 'source' / \
+    'omae2011_consistent_base.yaml'
 
 
 def test_json_contract(fc_monitor):
-    out = fc_monitor('modes', '--json')
+    out = fc_monitor('modes', *PAPER, '--json')
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     assert doc['slew_deg'] == 180.0
@@ -37,7 +44,7 @@ def test_json_contract(fc_monitor):
 
 
 def test_options_reach_the_model(fc_monitor):
-    doc = json.loads(fc_monitor('modes', '--slew', '90', '--wire-length', '14',
+    doc = json.loads(fc_monitor('modes', *PAPER, '--slew', '90', '--wire-length', '14',
                                 '--immersion', '10', '--formulation', 'symmetric',
                                 '--json').stdout)
     assert (doc['slew_deg'], doc['wire_length_m'], doc['immersion_m']) == (90.0, 14.0, 10.0)
@@ -46,7 +53,7 @@ def test_options_reach_the_model(fc_monitor):
 
 
 def test_table_for_people(fc_monitor):
-    out = fc_monitor('modes', '--slew', '90')
+    out = fc_monitor('modes', *PAPER, '--slew', '90')
     assert out.returncode == 0
     text = out.stdout
     assert 'boom over port' in text
@@ -65,7 +72,8 @@ BAD = [
     (['--config', '/nonexistent/crane.yaml'], 'cannot read the model file'),
     (['--formulation', 'exact'], "argument --formulation: invalid choice: 'exact'"),
     (['--wire-length', '45'], 'statically unstable'),
-    (['--added-mass', 'frequency-dependent'], 'no barge.added_mass_by_frequency'),
+    (['--added-mass', 'frequency-dependent', '--config', str(NO_TABLE)],
+     'no barge.added_mass_by_frequency'),
 ]
 
 

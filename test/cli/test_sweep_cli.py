@@ -3,15 +3,20 @@
 import csv
 import io
 import json
+from pathlib import Path
 
 from fc_monitor.model import Configuration, solve
 import numpy as np
 import pytest
 
+#: the paper's example, by name: compared with paper_model
+PAPER = ('--config',
+         str(Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'))
+
 
 def test_json_contract_and_values(fc_monitor, paper_model):
-    out = fc_monitor('sweep', '--slew-from', '90', '--slew-to', '180', '--step', '5',
-                     '--json')
+    out = fc_monitor('sweep', *PAPER, '--slew-from', '90', '--slew-to', '180', '--step',
+                     '5', '--json')
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     assert doc['slew_deg'] == list(np.arange(90.0, 181.0, 5.0))

@@ -93,16 +93,19 @@ def test_haskind_far_field_holds_on_the_files_data(model, table):
     assert recorded == pytest.approx(worst, abs=2e-3)
 
 
-def test_long_waves_heave_and_pitch_follow_the_wave(model, table):
+def test_long_waves_the_free_barge_follows_the_wave(model, table):
+    """Barge alone, [C - w^2 (M + A) - i w B] X = F at 0.05 rad/s: it rides the wave."""
     w = table.omega_rad_s[0]
     k = w ** 2 / G
-    c = model.barge_stiffness_matrix
-    m = table.own_mass_matrix + table.matrices[0]
-    heave = table.excitation[:, 0, HEAVE] / (c[HEAVE, HEAVE] - w ** 2 * m[HEAVE, HEAVE])
-    np.testing.assert_allclose(np.abs(heave), 1.0, atol=0.02)
-    head = 0                                   # heading 0 deg: head seas
-    pitch = table.excitation[head, 0, PITCH] / (c[PITCH, PITCH] - w ** 2 * m[PITCH, PITCH])
-    assert abs(pitch) / k == pytest.approx(1.0, abs=0.03)
+    z = (model.barge_stiffness_matrix - w ** 2 * (table.own_mass_matrix + table.matrices[0])
+         - 1j * w * table.damping[0])
+    h = list(table.heading_deg)
+    for heading in (0.0, 40.0, 90.0, 180.0, 250.0):
+        x = np.linalg.solve(z, table.excitation[h.index(heading), 0])
+        b = math.radians(heading)
+        assert abs(x[HEAVE]) == pytest.approx(1.0, abs=0.02)
+        assert abs(x[PITCH]) / k == pytest.approx(abs(math.cos(b)), abs=0.02)
+        assert abs(x[ROLL]) / k == pytest.approx(abs(math.sin(b)), abs=0.02)
 
 
 def test_head_seas_give_no_sway_roll_yaw_on_the_symmetric_barge(table):

@@ -22,8 +22,12 @@ def test_shipped_model_is_the_papers_annex_a(paper_model):
 
 
 def test_default_model_path_is_the_shipped_file():
-    assert default_model_path().name == 'omae2011_barge.yaml'
+    assert default_model_path().name == 'omae2011_consistent.yaml'
     assert load_model(None).name == load_model(default_model_path()).name
+    # the paper's example stays shipped beside it, by name
+    assert default_model_path('omae2011_barge.yaml').name == 'omae2011_barge.yaml'
+    with pytest.raises(ModelFileError, match='shipped model nothere.yaml not found'):
+        default_model_path('nothere.yaml')
 
 
 def test_waterplane_area_is_the_same_as_heave_stiffness(model_dict):

@@ -114,7 +114,7 @@ def test_demo_scenario_log(demo_log):
     series = read_decisions(str(demo_log))
     assert series.joint_time_s.size == 401
     np.testing.assert_allclose(series.slew_deg[[0, -1]], [90.0, 270.0])
-    np.testing.assert_allclose(series.tp_s[series.sea_time_s == 12.0], 18.4, rtol=0.01)
+    np.testing.assert_allclose(series.tp_s[series.sea_time_s == 12.0], 26.5, rtol=0.01)
     levels = dict(zip(series.alert_time_s, series.alert_level))
     assert Level.ERROR in levels.values()
     first_error = min(t for t, level in levels.items() if level == Level.ERROR)

@@ -45,7 +45,8 @@ class _Node(ros_graph.NodeProcess):
             return
         args = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
                 '-r', f'__ns:={namespace}']
-        for key, value in parameters.items():
+        for key, value in {'model_file': str(ros_graph.PAPER_MODEL_FILE),
+                           **parameters}.items():
             args += ['-p', f'{key}:={value}']
         self.log = open(folder / 'node.log', 'w+', encoding='utf-8')
         env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1',

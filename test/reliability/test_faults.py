@@ -15,6 +15,7 @@ and reports the figures (``FC_MONITOR_LONG_FAULTS=1`` makes this test kill it 20
 
 import math
 import os
+from pathlib import Path
 import random
 import time
 
@@ -25,6 +26,8 @@ from fc_monitor.model import Configuration, load_model, solve
 import numpy as np
 import pytest
 
+#: the model the node of node_graph runs (test/ros/conftest.py)
+PAPER = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'
 KILLS = 20 if os.environ.get('FC_MONITOR_LONG_FAULTS') else 5
 SWELL = jonswap(2.0, 2 * math.pi / 0.3418, 3.3)          # on the slow pendulum: ERROR
 CALM = jonswap(0.1, 6.0, 3.3)                             # below min_hs_m: OK
@@ -112,7 +115,7 @@ def test_a_slew_jump_of_180_deg_is_one_recompute_of_the_new_configuration(node_g
     assert peer.spin_until(lambda: model_values().get('slew_deg') == '180')
     assert len(peer.frequencies) == before + 1, peer.frequencies[before:]
     assert int(model_values()['recomputes']) == recomputes + 1
-    expected = [m.omega_rad_s for m in solve(load_model(), Configuration(
+    expected = [m.omega_rad_s for m in solve(load_model(PAPER), Configuration(
         slew_deg=180.0, wire_length_m=12.837)).modes]
     np.testing.assert_allclose(peer.frequencies[-1], expected, rtol=1e-12)
     shape = np.asarray(peer.shapes[-1].data).reshape(len(expected), 12)

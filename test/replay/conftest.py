@@ -48,7 +48,7 @@ def real_bags():
 
 @pytest.fixture(scope='session')
 def model():
-    """Return the paper's crane, the default."""
+    """Return the default model, config/omae2011_consistent.yaml: the goldens' model."""
     return load_model()
 
 

@@ -45,7 +45,8 @@ def _decisions(log, ns):
 
 
 @pytest.mark.timeout(120)
-def test_the_live_node_fed_with_play_decides_as_the_replay(graph, model, tmp_path):  # noqa: F811
+def test_the_live_node_fed_with_play_decides_as_the_replay(
+        graph, paper_model, tmp_path):  # noqa: F811
     node, peer = graph()
     ns = peer.namespace
     scenario = scenario_from_dict({
@@ -59,7 +60,7 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(graph, model, tmp_pat
     bag = tmp_path / 'step.mcap'
     write_scenario_bag(scenario, bag)
     offline = tmp_path / 'offline.mcap'
-    replay(bag, model, out=offline)
+    replay(bag, paper_model, out=offline)      # the model of the graph's node
 
     env = {**os.environ, 'ROS_DOMAIN_ID': str(peer.context.get_domain_id()),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}

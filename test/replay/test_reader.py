@@ -70,10 +70,10 @@ def _write_raw(path, compression, chunk_size=4096):
 
 @pytest.mark.parametrize('compression', [CompressionType.NONE, CompressionType.ZSTD,
                                          CompressionType.LZ4])
-def test_chunks_of_every_compression_are_read(compression, model, tmp_path):
+def test_chunks_of_every_compression_are_read(compression, paper_model, tmp_path):
     path = tmp_path / 'bag.mcap'
     _write_raw(path, compression)
-    summary = replay(path, model)
+    summary = replay(path, paper_model)          # SHORT's 18.5 s swell is on its pendulum
     assert summary.messages_read == {'/crane/joint_states': 201, '/wave_spectrum': 5}
     assert summary.decisions > 0 and summary.alerts[-1].level.name == 'ERROR'
 

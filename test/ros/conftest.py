@@ -8,6 +8,7 @@ this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, set in ``test/conftes
 import itertools
 import math
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
@@ -24,6 +25,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 _GRAPHS = itertools.count()
+#: the node of these tests runs the paper's example, by name: their numbers are its Tables 1-2
+PAPER_MODEL_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'
 
 
 def next_graph():
@@ -128,7 +131,7 @@ class NodeProcess:
     def __init__(self, domain_id: int, namespace: str, parameters: dict, tmp_path) -> None:
         args = [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
                 '-r', f'__ns:={namespace}']
-        for key, value in parameters.items():
+        for key, value in {'model_file': str(PAPER_MODEL_FILE), **parameters}.items():
             args += ['-p', f'{key}:={value}']
         self.log_path = tmp_path / f'node_{namespace.strip("/")}.log'
         self.log = open(self.log_path, 'w', encoding='utf-8')
