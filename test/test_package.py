@@ -53,6 +53,7 @@ def test_colcon_build_installs_a_working_package(tmp_path):
     assert script.is_file()
     assert (install / 'share' / 'fc_monitor' / 'package.xml').is_file()
     assert (install / 'share' / 'fc_monitor' / 'config' / 'omae2011_barge.yaml').is_file()
+    assert (install / 'share' / 'fc_monitor' / 'config' / 'omae2011_consistent.yaml').is_file()
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'fc_monitor').is_file()
     # the installed command runs from the install space, not from this checkout

@@ -18,6 +18,7 @@ from fc_monitor.assessment.advice import advise_sentence
 from fc_monitor.errors import FcMonitorError, LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import FORMULATIONS, load_model
+from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
@@ -122,6 +123,9 @@ class MonitorNode(Node):
         where = f'; decision log in {self.log.folder}' if self.log else ''
         self.get_logger().info(f'monitoring {self._model.name} ({self._model.source}){where}; '
                                f'{self.monitor.alert(now[0]).message}')
+        warning = load_mass_warning(self._model)      # also in the fc_monitor: model status
+        if warning:
+            self.get_logger().warn(f'{self._model.source}: {warning}')
 
     def _declare_parameters(self) -> None:
         defaults = MonitorSettings()
