@@ -219,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
         if excitation is not None:
             by_frequency['excitation'] = excitation
         hydrostatics = None
-        if args.hydrostatics:
+        if getattr(args, 'hydrostatics', False):      # hydro box only
             if args.body != 'box':
                 raise HydroError('--hydrostatics goes with hydro box (the barge)')
             hydrostatics = (extra['hydrostatic_stiffness'], float(cog[2]))

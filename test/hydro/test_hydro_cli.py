@@ -120,3 +120,17 @@ def test_bad_heading_step_one_sentence_and_exit_2():
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and '--heading-step 7 deg must divide 360' in lines[0]
+
+
+def test_cylinder_out_replaces_the_load_and_loads(tmp_path):
+    from fc_monitor.model import load_model
+    out = tmp_path / 'pile.yaml'
+    paper = Path(__file__).resolve().parent.parent.parent / 'config' / 'omae2011_barge.yaml'
+    run = _run('hydro', 'cylinder', '--diameter', 2, '--immersed-length', 13.4,
+               '--n-omega', 4, '--panel-size', 2.0, '--omega-max', 1.5, '--cog', 0, 0, 36.6,
+               '--mass', 203.1e3, '--radii-of-gyration', 28.87, 28.87, 0.707,
+               '--role', 'load', '--config', paper, '--out', out)
+    assert run.returncode == 0, run.stderr
+    model = load_model(out)
+    assert model.load_mass_kg == 203.1e3
+    assert model.load_mass_matrix[0, 0] > 203.1e3            # own + added mass
