@@ -188,7 +188,7 @@ def resolved_by_headings(omega_rad_s, n_headings: int, radius_m: float,
     trapezoidal rule with N points is exact below harmonic N: so 2 k r < N,
     with a margin for the harmonics' tail, 2 k r < :data:`RESOLVED_FRACTION` N
     (on the 78.5 x 31 m box with 18 and 36 headings the far-field relation
-    holds within 4 % up to there and fails beyond 2 k r = 0.95 N).
+    holds within 4 % up to there, and is 7.7 % off at 2 k r = 0.95 N).
 
     Returns
     -------

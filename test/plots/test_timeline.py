@@ -110,7 +110,7 @@ def test_two_monitors_in_one_log_need_a_namespace(tmp_path, logkit):
 
 
 def test_demo_scenario_log(demo_log):
-    """The DEMO (a swell from 10 s to 22 s on the pendulum modes) as the monitor logs it."""
+    """The DEMO (a swell from 10 s to 18 s on the pendulum modes) as the monitor logs it."""
     series = read_decisions(str(demo_log))
     assert series.joint_time_s.size == 401
     np.testing.assert_allclose(series.slew_deg[[0, -1]], [90.0, 270.0])
