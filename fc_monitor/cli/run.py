@@ -21,7 +21,7 @@ def add_parser(sub: Any) -> None:
                     'last.')
     p.add_argument('--config', metavar='PATH',
                    help="model file (YAML), the node's model_file parameter; default: "
-                        "the paper's example")
+                        'config/omae2011_consistent.yaml')
     p.add_argument('--params-file', metavar='PATH',
                    help='node parameters (YAML), e.g. config/fc_monitor.yaml')
     p.add_argument('--log-dir', metavar='DIR',

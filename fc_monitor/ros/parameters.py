@@ -71,7 +71,8 @@ def declarations() -> List[Tuple[str, Any, ParameterDescriptor]]:
     defaults = MonitorSettings()
     out: List[Tuple[str, Any, ParameterDescriptor]] = [
         ('model_file', '', _string(
-            "model file (YAML); empty: the paper's example shipped in config/")),
+            'model file (YAML); empty: the consistent model shipped in config/ '
+            '(omae2011_consistent.yaml)')),
         ('formulation', defaults.formulation, _string(
             f'stiffness formulation, one of {", ".join(FORMULATIONS)}')),
         ('slew_joint', defaults.slew_joint, _string(

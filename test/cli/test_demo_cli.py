@@ -14,7 +14,7 @@ def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path, rate)
     assert 'ERROR' in levels
     assert levels[-1] == 'OK'                            # the swell went, the alert cleared
     error = next(line for line in lines if ' ERROR ' in line)
-    assert 'load pendulum' in error and 'wave peak period 18.4 s' in error
+    assert 'load pendulum' in error and 'wave peak period 26.6 s' in error
     clearing = next(line for line in lines if 'Clearing' in line)
     # the printed times are the scenario's at any --rate: cleared 5 s after it began clearing
     assert 'Alerts clear 5 s after the metrics fall' in out.stdout

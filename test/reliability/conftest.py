@@ -35,6 +35,7 @@ def node_graph(tmp_path):
 
     def run(folder=None, file_size_limit=None, **parameters):
         domain, namespace = next_graph()
+        parameters = {'model_file': str(REPO / 'config' / 'omae2011_barge.yaml'), **parameters}
         node = NodeProcess(domain, namespace, parameters, folder or tmp_path,
                            file_size_limit=file_size_limit)
         peer = Peer(domain, namespace)

@@ -6,10 +6,15 @@ process gets a domain of its own (``ROS_DOMAIN_ID``) and discovery stays on this
 machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, set in ``test/conftest.py``).
 """
 
+from pathlib import Path
+
 from fc_monitor.ros.harness import next_graph, NodeProcess, Peer
 import pytest
 
-__all__ = ['graph', 'next_graph', 'NodeProcess', 'Peer']
+__all__ = ['graph', 'next_graph', 'NodeProcess', 'Peer', 'PAPER_MODEL_FILE']
+
+#: the node of these tests runs the paper's example, by name: their numbers are its Tables 1-2
+PAPER_MODEL_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'
 
 
 @pytest.fixture()
@@ -19,6 +24,7 @@ def graph(tmp_path):
 
     def start(*, node_options=None, wait=True, **parameters):
         domain, namespace = next_graph()
+        parameters = {'model_file': str(PAPER_MODEL_FILE), **parameters}
         node = NodeProcess(domain, namespace, parameters, tmp_path, **(node_options or {}))
         peer = Peer(domain, namespace)
         started.append((node, peer))
