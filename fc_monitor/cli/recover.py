@@ -40,6 +40,8 @@ def summary(result: Recovery) -> Dict[str, Any]:
         'first_log_time_ns': result.first_log_time_ns,
         'last_log_time_ns': result.last_log_time_ns,
         'orphan_messages': result.orphans,
+        'decompressed': {'file': result.file_compression,
+                         'messages': result.decompressed_messages},
     }
 
 
@@ -64,4 +66,8 @@ def run(args: argparse.Namespace) -> int:
               f'{result.reason}{last}')
     if result.orphans:
         print(f'{result.orphans} messages had no channel record and were skipped')
+    if result.file_compression or result.decompressed_messages:
+        print(f'decompressed: {"the whole file (zstd), " if result.file_compression else ""}'
+              f'{result.decompressed_messages} zstd-framed messages; {result.output} is plain '
+              'MCAP')
     return 0

@@ -18,6 +18,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import Level, summarize
 from fc_monitor.errors import FcMonitorError, InputError, LogError
+from fc_monitor.log.compression import DecompressingDecoders, seekable_mcap
 from fc_monitor.monitor.core import MonitorSettings, STATUS_RESONANCE
 from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
 from mcap.exceptions import McapError
@@ -115,14 +116,14 @@ def log_files(path: str) -> List[Path]:
         return files
     if not where.exists():
         raise LogError(f'decision log {where} does not exist')
-    if where.suffix.lower() != '.mcap':
+    if where.suffix.lower() != '.mcap' and not where.name.lower().endswith('.mcap.zstd'):
         raise LogError(f'{where} is not a decision log: give a bag folder or a .mcap file')
     return [where]
 
 
 def _files_in_order(folder: Path) -> List[Path]:
     """Order the files as metadata.yaml lists them (rotation order), else by name."""
-    found = sorted(folder.glob('*.mcap'))
+    found = sorted(set(folder.glob('*.mcap')) | set(folder.glob('*.mcap.zstd')))
     try:
         meta = yaml.safe_load((folder / 'metadata.yaml').read_text(encoding='utf-8'))
         listed = meta['rosbag2_bagfile_information']['relative_file_paths']
@@ -166,8 +167,9 @@ def _read_file(path: Path) -> Tuple[List[Tuple[str, int, Any]], Dict[str, str]]:
     messages = []
     custom: Dict[str, str] = {}
     try:
-        with open(path, 'rb') as stream:
-            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        with seekable_mcap(path) as stream:      # also rosbag2's file and message zstd
+            reader = make_reader(stream, decoder_factories=[
+                DecompressingDecoders(DecoderFactory())])
             for record in reader.iter_metadata():
                 if record.name == 'rosbag2':
                     meta = yaml.safe_load(record.metadata.get('serialized_metadata', '')) or {}

@@ -6,6 +6,9 @@ it. Read from the start, record by record, it still holds every chunk that was
 written whole: :func:`recover` copies those schemas, channels (with their metadata),
 messages and metadata records into a finished file, adds a ``rosbag2`` metadata
 record that counts what was recovered, and says where the damaged file stops.
+A file rosbag2 compressed whole (``.mcap.zstd``) is decompressed as it is read, and
+messages compressed one by one (zstd frames) are written decompressed, so the
+finished file is plain MCAP.
 """
 
 from dataclasses import dataclass, field
@@ -14,6 +17,8 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional, Union
 
 from fc_monitor.errors import LogError
+from fc_monitor.log.compression import (is_compressed_message, message_bytes, open_mcap, sniff,
+                                        sqlite_refusal)
 from fc_monitor.log.rosbag2_mcap import (bag_metadata_yaml, FileInfo, METADATA_KEY,
                                          METADATA_RECORD, TopicInfo)
 from mcap.exceptions import EndOfFile, InvalidMagic
@@ -54,6 +59,10 @@ class Recovery:
     orphans: int = 0
     #: metadata records copied
     metadata_records: List[str] = field(default_factory=list)
+    #: 'zstd' when the source was compressed whole (rosbag2's file mode), else ''
+    file_compression: str = ''
+    #: messages that were zstd frames (rosbag2's message mode), written decompressed
+    decompressed_messages: int = 0
 
     @property
     def message_count(self) -> int:
@@ -64,7 +73,11 @@ class Recovery:
 def default_output(path: Union[str, 'os.PathLike[str]']) -> Path:
     """Return ``<name>.recovered.mcap`` next to ``path``."""
     source = Path(path)
-    stem = source.name[:-5] if source.name.endswith('.mcap') else source.name
+    stem = source.name
+    for suffix in ('.mcap.zstd', '.mcap'):
+        if stem.endswith(suffix):
+            stem = stem[:-len(suffix)]
+            break
     return source.with_name(f'{stem}.recovered.mcap')
 
 
@@ -96,16 +109,15 @@ def recover(path: Union[str, 'os.PathLike[str]'],
     """
     source = Path(path)
     output = Path(out_path) if out_path is not None else default_output(source)
-    try:
-        stream = open(source, 'rb')
-    except OSError as err:
-        raise LogError(f'cannot read {source}: {err.strerror or err}') from err
+    kind = sniff(source)                      # a zstd file: rosbag2's file compression
+    if kind == 'sqlite':
+        raise LogError(sqlite_refusal(source))
+    if kind not in ('mcap', 'zstd'):
+        raise LogError(f'{source} is not an MCAP file (it does not start with the MCAP '
+                       'magic bytes, nor is it an MCAP file compressed with zstd)')
+    stream = open_mcap(source)
     with stream:
-        if stream.read(len(MAGIC)) != MAGIC:
-            raise LogError(f'{source} is not an MCAP file (it does not start with the MCAP '
-                           'magic bytes)')
-        stream.seek(0)
-        file_bytes = os.fstat(stream.fileno()).st_size
+        file_bytes = source.stat().st_size
         if output.exists() and output.resolve() == source.resolve():
             raise LogError(f'the recovered file {output} would replace the damaged one; '
                            'choose another --out')
@@ -118,13 +130,14 @@ def recover(path: Union[str, 'os.PathLike[str]'],
             raise LogError(f'cannot write {output}: {err.strerror or err}') from err
         try:
             with out:
-                return _copy(source, stream, file_bytes, output, out)
+                return _copy(source, stream, file_bytes, output, out,
+                             'zstd' if kind == 'zstd' else '')
         except OSError as err:
             raise LogError(f'writing {output} failed: {err.strerror or err}') from err
 
 
 def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
-          out: Any) -> Recovery:
+          out: Any, file_compression: str = '') -> Recovery:
     writer: Optional[Writer] = None
     schema_ids: Dict[int, int] = {}
     schema_names: Dict[int, str] = {}
@@ -137,6 +150,7 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
     complete, reason, orphans = False, '', 0
     stopped_at = 0
     expected: Optional[int] = None    # the message count of the file's own summary
+    decompressed = 0
 
     def start() -> Writer:
         nonlocal writer
@@ -149,8 +163,13 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
 
     try:
         # a length read from a damaged record can be anything: none is longer than the file
-        reader = StreamReader(_Bounded(stream, file_bytes), validate_crcs=True,
-                              emit_chunks=True, record_size_limit=file_bytes)
+        if file_compression:        # decompressed, a record may be longer than the file
+            limit = MAX_CHUNK_EXPANSION * file_bytes + (1 << 20)
+            reader = StreamReader(stream, validate_crcs=True, emit_chunks=True,
+                                  record_size_limit=limit)
+        else:
+            reader = StreamReader(_Bounded(stream, file_bytes), validate_crcs=True,
+                                  emit_chunks=True, record_size_limit=file_bytes)
         for record in _unchunked(reader.records):
             stopped_at = stream.tell()
             if isinstance(record, Header):
@@ -173,8 +192,12 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
                 if record.channel_id not in channel_ids:
                     orphans += 1
                     continue
+                data = record.data
+                if is_compressed_message(data):      # rosbag2's message compression
+                    data = message_bytes(data)
+                    decompressed += 1
                 start().add_message(channel_ids[record.channel_id], record.log_time,
-                                    record.data, record.publish_time, record.sequence)
+                                    data, record.publish_time, record.sequence)
                 counts[record.channel_id] += 1
                 copied.add(record.log_time)
             elif isinstance(record, Metadata):
@@ -193,6 +216,8 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
     except Exception as err:  # a torn or corrupt record: whatever it raises, stop there
         if not complete:
             reason = f'a record is damaged ({type(err).__name__}: {err})'
+    if not complete and getattr(stream, 'error', ''):
+        reason = stream.error
     if complete and expected is not None and copied.message_count + orphans != expected:
         complete = False        # a damaged record was skipped as one of unknown type
         reason = (f'the file is finished but holds {copied.message_count + orphans} readable '
@@ -223,7 +248,8 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
         stopped_at=stopped_at, file_bytes=file_bytes, reason=reason,
         first_log_time_ns=copied.start_ns if copied.message_count else None,
         last_log_time_ns=copied.end_ns if copied.message_count else None,
-        orphans=orphans, metadata_records=metadata_names)
+        orphans=orphans, metadata_records=metadata_names, file_compression=file_compression,
+        decompressed_messages=decompressed)
 
 
 def _unchunked(records: Any) -> Any:

@@ -83,6 +83,8 @@ class ReplaySummary:
     stops: Tuple[FileStop, ...]
     output_messages: int
     notes: Tuple[str, ...] = ()
+    compressed_files: Tuple[str, ...] = ()  # whole files zstd-compressed (rosbag2 file mode)
+    compressed_messages: int = 0            # messages that were zstd frames (message mode)
 
     @property
     def message_count(self) -> int:
@@ -112,6 +114,8 @@ class ReplaySummary:
                  'file_bytes': s.file_bytes, 'reason': s.reason, 'messages': s.messages,
                  'last_log_time_ns': s.last_log_time_ns} for s in self.stops],
             'output_messages': self.output_messages,
+            'compression': {'files': list(self.compressed_files),
+                            'messages': self.compressed_messages},
             'notes': list(self.notes),
         }
 
@@ -461,15 +465,27 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     if skipped_ticks:
         notes.append(f'{skipped_ticks} ticks were left out in gaps of the recording longer '
                      f'than {gap_ticks} s (nothing changes there without input)')
+    compression = bag.compression
+    for name in compression['files']:
+        notes.append(f'{name} is compressed whole with zstd (rosbag2 compression mode file): '
+                     'decompressed as it was read')
+    if compression['messages']:
+        notes.append(f'{compression["messages"]} messages were zstd frames (rosbag2 '
+                     'compression mode message): decompressed one by one')
     for stop in bag.stops:
         last = ('' if stop.last_log_time_ns is None else
                 f', last message logged at {stop.last_log_time_ns * 1e-9:.3f} s')
+        where = (f'byte {stop.stopped_at_byte} of the decompressed data ({stop.file_bytes} '
+                 f'bytes compressed)' if stop.compression else
+                 f'byte {stop.stopped_at_byte} of {stop.file_bytes}')
         notes.append(f'{stop.path.name} is unfinished: read {stop.messages} messages up to '
-                     f'byte {stop.stopped_at_byte} of {stop.file_bytes} ({stop.reason}{last})')
+                     f'{where} ({stop.reason}{last})')
     return ReplaySummary(
         bags=tuple(str(p) for p in bag.paths), out=Path(out) if log is not None else None,
         messages_read=counts, topics_used=dict(used), topics_skipped=tuple(skipped),
         decisions=run.decisions, decision_levels=run.levels, alerts=tuple(run.alerts),
         start_ns=start_ns,
         end_ns=end_ns, inputs_rejected=rejected, undecodable=undecodable,
-        stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes))
+        stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes),
+        compressed_files=tuple(compression['files']),
+        compressed_messages=compression['messages'])

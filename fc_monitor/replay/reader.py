@@ -6,7 +6,10 @@ topic of every file is listed (with its type, encoding and the QoS it was record
 with), messages come as raw CDR bytes in log-time order across all files, chunks
 may be uncompressed, zstd or lz4, and a file that was never finished (the
 recorder was killed) is read record by record as far as it goes, with
-:class:`FileStop` saying where it stopped.  The reader knows nothing of the
+:class:`FileStop` saying where it stopped.  Both of rosbag2's compression modes
+are read (:mod:`fc_monitor.log.compression`): a whole ``.mcap.zstd`` file is
+decompressed as it streams past, a zstd-framed message is handed on as its CDR.
+An SQLite (``.db3``) bag is refused with how to convert it.  The reader knows nothing of the
 monitor: choosing and decoding topics is the caller's business.
 """
 
@@ -14,16 +17,19 @@ from dataclasses import dataclass
 import heapq
 import os
 from pathlib import Path
-from typing import Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 from fc_monitor.errors import LogError
+from fc_monitor.log.compression import (compression_of, is_compressed_message, MCAP_MAGIC,
+                                        message_bytes, open_mcap, sniff, sqlite_refusal)
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Footer, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Footer, Message, Schema
+from mcap.stream_reader import breakup_chunk, StreamReader
 import yaml
+import zstandard
 
-MAGIC = b'\x89MCAP0\r\n'
+MAGIC = MCAP_MAGIC
 METADATA_FILE = 'metadata.yaml'
 
 PathLike = Union[str, 'os.PathLike[str]']
@@ -64,28 +70,44 @@ class FileStop:
     reason: str
     messages: int                   # messages read from it
     last_log_time_ns: Optional[int]
+    #: 'zstd' for a compressed file: stopped_at_byte then counts decompressed bytes
+    compression: str = ''
 
 
 class _File:
-    """One MCAP file: its topics, and its messages in log-time order."""
+    """One MCAP file (plain or ``.mcap.zstd``): its topics, and its messages in log-time order."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
         self.topics: Dict[str, TopicRecord] = {}
         self.finished = False
         self.stop: Optional[FileStop] = None
+        self.compressed_messages = 0        # messages that were zstd frames (message mode)
         try:
-            with open(path, 'rb') as f:
-                magic = f.read(len(MAGIC))
-                self.file_bytes = os.fstat(f.fileno()).st_size
-                if magic != MAGIC:
-                    raise BagError(f'{path} is not an MCAP file (it does not start with the '
-                                   'MCAP magic bytes)')
-                self._read_topics(f)
+            self.file_bytes = path.stat().st_size
+        except OSError as err:
+            raise BagError(f'cannot read {path}: {err.strerror or err}') from err
+        kind = sniff(path)
+        if kind == 'sqlite':
+            raise BagError(sqlite_refusal(path))
+        if kind not in ('mcap', 'zstd'):
+            raise BagError(f'{path} is not an MCAP file (it does not start with the MCAP '
+                           'magic bytes, nor is it an MCAP file compressed with zstd)')
+        #: 'zstd' when the whole file is compressed (rosbag2's file mode), else ''
+        self.compression = 'zstd' if kind == 'zstd' else ''
+        try:
+            if self.compression:
+                self._read_topics_streamed()
+            else:
+                with open(path, 'rb') as f:
+                    self._read_topics(f)
         except OSError as err:
             if isinstance(err, BagError):
                 raise
             raise BagError(f'cannot read {path}: {err.strerror or err}') from err
+
+    def _open(self):
+        return open_mcap(self.path)
 
     def _read_topics(self, f) -> None:
         try:
@@ -99,12 +121,34 @@ class _File:
             return
         # no summary (writer killed, or written without one): scan the records once
         f.seek(0)
+        self._scan_topics(f, emit_chunks=False)
+
+    def _read_topics_streamed(self) -> None:
+        """Topics of a compressed file: its summary section, read through without the chunks."""
+        with self._open() as f:
+            found = self._scan_topics(f, emit_chunks=True)
+        if not found:
+            # unfinished, or written without a summary: the channels are inside the chunks
+            with self._open() as f:
+                self._scan_topics(f, emit_chunks=False)
+
+    def _scan_topics(self, f, emit_chunks: bool) -> bool:
+        """Add the channels of a pass over the records; return True if a footer was reached."""
         schemas: Dict[int, Schema] = {}
-        for record, _ in self._records(f):
-            if isinstance(record, Schema):
-                schemas[record.id] = record
-            elif isinstance(record, Channel):
-                self._add(record, schemas.get(record.schema_id))
+        footer = False
+        try:
+            for record in StreamReader(f, skip_magic=False, validate_crcs=False,
+                                       emit_chunks=emit_chunks).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    self._add(record, schemas.get(record.schema_id))
+                elif isinstance(record, Footer):
+                    footer = True
+                    break
+        except Exception:  # noqa: B902 - a torn or corrupt record: the messages pass says where
+            pass
+        return footer and bool(self.topics)
 
     def _add(self, channel: Channel, schema: Optional[Schema]) -> None:
         if channel.topic in self.topics:
@@ -117,47 +161,87 @@ class _File:
             offered_qos_profiles=metadata.get('offered_qos_profiles', ''),
             type_hash=metadata.get('topic_type_hash', ''))
 
-    def _records(self, f) -> Iterator[Tuple[object, int]]:
-        """Yield (record, offset after it) from the start; note where a damaged file ends."""
+    def _data(self, data: bytes) -> bytes:
+        if is_compressed_message(data):
+            self.compressed_messages += 1
+            try:
+                return message_bytes(data)
+            except zstandard.ZstdError:
+                return data         # left as it is: the caller finds it does not deserialize
+        return data
+
+    def messages(self) -> Iterator[BagMessage]:
+        """Yield what the file holds, in log-time order (CDR, decompressed if need be)."""
+        if self.finished and not self.compression:
+            with open(self.path, 'rb') as f:
+                reader = SeekingReader(f, validate_crcs=False)
+                for _, channel, m in reader.iter_messages(log_time_order=True):
+                    yield BagMessage(m.log_time, channel.topic, m.publish_time,
+                                     self._data(m.data))
+            return
+        with self._open() as f:
+            yield from self._streamed(f)
+
+    def _streamed(self, f) -> Iterator[BagMessage]:
+        """
+        Read the records from the start, chunk by chunk, and yield the messages.
+
+        The messages of a chunk are sorted by log time and held until the next chunk
+        starts later than them (rosbag2 writes chunks in receive order), so only one
+        chunk's messages are in memory. Where a damaged file ends is noted in
+        :attr:`stop`.
+        """
+        channels: Dict[int, str] = {}
+        pending: List[Tuple[int, int, BagMessage]] = []
+        order = 0
         reason = ''
         stopped_at = 0
         messages, last = 0, None
+        self.finished = False
         try:
-            for record in StreamReader(f, skip_magic=False, validate_crcs=True).records:
+            for record in StreamReader(f, skip_magic=False, validate_crcs=True,
+                                       emit_chunks=True).records:
                 stopped_at = f.tell()
-                if isinstance(record, Footer):
-                    self.finished = True
-                    break
-                if isinstance(record, Message):
+                if isinstance(record, Chunk):
+                    inner = breakup_chunk(record, validate_crc=True)
+                    while pending and pending[0][0] <= record.message_start_time:
+                        yield heapq.heappop(pending)[2]
+                    for r in inner:
+                        if isinstance(r, Channel):
+                            channels[r.id] = r.topic
+                        elif isinstance(r, Message) and r.channel_id in channels:
+                            order += 1
+                            messages += 1
+                            last = r.log_time if last is None else max(last, r.log_time)
+                            heapq.heappush(pending, (r.log_time, order, BagMessage(
+                                r.log_time, channels[r.channel_id], r.publish_time,
+                                self._data(r.data))))
+                elif isinstance(record, Channel):
+                    channels[record.id] = record.topic
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    while pending and pending[0][0] <= record.log_time:
+                        yield heapq.heappop(pending)[2]
                     messages += 1
                     last = record.log_time if last is None else max(last, record.log_time)
-                yield record, stopped_at
-        except Exception as err:  # a torn or corrupt record: whatever it raises, stop there
+                    yield BagMessage(record.log_time, channels[record.channel_id],
+                                     record.publish_time, self._data(record.data))
+                elif isinstance(record, Footer):
+                    self.finished = True
+                    break
+        except Exception as err:  # noqa: B902 - a torn or corrupt record: stop there
             reason = ('the file ends inside a record: it was never finished'
                       if type(err).__name__ == 'EndOfFile' else
                       f'a record is damaged ({type(err).__name__}: {err})')
+        while pending:
+            yield heapq.heappop(pending)[2]
+        error = getattr(f, 'error', '')
+        if error and not self.finished:
+            reason = error
         if not self.finished and not reason:
             reason = 'the file has no footer: it was never finished'
         if reason:
-            self.stop = FileStop(self.path, stopped_at, self.file_bytes, reason, messages, last)
-
-    def messages(self) -> Iterator[BagMessage]:
-        """Yield what the file holds, in log-time order when the file has an index."""
-        with open(self.path, 'rb') as f:
-            if self.finished:
-                reader = SeekingReader(f, validate_crcs=False)
-                for _, channel, m in reader.iter_messages(log_time_order=True):
-                    yield BagMessage(m.log_time, channel.topic, m.publish_time, m.data)
-                return
-            # unfinished: the order the recorder wrote them in (its receive order)
-            channels: Dict[int, str] = {}
-            f.seek(0)
-            for record, _ in self._records(f):
-                if isinstance(record, Channel):
-                    channels[record.id] = record.topic
-                elif isinstance(record, Message) and record.channel_id in channels:
-                    yield BagMessage(record.log_time, channels[record.channel_id],
-                                     record.publish_time, record.data)
+            self.stop = FileStop(self.path, stopped_at, self.file_bytes, reason, messages, last,
+                                 self.compression)
 
 
 class Bag:
@@ -195,6 +279,17 @@ class Bag:
                                             f'{topic.type_name} in another')
 
     @property
+    def compression(self) -> Dict[str, Any]:
+        """
+        Return how the bag was compressed beyond its chunks (complete after :meth:`messages`).
+
+        ``{'files': [names of whole-file zstd files], 'messages': count of zstd-framed
+        messages}``.
+        """
+        return {'files': [f.path.name for f in self.files if f.compression],
+                'messages': sum(f.compressed_messages for f in self.files)}
+
+    @property
     def stops(self) -> List[FileStop]:
         """Return where unfinished files stopped (complete after :meth:`messages`)."""
         return [f.stop for f in self.files if f.stop is not None]
@@ -209,7 +304,15 @@ class Bag:
 
 
 def mcap_files(path: Path) -> List[Path]:
-    """Return the MCAP files of a bag path: the file itself, or a directory's files."""
+    """
+    Return the MCAP files of a bag path: the file itself, or a directory's files.
+
+    A directory's ``metadata.yaml`` names them (``*.mcap``, or ``*.mcap.zstd`` when
+    rosbag2 compressed each file); its ``compression_mode`` and
+    ``compression_format`` are checked. Without one, every ``*.mcap`` and
+    ``*.mcap.zstd`` in it is read, by name. An SQLite bag is refused with how to
+    convert it.
+    """
     if path.is_file():
         return [path]
     if not path.exists():
@@ -222,17 +325,26 @@ def mcap_files(path: Path) -> List[Path]:
             info = yaml.safe_load(meta.read_text(encoding='utf-8'))['rosbag2_bagfile_information']
             files = [path / str(p) for p in info.get('relative_file_paths') or []]
             storage = info.get('storage_identifier', 'mcap') or 'mcap'
-        except (OSError, yaml.YAMLError, TypeError, KeyError) as err:
+            mode, fmt = info.get('compression_mode'), info.get('compression_format')
+        except (OSError, yaml.YAMLError, TypeError, KeyError, AttributeError) as err:
             raise BagError(f'{meta} is not a rosbag2 metadata file ({type(err).__name__}: '
                            f'{err})') from err
+        if storage == 'sqlite3' or any(f.suffix == '.db3' for f in files):
+            raise BagError(sqlite_refusal(path))
         if storage != 'mcap':
-            raise BagError(f'{path} is a {storage} bag; only MCAP storage is read (convert it '
-                           'with ros2 bag convert)')
+            raise BagError(f'{path} is a {storage} bag (storage_identifier in {METADATA_FILE}); '
+                           'only MCAP storage is read: convert it with ros2 bag convert')
+        try:
+            compression_of(mode, fmt, str(meta))
+        except LogError as err:
+            raise BagError(str(err)) from None
         present = [f for f in files if f.is_file()]
         if present:
             return present
-    found = sorted(path.glob('*.mcap'))
+    found = sorted(set(path.glob('*.mcap')) | set(path.glob('*.mcap.zstd')))
+    if not found and any(path.glob('*.db3')):
+        raise BagError(sqlite_refusal(path))
     if not found:
         raise BagError(f'{path} is not a bag directory (no {METADATA_FILE} naming MCAP files '
-                       'and no .mcap file in it)')
+                       'and no .mcap or .mcap.zstd file in it)')
     return found
