@@ -24,8 +24,10 @@ setup(
     description='Onboard resonance monitor for floating cranes (OMAE2011-49303 model).',
     license='Apache-2.0',
     # `pip install .[hydro]`: Capytaine for `fc-monitor hydro` (the rest never imports it)
+    # `pip install .[fleet]`: Dask distributed for `fc-monitor replay --scheduler`
     extras_require={'test': ['pytest'],
-                    'hydro': ['capytaine==3.0.0', 'xarray==2026.9.0']},
+                    'hydro': ['capytaine==3.0.0', 'xarray==2026.9.0'],
+                    'fleet': ['distributed==2026.11.0', 'dask==2026.11.0']},
     entry_points={
         'console_scripts': [
             'fc-monitor = fc_monitor.cli.main:main',

@@ -40,6 +40,14 @@ def add_parser(sub: Any) -> None:
                    help='wave-spectrum topic (default: the one ending in wave_spectrum)')
     p.add_argument('--jobs', type=_positive_int, metavar='N',
                    help='replay each BAG on its own, N at a time in parallel processes')
+    p.add_argument('--scheduler', metavar='ADDRESS',
+                   help='replay each BAG on its own on a Dask cluster: a scheduler address '
+                        '(tcp://host:8786; the workers read the bags and write --out at the '
+                        'same paths) or local:N, N worker processes on this machine '
+                        '(docs/fleet.md; needs the extra fleet)')
+    p.add_argument('--summary', metavar='FILE.csv',
+                   help='write the fleet summary: one row per alert episode of every bag '
+                        '(bag, start, end, peak level, mode, sea, slew and wire at the peak)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
 
@@ -77,52 +85,67 @@ def replay_one(bags: List[str], out: Any, options: Dict[str, Any]) -> Dict[str, 
     return summary.as_dict()
 
 
-def _job(item: tuple) -> Dict[str, Any]:
-    """Replay one bag in a worker process; an error comes back as data."""
-    from fc_monitor.errors import FcMonitorError
-    bag, out, options = item
-    try:
-        return replay_one([bag], out, options)
-    except FcMonitorError as err:
-        return {'bags': [bag], 'error': str(err)}
-
-
 def run(args: argparse.Namespace) -> int:
     """Replay and print."""
-    if args.jobs is None:
+    if args.jobs is None and args.scheduler is None:
         result = replay_one(args.bags, args.out, _options(args))
+        result['summary'] = list(result['episodes'])
+        _write_summary(args.summary, result['summary'])
         if args.json:
             print_json(result)
         else:
             print(format_summary(result))
         return 0
-    import concurrent.futures
-    import multiprocessing
+    import sys
 
-    items = []
-    names = set()
-    for bag in args.bags:
-        stem = Path(bag).name[:-5] if bag.endswith('.mcap') else Path(bag).name
-        name = stem
-        for n in range(1, 1000):
-            if name not in names:
-                break
-            name = f'{stem}_{n}'
-        names.add(name)
-        out = None if args.out is None else str(Path(args.out) / f'{name}.mcap')
-        items.append((bag, out, _options(args)))
-    if args.out is not None:
-        Path(args.out).mkdir(parents=True, exist_ok=True)
-    context = multiprocessing.get_context('spawn')
-    with concurrent.futures.ProcessPoolExecutor(args.jobs, mp_context=context) as pool:
-        results = list(pool.map(_job, items))
-    failed = [r for r in results if 'error' in r]
+    from fc_monitor.monitor.core import MonitorSettings
+    from fc_monitor.replay import fleet
+    from fc_monitor.replay.driver import read_params_file, settings_from_parameters
+
+    settings = MonitorSettings()
+    if args.params_file:
+        settings = settings_from_parameters(read_params_file(args.params_file))
+    jobs = fleet.plan(args.bags, args.out, model_from(args), settings,
+                      joint_state_topic=args.slew_topic, spectrum_topic=args.spectrum_topic,
+                      force=args.force)
+    result = fleet.run(jobs, processes=args.jobs, scheduler=args.scheduler,
+                       progress=lambda line: print(line, file=sys.stderr, flush=True))
+    _write_summary(args.summary, result['summary'])
     if args.json:
-        print_json({'replays': results, 'failed': len(failed)})
+        print_json(result)
     else:
         print('\n\n'.join(f'fc-monitor replay: error: {r["error"]}' if 'error' in r
-                          else format_summary(r) for r in results))
-    return 2 if failed else 0
+                          else format_summary(r) for r in result['replays']))
+        print()
+        print(format_episodes(result['summary']))
+    return 2 if result['failed'] else 0
+
+
+def _write_summary(path: Any, rows: List[Dict[str, Any]]) -> None:
+    """Write the fleet summary CSV (``--summary``)."""
+    if path is None:
+        return
+    from fc_monitor.errors import LogError
+    from fc_monitor.replay.episodes import summary_csv
+    try:
+        Path(path).write_text(summary_csv(rows), encoding='utf-8')
+    except OSError as err:
+        raise LogError(f'cannot write the summary {path}: {err.strerror or err}') from err
+
+
+def format_episodes(rows: List[Dict[str, Any]]) -> str:
+    """Format the fleet summary for people: one line per alert episode."""
+    bags = len({r['bag'] for r in rows})
+    lines = [f'{len(rows)} alert episodes in {bags} bags' + (':' if rows else '')]
+    for r in rows:
+        sea = ', '.join(f'{label} {r[key]:g}{unit}' for key, label, unit in
+                        (('hs_m', 'Hs', ' m'), ('tp_s', 'Tp', ' s'),
+                         ('heading_deg', 'heading', ' deg'), ('utilisation', 'utilisation', ''))
+                        if r[key] is not None)
+        lines.append(f'  {r["bag"]}  {r["start_utc"]} to {r["end_utc"] or "the end"}  '
+                     f'{r["peak_level"]}  {r["mode"]}  {sea}; slew {r["slew_deg"]} deg, '
+                     f'wire {r["wire_length_m"]} m')
+    return '\n'.join(lines)
 
 
 def _utc(ns: int) -> str:

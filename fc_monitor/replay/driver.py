@@ -22,6 +22,7 @@ from fc_monitor.errors import LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import CraneModel, FORMULATIONS
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
+from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
 from fc_monitor.replay.reader import Bag, BagError, FileStop, TopicRecord
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
@@ -38,6 +39,7 @@ ROLES = {
     'wave_spectrum': (INPUTS['wave_spectrum'].name, INPUTS['wave_spectrum'].type_name),
 }
 _CLASSES = {'joint_states': JointState, 'wave_spectrum': Float64MultiArray}
+_ALERTING = (Level.WARN, Level.ERROR)
 _NS = 1_000_000_000
 
 
@@ -85,6 +87,7 @@ class ReplaySummary:
     notes: Tuple[str, ...] = ()
     compressed_files: Tuple[str, ...] = ()  # whole files zstd-compressed (rosbag2 file mode)
     compressed_messages: int = 0            # messages that were zstd frames (message mode)
+    episodes: Tuple[Episode, ...] = ()      # alert episodes (the fleet summary's rows)
 
     @property
     def message_count(self) -> int:
@@ -116,6 +119,7 @@ class ReplaySummary:
             'output_messages': self.output_messages,
             'compression': {'files': list(self.compressed_files),
                             'messages': self.compressed_messages},
+            'episodes': [e.as_row() for e in self.episodes],
             'notes': list(self.notes),
         }
 
@@ -267,8 +271,10 @@ class _Run:
     """One replay in progress: the monitor, the log, what has been counted."""
 
     def __init__(self, monitor: Monitor, log: Optional[DecisionLog],
-                 topics: Dict[str, str], bag_topics: Mapping[str, TopicRecord]) -> None:
+                 topics: Dict[str, str], bag_topics: Mapping[str, TopicRecord],
+                 bag_name: str = '') -> None:
         self.monitor = monitor
+        self.episodes = EpisodeTracker(bag_name)
         self.log = log
         self.topics = topics                   # output key or input role -> topic name
         self.bag_topics = bag_topics
@@ -308,6 +314,9 @@ class _Run:
             self.decisions += 1
             name = update.decision.level.name
             self.levels[name] = self.levels.get(name, 0) + 1
+            if update.decision.level in _ALERTING or self.episodes.in_episode:
+                self.episodes.add(DecisionPoint.from_key_values(
+                    time_ns, update.decision.key_values, update.decision.level))
         for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
                                                 with_diagnostics=from_input):
             self.record(key, msg, time_ns)
@@ -321,8 +330,11 @@ class _Run:
                     time_ns)
 
     def _alert(self, status: Any, time_ns: int) -> None:
+        level = Level(int(status.level))
         self.alerts.append(AlertEvent(time_ns, (time_ns - self.start_ns) * 1e-9,
-                                      Level(int(status.level)), status.message))
+                                      level, status.message))
+        if level in _ALERTING or self.episodes.in_episode:    # e.g. STALE with no new decision
+            self.episodes.add(DecisionPoint.from_key_values(time_ns, status.values, level))
 
 
 def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:
@@ -402,7 +414,7 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             p.name for p in bag.paths)})
     elif out is not None:
         notes.append(f'no decision log written to {out}')
-    run = _Run(monitor, log, topics, bag.topics)
+    run = _Run(monitor, log, topics, bag.topics, ', '.join(str(p) for p in bag.paths))
     counts: Dict[str, int] = {}
     rejected: Dict[str, int] = {}
     undecodable: Dict[str, int] = {}
@@ -488,4 +500,5 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
         end_ns=end_ns, inputs_rejected=rejected, undecodable=undecodable,
         stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes),
         compressed_files=tuple(compression['files']),
-        compressed_messages=compression['messages'])
+        compressed_messages=compression['messages'],
+        episodes=run.episodes.finish(end_ns))

@@ -1,0 +1,225 @@
+"""
+Many bags, each replayed on its own: in parallel processes or on a Dask cluster.
+
+The unit of work is one bag (:class:`BagJob`): the crane model and the monitor's
+settings travel with it (so that workers need no model file), the bag is read from
+a path every worker sees (a shared folder), and its decision log is written under
+the run's output folder, first under a temporary name and renamed when the replay
+is complete. A job whose worker dies is run again from the start by Dask, and the
+rename makes the retry's log the only one; a job that fails (a bag damaged beyond
+recovery) comes back as data, so the other bags complete.
+
+:func:`fleet_result` puts the per-bag summaries in the order the bags were given,
+with the failed ones and the fleet's alert episodes, whatever ran them: ``--jobs``
+and any Dask cluster give the same object.
+"""
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import re
+from typing import Any, Callable, Dict, List, Optional, Sequence
+import uuid
+
+from fc_monitor.errors import FcMonitorError, LogError
+from fc_monitor.model import CraneModel
+from fc_monitor.monitor.core import MonitorSettings
+from fc_monitor.replay.episodes import summary_rows
+
+#: the temporary name of a decision log being written: ``.<name>.partial-<pid>-<id>.mcap``
+PARTIAL = re.compile(r'^\.(?P<name>.+)\.partial-(?P<pid>\d+)-[0-9a-f]+\.mcap$')
+
+
+@dataclass(frozen=True)
+class BagJob:
+    """One bag to replay on its own, with what the replay needs."""
+
+    index: int                      # position among the bags given (the result's order)
+    bag: str                        # absolute path, as every worker must see it
+    out: Optional[str]              # the decision log to write (absolute), or None
+    model: CraneModel
+    settings: MonitorSettings
+    joint_state_topic: Optional[str] = None
+    spectrum_topic: Optional[str] = None
+
+
+def log_name(bag: str) -> str:
+    """Return the decision-log name of a bag: its file or folder name, less ``.mcap[.zstd]``."""
+    name = Path(bag).name
+    for suffix in ('.mcap.zstd', '.mcap'):
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return name[:-len(suffix)]
+    return name
+
+
+def plan(bags: Sequence[str], out: Optional[str], model: CraneModel,
+         settings: MonitorSettings, *, joint_state_topic: Optional[str] = None,
+         spectrum_topic: Optional[str] = None, force: bool = False) -> List[BagJob]:
+    """
+    Return one job per bag, each with its own decision log ``OUT/<name>.mcap``.
+
+    Names that repeat get ``_1``, ``_2``...; paths are made absolute here, on the
+    machine that plans, so they must be the same on the workers (a shared mount).
+
+    Raises
+    ------
+    LogError
+        A decision log exists already (and ``force`` is not given), or the output
+        folder cannot be made.
+
+    """
+    names: set = set()
+    jobs = []
+    folder = None if out is None else Path(out).absolute()
+    if folder is not None:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise LogError(f'cannot make the output folder {folder}: '
+                           f'{err.strerror or err}') from err
+    for index, bag in enumerate(bags):
+        stem = log_name(bag)
+        name = stem
+        for n in range(1, 100000):
+            if name not in names:
+                break
+            name = f'{stem}_{n}'
+        names.add(name)
+        target = None
+        if folder is not None:
+            target = folder / f'{name}.mcap'
+            if target.exists() and not force:
+                raise LogError(f'{target} exists already; give --force to replace it or '
+                               'another --out folder')
+        jobs.append(BagJob(index, str(Path(bag).absolute()), None if target is None
+                           else str(target), model, settings, joint_state_topic,
+                           spectrum_topic))
+    return jobs
+
+
+def replay_job(job: BagJob) -> Dict[str, Any]:
+    """
+    Replay one bag; return its summary as plain data, or ``{bags, error}`` if it failed.
+
+    The decision log is written to a temporary file beside ``job.out`` and renamed
+    to it at the end, so that a retry after a dead worker leaves one whole log.
+    """
+    from fc_monitor.replay.driver import replay
+
+    partial = None
+    if job.out is not None:
+        target = Path(job.out)
+        partial = target.with_name(f'.{target.stem}.partial-{os.getpid()}-'
+                                   f'{uuid.uuid4().hex[:8]}.mcap')
+    try:
+        summary = replay(job.bag, job.model, job.settings, partial,
+                         joint_state_topic=job.joint_state_topic,
+                         spectrum_topic=job.spectrum_topic)
+    except FcMonitorError as err:
+        _remove(partial)
+        return {'bags': [job.bag], 'error': str(err)}
+    except Exception as err:  # noqa: B902 - any other fault of one bag is that bag's
+        _remove(partial)
+        return {'bags': [job.bag], 'error': f'{job.bag}: the replay failed '
+                                            f'({type(err).__name__}: {err})'}
+    result = summary.as_dict()
+    if summary.message_count == 0 and summary.stops:
+        _remove(partial)
+        stop = summary.stops[0]
+        return {'bags': [job.bag], 'error': f'{job.bag} is damaged beyond recovery: '
+                                            f'{stop.reason}, and no message could be read'}
+    if summary.out is not None:
+        os.replace(partial, job.out)
+        result['out'] = job.out
+    return result
+
+
+def _remove(path: Optional[Path]) -> None:
+    if path is not None:
+        try:
+            path.unlink()
+        except OSError:
+            pass
+
+
+def remove_partials(out: Optional[str]) -> int:
+    """Remove what dead workers left under ``out`` (temporary logs); return how many."""
+    if out is None or not Path(out).is_dir():
+        return 0
+    removed = 0
+    for path in Path(out).iterdir():
+        if PARTIAL.match(path.name):
+            _remove(path)
+            removed += 1
+    return removed
+
+
+def run_serial(jobs: Sequence[BagJob]) -> List[Dict[str, Any]]:
+    """Replay the jobs one after the other in this process."""
+    return [replay_job(job) for job in jobs]
+
+
+def run_processes(jobs: Sequence[BagJob], processes: int) -> List[Dict[str, Any]]:
+    """Replay the jobs ``processes`` at a time in fresh local processes (``--jobs N``)."""
+    import concurrent.futures
+    import multiprocessing
+
+    context = multiprocessing.get_context('spawn')
+    with concurrent.futures.ProcessPoolExecutor(processes, mp_context=context) as pool:
+        return list(pool.map(replay_job, jobs))
+
+
+def fleet_result(jobs: Sequence[BagJob], results: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
+    """
+    Return the run's summary: every replay in the bags' order, the failures, the episodes.
+
+    Returns
+    -------
+    dict
+        ``replays`` (each bag's summary, or ``{bags, error}``), ``failed`` (``[{bag,
+        error}]``) and ``summary`` (one row per alert episode, bags in order, see
+        :data:`fc_monitor.replay.episodes.COLUMNS`).
+
+    """
+    ordered = [r for _, r in sorted(zip((j.index for j in jobs), results),
+                                    key=lambda pair: pair[0])]
+    failed = [{'bag': r['bags'][0], 'error': r['error']} for r in ordered if 'error' in r]
+    return {'replays': ordered, 'failed': failed,
+            'summary': summary_rows(r for r in ordered if 'error' not in r)}
+
+
+def run(jobs: Sequence[BagJob], *, processes: Optional[int] = None,
+        scheduler: Optional[str] = None,
+        progress: Optional[Callable[[str], None]] = None) -> Dict[str, Any]:
+    """
+    Replay every job, serially, in ``processes`` local processes or on a Dask cluster.
+
+    Parameters
+    ----------
+    jobs
+        From :func:`plan`.
+    processes
+        ``--jobs N``: local processes.
+    scheduler
+        ``--scheduler``: a Dask scheduler's address, or ``local:N``
+        (:mod:`fc_monitor.replay.dask_cluster`).
+    progress
+        Called with one line of what happens (the cluster's address).
+
+    Returns
+    -------
+    dict
+        :func:`fleet_result`.
+
+    """
+    if scheduler is not None:
+        from fc_monitor.replay.dask_cluster import run_on_dask
+        results = run_on_dask(jobs, scheduler, progress=progress)
+    elif processes is not None and processes > 1 and len(jobs) > 1:
+        results = run_processes(jobs, processes)
+    else:
+        results = run_serial(jobs)
+    outs = {str(Path(j.out).parent) for j in jobs if j.out is not None}
+    for folder in outs:
+        remove_partials(folder)
+    return fleet_result(jobs, results)

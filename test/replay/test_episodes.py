@@ -1,0 +1,78 @@
+"""Alert episodes: the pure fold over decisions, and what a replay of a shipped bag gives."""
+
+import csv
+import io
+
+from fc_monitor.assessment import Level
+from fc_monitor.replay import replay
+from fc_monitor.replay.episodes import (COLUMNS, DecisionPoint, episodes, summary_csv,
+                                        summary_rows, utc)
+
+from .conftest import BAGS
+
+T0 = 1_700_000_000 * 10**9
+
+
+def _point(t_s, level, amplification=1.0, **extra):
+    pairs = [('level', level.name), ('slew_deg', str(90.0 + t_s)), ('wire_length_m', '12.8'),
+             ('hs_m', '2'), ('tp_s', '18.5'), ('critical_mode', '1'),
+             ('critical_mode_label', 'load pendulum, longitudinal'),
+             ('mode_1_effective_amplification', str(amplification))]
+    pairs += [(k, str(v)) for k, v in extra.items()]
+    return DecisionPoint.from_key_values(T0 + int(t_s * 1e9), pairs)
+
+
+def test_an_episode_runs_from_the_first_alert_to_the_first_ok_or_stale():
+    points = [_point(0, Level.OK), _point(1, Level.WARN, 2.0), _point(2, Level.ERROR, 3.0),
+              _point(3, Level.ERROR, 5.0), _point(4, Level.ERROR, 4.0), _point(5, Level.WARN, 9.0),
+              _point(6, Level.OK), _point(7, Level.OK), _point(8, Level.WARN, 1.5),
+              _point(9, Level.STALE), _point(10, Level.ERROR, 2.0)]
+    found = episodes(points, 'lift', last_ns=T0 + 12 * 10**9)
+    assert [(e.start_ns, e.end_ns) for e in found] == [
+        (T0 + 10**9, T0 + 6 * 10**9), (T0 + 8 * 10**9, T0 + 9 * 10**9),
+        (T0 + 10 * 10**9, None)]
+    first, _, last = found
+    # the peak: the highest level, then the strongest (not the later WARN of 9.0)
+    assert first.peak.level == Level.ERROR and first.peak.time_ns == T0 + 3 * 10**9
+    assert first.peak.slew_deg == 93.0 and first.duration_s == 5.0
+    assert last.as_row()['end_utc'] == '' and last.duration_s == 2.0
+    row = first.as_row()
+    assert list(row) == list(COLUMNS)
+    assert row['start_utc'] == '2023-11-14T22:13:21.000Z' == utc(T0 + 10**9)
+    assert row['heading_deg'] is None and row['utilisation'] is None
+    assert row['mode'] == 'load pendulum, longitudinal' and row['hs_m'] == 2.0
+
+
+def test_utilisation_orders_the_peak_and_the_heading_is_kept_where_the_decision_has_them():
+    points = [_point(0, Level.WARN, 9.0, utilisation=0.8, heading_deg=30),
+              _point(1, Level.WARN, 1.0, utilisation=0.95, heading_deg=45),
+              _point(2, Level.OK)]
+    (episode,) = episodes(points, 'lift')
+    assert episode.peak.utilisation == 0.95 and episode.peak.heading_deg == 45.0
+    assert episode.as_row()['utilisation'] == 0.95
+
+
+def test_no_alert_no_episode_and_the_csv_has_its_header():
+    assert episodes([_point(0, Level.OK), _point(1, Level.STALE)], 'calm') == ()
+    assert summary_csv([]) == ','.join(COLUMNS) + '\n'
+
+
+def test_a_replay_gives_the_episodes_its_alert_timeline_shows(model):
+    summary = replay(BAGS / 'swell_on_pendulum.mcap', model)
+    levels = [(a.time_ns, a.level) for a in summary.alerts]
+    starts = [t for (t, level), (_, before) in zip(levels[1:], levels)
+              if level in (Level.WARN, Level.ERROR) and before not in (Level.WARN, Level.ERROR)]
+    ends = [t for (t, level), (_, before) in zip(levels[1:], levels)
+            if level not in (Level.WARN, Level.ERROR) and before in (Level.WARN, Level.ERROR)]
+    assert len(summary.episodes) == len(starts) == 1
+    (episode,) = summary.episodes
+    assert (episode.start_ns, episode.end_ns) == (starts[0], ends[0])
+    assert episode.peak.level == Level.ERROR
+    assert 'pendulum' in episode.peak.mode and 15.0 < episode.peak.tp_s < 20.0
+    rows = summary_rows([summary.as_dict()])
+    back = list(csv.DictReader(io.StringIO(summary_csv(rows))))
+    assert back[0]['bag'] == str(BAGS / 'swell_on_pendulum.mcap')
+    assert back[0]['peak_level'] == 'ERROR' and back[0]['utilisation'] == ''
+    assert float(back[0]['slew_deg']) == round(episode.peak.slew_deg, 2)
+    # a bag whose alert never rises has none
+    assert replay(BAGS / 'sensor_dropout.mcap', model).episodes == ()

@@ -1,0 +1,163 @@
+"""
+``fc-monitor replay --scheduler``: the per-bag replays on a real Dask cluster, on loopback.
+
+The reference is ``--jobs 2`` (local processes): a local cluster of 2 workers, one of
+which is killed in the middle of a bag, and an external scheduler with one worker
+(started with ``dask scheduler`` and ``dask worker``, as docs/fleet.md says) must give
+the same summary object, the same fleet CSV and the same decision logs.
+"""
+
+import json
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+from fc_monitor.replay.fleet import PARTIAL
+import pytest
+
+from .conftest import BAGS, decoded_log
+
+BIN = Path(sys.executable).parent
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_barge.yaml'
+ENV = {**os.environ, 'PYTHONWARNINGS': 'error,ignore:module:DeprecationWarning'}
+
+
+def _command(*args):
+    return [str(BIN / 'fc-monitor'), 'replay', *[str(a) for a in args]]
+
+
+@pytest.fixture(scope='module')
+def fleet_bags(tmp_path_factory):
+    """Three shipped bags in a shared folder, and one damaged beyond recovery."""
+    folder = tmp_path_factory.mktemp('shared')
+    for name in ('sensor_dropout', 'swell_on_pendulum', 'roll_sea_slew'):
+        shutil.copy(BAGS / f'{name}.mcap', folder / f'{name}.mcap')
+    (folder / 'broken.mcap').write_bytes(b'\x89MCAP0\r\n' + os.urandom(3000))
+    return [folder / 'sensor_dropout.mcap', folder / 'swell_on_pendulum.mcap',
+            folder / 'broken.mcap', folder / 'roll_sea_slew.mcap']
+
+
+@pytest.fixture(scope='module')
+def serial(fleet_bags, tmp_path_factory):
+    """Return (JSON, CSV text, out folder) of the reference run, ``--jobs 2``."""
+    out = tmp_path_factory.mktemp('jobs')
+    done = subprocess.run(_command(*fleet_bags, '--jobs', '2', '--config', CONFIG, '--out',
+                                   out / 'logs', '--summary', out / 'fleet.csv', '--json'),
+                          capture_output=True, text=True, timeout=240, env=ENV)
+    assert done.returncode == 2, done.stderr              # one bag failed
+    return json.loads(done.stdout), (out / 'fleet.csv').read_text(), out / 'logs'
+
+
+def _same_as_serial(doc, csv_text, logs, serial):
+    expected, expected_csv, expected_logs = serial
+    text = json.dumps(doc).replace(str(logs), str(expected_logs))
+    assert json.loads(text) == expected
+    assert csv_text == expected_csv
+    for name in ('sensor_dropout', 'swell_on_pendulum', 'roll_sea_slew'):
+        assert decoded_log(logs / f'{name}.mcap') == decoded_log(expected_logs / f'{name}.mcap')
+    assert not [p for p in logs.iterdir() if PARTIAL.match(p.name)]     # no leftovers
+
+
+@pytest.mark.timeout(240)
+def test_the_serial_run_reports_the_broken_bag_and_the_episodes(serial, fleet_bags):
+    doc, csv_text, logs = serial
+    assert [r['bags'] for r in doc['replays']] == [[str(b)] for b in fleet_bags]
+    assert doc['failed'] == [{'bag': str(fleet_bags[2]), 'error': doc['replays'][2]['error']}]
+    assert 'damaged beyond recovery' in doc['failed'][0]['error']
+    assert [r['bag'] for r in doc['summary']] == [str(fleet_bags[1]), str(fleet_bags[3])]
+    assert doc['summary'] == doc['replays'][1]['episodes'] + doc['replays'][3]['episodes']
+    assert csv_text.splitlines()[0].startswith('bag,start_utc,end_utc,')
+    assert len(csv_text.splitlines()) == 3
+    assert sorted(p.name for p in logs.iterdir()) == [
+        'roll_sea_slew.mcap', 'sensor_dropout.mcap', 'swell_on_pendulum.mcap']
+
+
+@pytest.mark.timeout(300)
+def test_a_local_cluster_survives_a_worker_killed_mid_bag(serial, fleet_bags, tmp_path):
+    logs = tmp_path / 'logs'
+    proc = subprocess.Popen(_command(*fleet_bags, '--scheduler', 'local:2', '--config', CONFIG,
+                                     '--out', logs, '--summary', tmp_path / 'fleet.csv',
+                                     '--json'),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    killed = None
+    try:
+        end = time.monotonic() + 200
+        while killed is None and time.monotonic() < end and proc.poll() is None:
+            for path in (logs.iterdir() if logs.is_dir() else ()):
+                match = PARTIAL.match(path.name)
+                if match and match.group('name') == 'swell_on_pendulum':
+                    os.kill(int(match.group('pid')), signal.SIGKILL)   # the worker, mid-bag
+                    killed = path
+                    break
+            time.sleep(0.05)
+        assert killed is not None, 'the swell bag was never seen in progress'
+        assert killed.exists()            # died before its log was complete
+        stdout, stderr = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 2, stderr
+    _same_as_serial(json.loads(stdout), (tmp_path / 'fleet.csv').read_text(), logs, serial)
+
+
+@pytest.mark.timeout(300)
+def test_an_external_scheduler_and_worker_give_the_same_summary(serial, fleet_bags, tmp_path):
+    info = tmp_path / 'scheduler.json'
+    dask = str(BIN / 'dask')
+    scheduler = subprocess.Popen([dask, 'scheduler', '--host', '127.0.0.1', '--port', '0',
+                                  '--no-dashboard', '--scheduler-file', str(info)],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV)
+    worker = None
+    try:
+        end = time.monotonic() + 60
+        while not info.exists() and time.monotonic() < end:
+            time.sleep(0.1)
+        address = json.loads(info.read_text())['address']
+        assert address.startswith('tcp://127.0.0.1:')
+        worker = subprocess.Popen([dask, 'worker', '--scheduler-file', str(info), '--host',
+                                   '127.0.0.1', '--nthreads', '1', '--nworkers', '1',
+                                   '--no-dashboard'],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV)
+        logs = tmp_path / 'logs'
+        done = subprocess.run(_command(*fleet_bags, '--scheduler', address, '--config', CONFIG,
+                                       '--out', logs, '--summary', tmp_path / 'fleet.csv',
+                                       '--json'),
+                              capture_output=True, text=True, timeout=240, env=ENV)
+        assert done.returncode == 2, done.stderr
+        assert f'replaying 4 bags on the Dask cluster at {address} (1 workers)' in done.stderr
+        _same_as_serial(json.loads(done.stdout), (tmp_path / 'fleet.csv').read_text(), logs,
+                        serial)
+    finally:
+        for proc in (worker, scheduler):
+            if proc is not None and proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+                try:
+                    proc.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
+
+
+def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
+    out = fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', BAGS / 'sensor_dropout.mcap',
+                     '--jobs', '1', '--config', CONFIG, '--summary', tmp_path / 'f.csv')
+    assert out.returncode == 0, out.stderr
+    assert '1 alert episodes in 1 bags:' in out.stdout
+    assert 'ERROR  load pendulum, longitudinal  Hs 2.002 m, Tp 18.57 s' in out.stdout
+    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 2
+    # one recording (no --jobs): its episodes, in --json too
+    doc = json.loads(fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', '--config', CONFIG,
+                                '--json').stdout)
+    assert doc['summary'] == doc['episodes'] and len(doc['summary']) == 1
+
+
+def test_a_bad_scheduler_is_refused_in_one_sentence(fc_monitor, refused, fleet_bags):
+    refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'local:0'), 'at least 1 worker')
+    refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'local:x'), 'local:N')
+    refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'tcp://127.0.0.1:1'),
+            'cannot reach a Dask scheduler')
