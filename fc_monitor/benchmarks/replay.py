@@ -1,12 +1,15 @@
 """
-Replay benchmarks: throughput against ``mcap_ros2.reader`` alone, and memory vs. length.
+Replay benchmarks: throughput against ``mcap_ros2.reader`` alone, memory vs. length, fleets.
 
 A simulated bag (JointState at 50 Hz, a spectrum every 10 s, a 5 s wind sea no mode
 answers) is replayed with the decision log written, and read with
 ``mcap_ros2.reader.read_ros2_messages`` (every message decoded) in the same run; the
 ratio of the two times is the figure (goal >= 0.5).  Resident memory is the peak RSS
 of a child process replaying a bag of one length and of ten times that length
-(goal: within 10 %, the replay streams).
+(goal: within 10 %, the replay streams), for the plain bag and for the same bag as
+rosbag2 compresses it (whole file, and message by message).  The fleet figures replay
+20 bags on a local Dask cluster of 1 and of 2 workers (goal: 2 workers >= 1.6 times
+as fast) and the same 20 bags with ``--jobs 2`` (the Dask overhead per bag).
 """
 
 import json
@@ -55,6 +58,111 @@ def _child(bag: Path, out: Path) -> Dict[str, float]:
             'peak_rss_mib': int(rss_kib) / 1024.0}
 
 
+def zstd_file(source: Path, target: Path) -> Path:
+    """Compress an MCAP file whole with zstd, as rosbag2's file mode does."""
+    import zstandard
+    with open(source, 'rb') as f, open(target, 'wb') as out:
+        zstandard.ZstdCompressor().copy_stream(f, out)
+    return target
+
+
+def zstd_messages(source: Path, target: Path) -> Path:
+    """Copy an MCAP file with every message a zstd frame, as rosbag2's message mode does."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer
+    import zstandard
+    compress = zstandard.ZstdCompressor().compress
+    with open(source, 'rb') as f, open(target, 'wb') as out:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        writer = Writer(out)
+        writer.start(profile='ros2', library='fc_monitor bench')
+        schemas = {i: writer.register_schema(x.name, x.encoding, x.data)
+                   for i, x in summary.schemas.items()}
+        channels = {i: writer.register_channel(c.topic, c.message_encoding,
+                                               schemas.get(c.schema_id, 0), dict(c.metadata))
+                    for i, c in summary.channels.items()}
+        for _, channel, m in reader.iter_messages(log_time_order=False):
+            writer.add_message(channels[channel.id], m.log_time, compress(m.data),
+                               m.publish_time, m.sequence)
+        writer.finish()
+    return target
+
+
+def _warm() -> None:
+    """Import what a replay imports (run on every worker before timing)."""
+    import fc_monitor.replay.driver  # noqa: F401
+
+
+def fleet_figures(folder: Path, bag_s: float, bags: int = 20) -> Dict[str, Any]:
+    """
+    Replay ``bags`` copies of a ``bag_s`` bag: Dask with 1 and 2 workers, and ``--jobs 2``.
+
+    The Dask runs time the replays once the cluster is up and its workers have imported
+    the replay (``run_s``), and the cluster's start apart; ``--jobs 2`` and Dask
+    ``local:2`` are also timed end to end, start included, for the overhead per bag.
+    """
+    from fc_monitor.model import load_model
+    from fc_monitor.monitor.core import MonitorSettings
+    from fc_monitor.replay import fleet, write_scenario_bag
+    try:
+        from fc_monitor.replay import dask_cluster
+        dask_cluster._distributed()
+    except Exception as err:  # noqa: B902 - the extra fleet is not installed
+        return {'skipped': str(err)}
+    one = folder / 'fleet_0.mcap'
+    write_scenario_bag(bench_scenario(bag_s), one)
+    paths = [str(one)] + [str(folder / f'fleet_{i}.mcap') for i in range(1, bags)]
+    for p in paths[1:]:
+        Path(p).write_bytes(one.read_bytes())
+    model = load_model()
+
+    def jobs(name):
+        return fleet.plan(paths, str(folder / name), model, MonitorSettings())
+
+    figures: Dict[str, Any] = {'bags': bags, 'bag_s': bag_s}
+    for workers in (1, 2):
+        t = time.perf_counter()
+        cluster = dask_cluster.local_cluster(workers)
+        client = dask_cluster.connect(cluster.scheduler_address)
+        client.run(_warm)
+        start_s = time.perf_counter() - t
+        planned = jobs(f'dask{workers}')
+        t = time.perf_counter()
+        results = client.gather([client.submit(fleet.replay_job, j, pure=False)
+                                 for j in planned])
+        run_s = time.perf_counter() - t
+        client.close()
+        cluster.close()
+        assert not [r for r in results if 'error' in r], results
+        figures[f'dask_{workers}'] = {'start_s': start_s, 'run_s': run_s,
+                                      'per_bag_s': run_s / bags}
+    figures['scaling_2_over_1'] = figures['dask_1']['run_s'] / figures['dask_2']['run_s']
+    figures['goal_scaling'] = 1.6
+    planned = jobs('jobs1')
+    t = time.perf_counter()
+    fleet.run_processes(planned, 1)
+    jobs_1_s = time.perf_counter() - t
+    planned = jobs('jobs2')
+    t = time.perf_counter()
+    serial = fleet.fleet_result(planned, fleet.run_processes(planned, 2))
+    jobs_s = time.perf_counter() - t
+    planned = jobs('dask2e2e')
+    t = time.perf_counter()
+    dask = fleet.run(planned, scheduler='local:2')
+    dask_s = time.perf_counter() - t
+    same = (len(dask['replays']) == len(serial['replays']) and all(
+        {k: v for k, v in a.items() if k not in ('out', 'bags')}
+        == {k: v for k, v in b.items() if k not in ('out', 'bags')}
+        for a, b in zip(dask['replays'], serial['replays'])))
+    figures['end_to_end'] = {'jobs_1_s': jobs_1_s, 'jobs_2_s': jobs_s,
+                             'jobs_scaling_2_over_1': jobs_1_s / jobs_s,
+                             'dask_local_2_s': dask_s,
+                             'overhead_per_bag_s': (dask_s - jobs_s) / bags,
+                             'same_summaries': same}
+    return figures
+
+
 def run(quick: bool = False) -> Dict[str, Any]:
     """Run the replay benchmarks; ``quick``: 6-minute and 1-hour bags instead of 1 h, 10 h."""
     from fc_monitor.model import load_model
@@ -75,10 +183,28 @@ def run(quick: bool = False) -> Dict[str, Any]:
         t = time.perf_counter()
         summary = replay(bag, model, out=folder / 'out.mcap')
         replay_s = time.perf_counter() - t
+        zipped = zstd_file(bag, folder / 'short.mcap.zstd')
+        t = time.perf_counter()
+        replay(zipped, model, out=folder / 'out_zstd.mcap')
+        replay_zstd_s = time.perf_counter() - t
         long_bag = folder / 'long.mcap'
         write_scenario_bag(bench_scenario(long_s), long_bag)
         memory = {'short': _child(bag, folder / 'o1.mcap'),
                   'long': _child(long_bag, folder / 'o2.mcap')}
+        compressed = {}
+        for form, make in (('file', zstd_file), ('message', zstd_messages)):
+            suffix = '.mcap.zstd' if form == 'file' else '.msg.mcap'
+            short_c = make(bag, folder / f'short{suffix}')
+            long_c = make(long_bag, folder / f'long{suffix}')
+            compressed[form] = {'short': _child(short_c, folder / f'c1{form}.mcap'),
+                                'long': _child(long_c, folder / f'c2{form}.mcap'),
+                                'long_bag_bytes': long_c.stat().st_size}
+            compressed[form]['ratio_long_to_short'] = (
+                compressed[form]['long']['peak_rss_mib']
+                / compressed[form]['short']['peak_rss_mib'])
+            long_c.unlink()
+        long_bag.unlink()
+        fleet = fleet_figures(folder, 120.0 if quick else 600.0)
         figures = {
             'machine': {'machine': platform.machine(), 'cpus': os.cpu_count(),
                         'python': platform.python_version()},
@@ -88,10 +214,12 @@ def run(quick: bool = False) -> Dict[str, Any]:
                 'simulate_s': simulate_s, 'mcap_ros2_reader_s': reader_s,
                 'replay_s': replay_s, 'replay_messages_per_s': summary.message_count / replay_s,
                 'ratio_to_reader': reader_s / replay_s, 'goal_ratio': 0.5,
-                'decisions': summary.decisions},
+                'decisions': summary.decisions, 'replay_file_zstd_s': replay_zstd_s},
             'memory': {'short_bag_s': short_s, 'long_bag_s': long_s, **memory,
                        'ratio_long_to_short': memory['long']['peak_rss_mib']
-                       / memory['short']['peak_rss_mib'], 'goal_ratio': 1.1},
+                       / memory['short']['peak_rss_mib'], 'goal_ratio': 1.1,
+                       'compressed': compressed},
+            'fleet': fleet,
         }
     return figures
 
@@ -112,7 +240,36 @@ def format_report(f: Dict[str, Any]) -> str:
         f' s, {mem["long"]["peak_rss_mib"]:.0f} MiB for {mem["long_bag_s"]:g} s: ratio '
         f'{mem["ratio_long_to_short"]:.2f} (goal <= {mem["goal_ratio"]:g}: '
         f'{verdict[mem["ratio_long_to_short"] <= mem["goal_ratio"]]} it)',
-    ])
+    ] + [
+        f'  compressed ({form} mode): {c["short"]["peak_rss_mib"]:.0f} MiB / '
+        f'{c["long"]["peak_rss_mib"]:.0f} MiB, ratio {c["ratio_long_to_short"]:.2f} '
+        f'({verdict[c["ratio_long_to_short"] <= mem["goal_ratio"]]} it)'
+        for form, c in mem['compressed'].items()
+    ] + [f'  the same bag compressed whole (.mcap.zstd): {th["replay_file_zstd_s"]:.2f} s'
+         ] + _format_fleet(f['fleet']))
+
+
+def _format_fleet(fl: Dict[str, Any]) -> list:
+    if 'skipped' in fl:
+        return [f'fleet on Dask: skipped ({fl["skipped"]})']
+    e2e = fl['end_to_end']
+    verdict = {True: 'meets', False: 'misses'}
+    return [
+        f'{fl["bags"]} bags of {fl["bag_s"]:g} s on a local Dask cluster (replays timed once '
+        'the workers are up):',
+        f'  1 worker:  {fl["dask_1"]["run_s"]:6.2f} s (cluster start {fl["dask_1"]["start_s"]:.1f}'
+        ' s)',
+        f'  2 workers: {fl["dask_2"]["run_s"]:6.2f} s (cluster start {fl["dask_2"]["start_s"]:.1f}'
+        ' s)',
+        f'  scaling {fl["scaling_2_over_1"]:.2f} (goal >= {fl["goal_scaling"]:g}: '
+        f'{verdict[fl["scaling_2_over_1"] >= fl["goal_scaling"]]} it)',
+        f'  control, local processes: --jobs 1 {e2e["jobs_1_s"]:.2f} s, --jobs 2 '
+        f'{e2e["jobs_2_s"]:.2f} s: scaling {e2e["jobs_scaling_2_over_1"]:.2f} (what the machine '
+        'gives now; it is shared)',
+        f'  end to end: --jobs 2 {e2e["jobs_2_s"]:.2f} s, --scheduler local:2 '
+        f'{e2e["dask_local_2_s"]:.2f} s: Dask costs {e2e["overhead_per_bag_s"]:+.2f} s a bag '
+        f'(same summaries: {e2e["same_summaries"]})',
+    ]
 
 
 if __name__ == '__main__':

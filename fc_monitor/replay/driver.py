@@ -22,6 +22,7 @@ from fc_monitor.errors import LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import CraneModel, FORMULATIONS
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
+from fc_monitor.replay.cdr import joint_state_fields
 from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
 from fc_monitor.replay.reader import Bag, BagError, FileStop, TopicRecord
 from fc_monitor.ros import messages, outputs
@@ -317,9 +318,10 @@ class _Run:
             if update.decision.level in _ALERTING or self.episodes.in_episode:
                 self.episodes.add(DecisionPoint.from_key_values(
                     time_ns, update.decision.key_values, update.decision.level))
-        for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
-                                                with_diagnostics=from_input):
-            self.record(key, msg, time_ns)
+        if update.modes is not None or update.alert is not None or update.statuses_changed:
+            for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
+                                                    with_diagnostics=from_input):
+                self.record(key, msg, time_ns)
         if update.alert is not None:
             self._alert(update.alert, time_ns)
 
@@ -454,18 +456,23 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             role = roles.get(m.topic)
             if role is None:
                 continue
-            try:
-                msg = deserialize_message(m.data, _CLASSES[role])
-            except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
-                if m.topic not in undecodable:
-                    notes.append(f'{m.topic}: a message does not deserialize as '
-                                 f'{ROLES[role][1]} ({type(err).__name__}); skipped')
-                undecodable[m.topic] = undecodable.get(m.topic, 0) + 1
-                continue
+            # a joint state's two fields straight from its CDR (rclpy when that gives up)
+            fields = joint_state_fields(m.data) if role == 'joint_states' else None
+            if fields is None:
+                try:
+                    msg = deserialize_message(m.data, _CLASSES[role])
+                except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
+                    if m.topic not in undecodable:
+                        notes.append(f'{m.topic}: a message does not deserialize as '
+                                     f'{ROLES[role][1]} ({type(err).__name__}); skipped')
+                    undecodable[m.topic] = undecodable.get(m.topic, 0) + 1
+                    continue
+                if role == 'joint_states':
+                    fields = (msg.name, msg.position)
             run.record(m.topic, m.data, m.log_time_ns)
             t = m.log_time_ns * 1e-9
             if role == 'joint_states':
-                update = monitor.on_joint_state(t, msg.name, msg.position)
+                update = monitor.on_joint_state(t, fields[0], fields[1])
             else:
                 update = monitor.on_spectrum(t, messages.layout_dims(msg), msg.data)
             if update.rejected:

@@ -15,17 +15,23 @@ monitor: choosing and decoding topics is the caller's business.
 
 from dataclasses import dataclass
 import heapq
+import io
+from operator import attrgetter
 import os
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple, Union
+import struct
+from typing import Any, Dict, Iterator, List, NamedTuple, Optional, Sequence, Union
+import zlib
 
 from fc_monitor.errors import LogError
 from fc_monitor.log.compression import (compression_of, is_compressed_message, MCAP_MAGIC,
-                                        message_bytes, open_mcap, sniff, sqlite_refusal)
+                                        message_bytes, open_mcap, sniff, sqlite_refusal,
+                                        ZSTD_MAGIC)
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, Footer, Message, Schema
-from mcap.stream_reader import breakup_chunk, StreamReader
+from mcap.stream_reader import StreamReader
 import yaml
 import zstandard
 
@@ -83,6 +89,8 @@ class _File:
         self.finished = False
         self.stop: Optional[FileStop] = None
         self.compressed_messages = 0        # messages that were zstd frames (message mode)
+        #: chunks start in file order (what a recorder writes): read in one pass
+        self.ordered_chunks = False
         try:
             self.file_bytes = path.stat().st_size
         except OSError as err:
@@ -116,6 +124,9 @@ class _File:
             summary = None
         if summary is not None and summary.chunk_indexes:
             self.finished = True
+            chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+            self.ordered_chunks = all(a.message_start_time <= b.message_start_time
+                                      for a, b in zip(chunks, chunks[1:]))
             for channel in summary.channels.values():
                 self._add(channel, summary.schemas.get(channel.schema_id))
             return
@@ -172,7 +183,7 @@ class _File:
 
     def messages(self) -> Iterator[BagMessage]:
         """Yield what the file holds, in log-time order (CDR, decompressed if need be)."""
-        if self.finished and not self.compression:
+        if self.finished and not self.compression and not self.ordered_chunks:
             with open(self.path, 'rb') as f:
                 reader = SeekingReader(f, validate_crcs=False)
                 for _, channel, m in reader.iter_messages(log_time_order=True):
@@ -188,12 +199,12 @@ class _File:
 
         The messages of a chunk are sorted by log time and held until the next chunk
         starts later than them (rosbag2 writes chunks in receive order), so only one
-        chunk's messages are in memory. Where a damaged file ends is noted in
-        :attr:`stop`.
+        chunk's messages are in memory; for a file whose chunks start in file order
+        (:attr:`ordered_chunks`) this is the log-time order. Where a damaged file ends
+        is noted in :attr:`stop`.
         """
         channels: Dict[int, str] = {}
-        pending: List[Tuple[int, int, BagMessage]] = []
-        order = 0
+        pending: List[BagMessage] = []
         reason = ''
         stopped_at = 0
         messages, last = 0, None
@@ -203,24 +214,31 @@ class _File:
                                        emit_chunks=True).records:
                 stopped_at = f.tell()
                 if isinstance(record, Chunk):
-                    inner = breakup_chunk(record, validate_crc=True)
-                    while pending and pending[0][0] <= record.message_start_time:
-                        yield heapq.heappop(pending)[2]
-                    for r in inner:
-                        if isinstance(r, Channel):
-                            channels[r.id] = r.topic
-                        elif isinstance(r, Message) and r.channel_id in channels:
-                            order += 1
-                            messages += 1
-                            last = r.log_time if last is None else max(last, r.log_time)
-                            heapq.heappush(pending, (r.log_time, order, BagMessage(
-                                r.log_time, channels[r.channel_id], r.publish_time,
-                                self._data(r.data))))
+                    found = self._chunk_messages(record, channels)
+                    if not found:
+                        continue
+                    found.sort(key=_LOG_TIME)          # stable: ties keep file order
+                    messages += len(found)
+                    end = found[-1].log_time_ns
+                    last = end if last is None else max(last, end)
+                    start = record.message_start_time
+                    if pending and pending[-1].log_time_ns <= start:
+                        yield from pending
+                        pending = found
+                    elif pending:
+                        cut = 0
+                        while cut < len(pending) and pending[cut].log_time_ns <= start:
+                            cut += 1
+                        yield from pending[:cut]
+                        pending = pending[cut:] + found
+                        pending.sort(key=_LOG_TIME)
+                    else:
+                        pending = found
                 elif isinstance(record, Channel):
                     channels[record.id] = record.topic
                 elif isinstance(record, Message) and record.channel_id in channels:
-                    while pending and pending[0][0] <= record.log_time:
-                        yield heapq.heappop(pending)[2]
+                    while pending and pending[0].log_time_ns <= record.log_time:
+                        yield pending.pop(0)
                     messages += 1
                     last = record.log_time if last is None else max(last, record.log_time)
                     yield BagMessage(record.log_time, channels[record.channel_id],
@@ -232,8 +250,7 @@ class _File:
             reason = ('the file ends inside a record: it was never finished'
                       if type(err).__name__ == 'EndOfFile' else
                       f'a record is damaged ({type(err).__name__}: {err})')
-        while pending:
-            yield heapq.heappop(pending)[2]
+        yield from pending
         error = getattr(f, 'error', '')
         if error and not self.finished:
             reason = error
@@ -242,6 +259,74 @@ class _File:
         if reason:
             self.stop = FileStop(self.path, stopped_at, self.file_bytes, reason, messages, last,
                                  self.compression)
+
+    def _chunk_messages(self, chunk: Chunk, channels: Dict[int, str]) -> List[BagMessage]:
+        """
+        Return the messages of one chunk (file order); note its channels in ``channels``.
+
+        The records are cut out of the decompressed chunk with ``struct`` (what
+        mcap's record classes would do, without an object per record).
+
+        Raises
+        ------
+        ValueError
+            A chunk whose size, CRC or records do not add up (the file is damaged there).
+
+        """
+        data = _chunk_data(chunk)
+        out: List[BagMessage] = []
+        append = out.append
+        unpack_record, unpack_message = _RECORD.unpack_from, _MESSAGE.unpack_from
+        pos, end = 0, len(data)
+        while pos < end:
+            opcode, length = unpack_record(data, pos)
+            pos += 9
+            if pos + length > end:
+                raise ValueError(f'a record of {length} bytes runs past the end of its chunk')
+            if opcode == _OP_MESSAGE:
+                channel_id, _, log_time, publish_time = unpack_message(data, pos)
+                topic = channels.get(channel_id)
+                if topic is not None:
+                    payload = data[pos + 22:pos + length]
+                    if payload[:4] == ZSTD_MAGIC:
+                        payload = self._data(payload)
+                    append(BagMessage(log_time, topic, publish_time, payload))
+            elif opcode == _OP_CHANNEL:
+                channel = Channel.read(ReadDataStream(io.BytesIO(data[pos:pos + length])))
+                channels[channel.id] = channel.topic
+            pos += length
+        return out
+
+
+_LOG_TIME = attrgetter('log_time_ns')
+_RECORD = struct.Struct('<BQ')              # opcode, record length
+_MESSAGE = struct.Struct('<HIQQ')           # channel id, sequence, log time, publish time
+_OP_CHANNEL, _OP_MESSAGE = 0x04, 0x05
+#: a chunk claiming more than this many times its compressed size (plus 1 MiB) is damaged
+MAX_CHUNK_EXPANSION = 1024
+
+
+def _chunk_data(chunk: Chunk) -> bytes:
+    """Return a chunk's records, decompressed and checked against its CRC."""
+    if chunk.uncompressed_size > MAX_CHUNK_EXPANSION * len(chunk.data) + (1 << 20):
+        raise ValueError(f'a chunk of {len(chunk.data)} bytes claims to hold '
+                         f'{chunk.uncompressed_size} bytes')
+    if chunk.compression == 'zstd':
+        data = zstandard.ZstdDecompressor().decompress(
+            chunk.data, max_output_size=chunk.uncompressed_size)
+    elif chunk.compression == 'lz4':
+        import lz4.frame
+        data = lz4.frame.decompress(chunk.data)
+    elif chunk.compression == '':
+        data = chunk.data
+    else:
+        raise ValueError(f'chunk compression {chunk.compression!r} is not zstd, lz4 or none')
+    if len(data) != chunk.uncompressed_size:
+        raise ValueError(f'a chunk holds {len(data)} bytes, not the {chunk.uncompressed_size} '
+                         'it says')
+    if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError('a chunk fails its CRC check')
+    return data
 
 
 class Bag:

@@ -204,3 +204,29 @@ def test_real_rosbag2_bags_compressed_both_ways_read_as_the_originals(real_bags,
             assert by_message.topics == Bag(file).topics, file
             assert _messages(by_message) == _messages(Bag(file)), file
             assert by_message.compression['messages'] == len(_messages(Bag(file))), file
+
+
+def test_one_pass_reading_keeps_the_log_time_order_of_the_seeking_reader(forms, tmp_path):
+    """Chunks that start out of file order fall back to mcap's seeking reader."""
+    from mcap.reader import SeekingReader
+    source = forms['none'] / 'none.mcap'
+    with open(source, 'rb') as f:
+        reader = make_reader(f)
+        messages = [(c.topic, m.log_time, bytes(m.data)) for _, c, m in reader.iter_messages()]
+    for name, order in (('forward', messages), ('shuffled', messages[400:] + messages[:400])):
+        path = tmp_path / f'{name}.mcap'
+        with open(path, 'wb') as out:
+            writer = Writer(out, chunk_size=8192)
+            writer.start(profile='ros2', library='test')
+            schema = writer.register_schema('sensor_msgs/msg/JointState', 'ros2msg', b'')
+            topics = sorted({t for t, _, _ in messages})
+            ids = {t: writer.register_channel(t, 'cdr', schema) for t in topics}
+            for topic, t, data in order:
+                writer.add_message(ids[topic], t, data, t)
+            writer.finish()
+        with open(path, 'rb') as f:
+            expected = [(c.topic, m.log_time, bytes(m.data)) for _, c, m in
+                        SeekingReader(f).iter_messages(log_time_order=True)]
+        bag = Bag(path)
+        assert bag.files[0].ordered_chunks == (name == 'forward')
+        assert [(m.topic, m.log_time_ns, m.data) for m in bag.messages()] == expected
