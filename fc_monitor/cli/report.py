@@ -44,9 +44,10 @@ def add_parser(sub: Any) -> None:
         description='Draw what a decision log holds over time: slew angle and wire length, '
                     'wave peak period and height, the natural periods, and the alert level '
                     'with its messages.')
-    p.add_argument('log', metavar='DECISIONS',
+    p.add_argument('log', metavar='DECISIONS', nargs='+',
                    help='the decision log: a bag folder (metadata.yaml and .mcap files) or '
-                        'one .mcap file')
+                        'one .mcap file; several: each drawn, and their alert episodes '
+                        'counted per mode and sea state in one more figure')
     p.add_argument('--out', required=True, type=_report_file, metavar='FILE.png|.html',
                    help='the report to write: a PNG figure, or an HTML page with the figure '
                         'embedded and every alert in a table')
@@ -72,6 +73,10 @@ def _report_file(text: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Read the log, draw it and write the report."""
+    if len(args.log) > 1:                  # several logs and their episode summary
+        from fc_monitor.cli.report_fleet import run_several
+        return run_several(args)
+    args.log = args.log[0]
     from fc_monitor.plots import png_bytes, save             # matplotlib only here
     from fc_monitor.plots.timeline import alert_changes, timeline_figure
 

@@ -226,7 +226,8 @@ def seekable_mcap(path: PathLike) -> BinaryIO:
     Open ``path`` for a seeking MCAP reader: the file, or its zstd data in a temporary file.
 
     A ``.mcap.zstd`` file is decompressed in a stream into an unnamed temporary file
-    (removed when closed), for readers that need the summary at the end first.
+    (removed when closed), for readers that need the summary at the end first. A file
+    that is neither MCAP nor zstd is opened as it is, for the reader to refuse.
 
     Raises
     ------
@@ -234,6 +235,8 @@ def seekable_mcap(path: PathLike) -> BinaryIO:
         As :func:`open_mcap`, or the temporary file cannot be written.
 
     """
+    if sniff(path) == '':                 # neither: the MCAP reader says what is wrong
+        return open(path, 'rb')
     stream = open_mcap(path)
     if not isinstance(stream, DecompressedStream):
         return stream
