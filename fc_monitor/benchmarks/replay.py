@@ -94,13 +94,16 @@ def _warm() -> None:
     import fc_monitor.replay.driver  # noqa: F401
 
 
-def fleet_figures(folder: Path, bag_s: float, bags: int = 20) -> Dict[str, Any]:
+def fleet_figures(folder: Path, bag_s: float, bags: int = 20,
+                  repeats: int = 2) -> Dict[str, Any]:
     """
     Replay ``bags`` copies of a ``bag_s`` bag: Dask with 1 and 2 workers, and ``--jobs 2``.
 
     The Dask runs time the replays once the cluster is up and its workers have imported
-    the replay (``run_s``), and the cluster's start apart; ``--jobs 2`` and Dask
-    ``local:2`` are also timed end to end, start included, for the overhead per bag.
+    the replay (``run_s``), and the cluster's start apart; ``--jobs 1``, ``--jobs 2`` (a
+    control: what two processes give on the machine now) and Dask ``local:2`` are also
+    timed end to end, start included, for the overhead per bag. ``repeats`` interleaved
+    rounds; each figure is the fastest round (the least disturbed on a shared machine).
     """
     from fc_monitor.model import load_model
     from fc_monitor.monitor.core import MonitorSettings
@@ -120,14 +123,13 @@ def fleet_figures(folder: Path, bag_s: float, bags: int = 20) -> Dict[str, Any]:
     def jobs(name):
         return fleet.plan(paths, str(folder / name), model, MonitorSettings())
 
-    figures: Dict[str, Any] = {'bags': bags, 'bag_s': bag_s}
-    for workers in (1, 2):
+    def dask_run(workers: int, name: str) -> Dict[str, float]:
         t = time.perf_counter()
         cluster = dask_cluster.local_cluster(workers)
         client = dask_cluster.connect(cluster.scheduler_address)
         client.run(_warm)
         start_s = time.perf_counter() - t
-        planned = jobs(f'dask{workers}')
+        planned = jobs(name)
         t = time.perf_counter()
         results = client.gather([client.submit(fleet.replay_job, j, pure=False)
                                  for j in planned])
@@ -135,22 +137,38 @@ def fleet_figures(folder: Path, bag_s: float, bags: int = 20) -> Dict[str, Any]:
         client.close()
         cluster.close()
         assert not [r for r in results if 'error' in r], results
-        figures[f'dask_{workers}'] = {'start_s': start_s, 'run_s': run_s,
-                                      'per_bag_s': run_s / bags}
+        return {'start_s': start_s, 'run_s': run_s}
+
+    def timed(action) -> float:
+        t = time.perf_counter()
+        action()
+        return time.perf_counter() - t
+
+    # interleaved rounds; the least disturbed (fastest) of each is the figure
+    rounds: Dict[str, list] = {'dask_1': [], 'dask_2': [], 'jobs_1_s': [], 'jobs_2_s': [],
+                               'dask_local_2_s': []}
+    serial = dask = None
+    for r in range(repeats):
+        rounds['dask_1'].append(dask_run(1, f'dask1_{r}'))
+        rounds['dask_2'].append(dask_run(2, f'dask2_{r}'))
+        rounds['jobs_1_s'].append(timed(lambda: fleet.run_processes(jobs(f'jobs1_{r}'), 1)))
+        planned = jobs(f'jobs2_{r}')
+        holder = {}
+        rounds['jobs_2_s'].append(timed(lambda: holder.setdefault(
+            'serial', fleet.fleet_result(planned, fleet.run_processes(planned, 2)))))
+        serial = holder['serial']
+        rounds['dask_local_2_s'].append(timed(lambda: holder.setdefault(
+            'dask', fleet.run(jobs(f'dask2e2e_{r}'), scheduler='local:2'))))
+        dask = holder['dask']
+    figures: Dict[str, Any] = {'bags': bags, 'bag_s': bag_s, 'repeats': repeats,
+                               'rounds': rounds}
+    for workers in (1, 2):
+        best = min(rounds[f'dask_{workers}'], key=lambda x: x['run_s'])
+        figures[f'dask_{workers}'] = {**best, 'per_bag_s': best['run_s'] / bags}
     figures['scaling_2_over_1'] = figures['dask_1']['run_s'] / figures['dask_2']['run_s']
     figures['goal_scaling'] = 1.6
-    planned = jobs('jobs1')
-    t = time.perf_counter()
-    fleet.run_processes(planned, 1)
-    jobs_1_s = time.perf_counter() - t
-    planned = jobs('jobs2')
-    t = time.perf_counter()
-    serial = fleet.fleet_result(planned, fleet.run_processes(planned, 2))
-    jobs_s = time.perf_counter() - t
-    planned = jobs('dask2e2e')
-    t = time.perf_counter()
-    dask = fleet.run(planned, scheduler='local:2')
-    dask_s = time.perf_counter() - t
+    jobs_1_s, jobs_s = min(rounds['jobs_1_s']), min(rounds['jobs_2_s'])
+    dask_s = min(rounds['dask_local_2_s'])
     same = (len(dask['replays']) == len(serial['replays']) and all(
         {k: v for k, v in a.items() if k not in ('out', 'bags')}
         == {k: v for k, v in b.items() if k not in ('out', 'bags')}
@@ -204,7 +222,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
                 / compressed[form]['short']['peak_rss_mib'])
             long_c.unlink()
         long_bag.unlink()
-        fleet = fleet_figures(folder, 120.0 if quick else 600.0)
+        fleet = fleet_figures(folder, 120.0 if quick else 600.0, repeats=1 if quick else 2)
         figures = {
             'machine': {'machine': platform.machine(), 'cpus': os.cpu_count(),
                         'python': platform.python_version()},

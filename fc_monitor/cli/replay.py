@@ -100,6 +100,11 @@ def run(args: argparse.Namespace) -> int:
 
     from fc_monitor.monitor.core import MonitorSettings
     from fc_monitor.replay import fleet
+    from fc_monitor.replay.dask_cluster import SchedulerError
+
+    if args.jobs is not None and args.scheduler is not None:
+        raise SchedulerError('give --jobs N (processes on this machine) or --scheduler '
+                             '(a Dask cluster), not both')
     from fc_monitor.replay.driver import read_params_file, settings_from_parameters
 
     settings = MonitorSettings()

@@ -25,6 +25,7 @@ from mcap.exceptions import EndOfFile, InvalidMagic
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema, Statistics
 from mcap.stream_reader import breakup_chunk, StreamReader
 from mcap.writer import CompressionType, Writer
+import zstandard
 
 MAGIC = b'\x89MCAP0\r\n'
 #: a chunk claiming to hold more than this many times its compressed size (plus 1 MiB)
@@ -194,8 +195,11 @@ def _copy(source: Path, stream: Any, file_bytes: int, output: Path,
                     continue
                 data = record.data
                 if is_compressed_message(data):      # rosbag2's message compression
-                    data = message_bytes(data)
-                    decompressed += 1
+                    try:
+                        data = message_bytes(data)
+                        decompressed += 1
+                    except zstandard.ZstdError:
+                        pass                          # a damaged frame is copied as it is
                 start().add_message(channel_ids[record.channel_id], record.log_time,
                                     data, record.publish_time, record.sequence)
                 counts[record.channel_id] += 1

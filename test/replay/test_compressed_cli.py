@@ -131,3 +131,13 @@ def test_play_republishes_the_decompressed_cdr(bags, tmp_path):
             [(list(m.name), list(m.position)) for m in recorded]
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_recover_copies_a_damaged_frame_and_goes_on(fc_monitor, bags, tmp_path):
+    damaged = tmp_path / 'damaged.mcap'
+    _rewrite(bags['message'] / 'message.mcap', damaged,
+             lambda i, data: data[:12] if i == 30 else data)
+    out = fc_monitor('recover', damaged, '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['message_count'] == 810 and doc['decompressed']['messages'] == 809

@@ -158,6 +158,8 @@ def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
 
 def test_a_bad_scheduler_is_refused_in_one_sentence(fc_monitor, refused, fleet_bags):
     refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'local:0'), 'at least 1 worker')
+    refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'local:1', '--jobs', '2'),
+            'not both')
     refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'local:x'), 'local:N')
     refused(fc_monitor('replay', fleet_bags[0], '--scheduler', 'tcp://127.0.0.1:1'),
             'cannot reach a Dask scheduler')
