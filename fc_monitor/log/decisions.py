@@ -14,6 +14,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import summarize
 from fc_monitor.errors import FcMonitorError, InputError, LogError
+from fc_monitor.log.compression import DecompressingDecoders, seekable_mcap
 from fc_monitor.monitor.core import STATUS_RESONANCE
 from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
 from mcap.exceptions import McapError
@@ -115,7 +116,7 @@ def log_files(path: str) -> List[Path]:
         return files
     if not where.exists():
         raise LogError(f'decision log {where} does not exist')
-    if where.suffix.lower() != '.mcap':
+    if where.suffix.lower() != '.mcap' and not where.name.lower().endswith('.mcap.zstd'):
         raise LogError(f'{where} is not a decision log: give a bag folder or a .mcap file')
     return [where]
 
@@ -127,7 +128,8 @@ def _files_in_order(folder: Path) -> List[Path]:
     Where ``fc-monitor recover`` has written ``NAME.recovered.mcap``, that file is
     read in place of ``NAME.mcap``.
     """
-    found = [f for f in sorted(folder.glob('*.mcap')) if not _recovered(f).is_file()]
+    found = [f for f in sorted(set(folder.glob('*.mcap')) | set(folder.glob('*.mcap.zstd')))
+             if not _recovered(f).is_file()]
     try:
         meta = yaml.safe_load((folder / 'metadata.yaml').read_text(encoding='utf-8'))
         listed = meta['rosbag2_bagfile_information']['relative_file_paths']
@@ -181,12 +183,13 @@ def _read_file(path: Path) -> Tuple[List[Tuple[str, int, Any]], Dict[str, str]]:
     messages = []
     custom: Dict[str, str] = {}
     try:
-        with open(path, 'rb') as stream:
+        with seekable_mcap(path) as stream:      # also rosbag2's file and message zstd
             if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
                 raise LogError(f'{path} is not an MCAP file (a decision log is a bag folder '
                                'or a .mcap file as the monitor writes it)')
             stream.seek(0)
-            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            reader = make_reader(stream, decoder_factories=[
+                DecompressingDecoders(DecoderFactory())])
             for record in reader.iter_metadata():
                 if record.name == 'rosbag2':
                     meta = yaml.safe_load(record.metadata.get('serialized_metadata', '')) or {}

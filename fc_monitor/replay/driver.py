@@ -22,6 +22,8 @@ from fc_monitor.errors import LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import CraneModel, FORMULATIONS
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
+from fc_monitor.replay.cdr import header_stamp_s, joint_state_fields
+from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
 from fc_monitor.replay.reader import Bag, BagError, FileStop, TopicRecord
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
@@ -38,6 +40,7 @@ ROLES = {
     'wave_spectrum': (INPUTS['wave_spectrum'].name, INPUTS['wave_spectrum'].type_name),
 }
 _CLASSES = {'joint_states': JointState, 'wave_spectrum': Float64MultiArray}
+_ALERTING = (Level.WARN, Level.ERROR)
 _NS = 1_000_000_000
 
 
@@ -83,6 +86,9 @@ class ReplaySummary:
     stops: Tuple[FileStop, ...]
     output_messages: int
     notes: Tuple[str, ...] = ()
+    compressed_files: Tuple[str, ...] = ()  # whole files zstd-compressed (rosbag2 file mode)
+    compressed_messages: int = 0            # messages that were zstd frames (message mode)
+    episodes: Tuple[Episode, ...] = ()      # alert episodes (the fleet summary's rows)
 
     @property
     def message_count(self) -> int:
@@ -112,6 +118,9 @@ class ReplaySummary:
                  'file_bytes': s.file_bytes, 'reason': s.reason, 'messages': s.messages,
                  'last_log_time_ns': s.last_log_time_ns} for s in self.stops],
             'output_messages': self.output_messages,
+            'compression': {'files': list(self.compressed_files),
+                            'messages': self.compressed_messages},
+            'episodes': [e.as_row() for e in self.episodes],
             'notes': list(self.notes),
         }
 
@@ -277,8 +286,10 @@ class _Run:
     """One replay in progress: the monitor, the log, what has been counted."""
 
     def __init__(self, monitor: Monitor, log: Optional[DecisionLog],
-                 topics: Dict[str, str], bag_topics: Mapping[str, TopicRecord]) -> None:
+                 topics: Dict[str, str], bag_topics: Mapping[str, TopicRecord],
+                 bag_name: str = '') -> None:
         self.monitor = monitor
+        self.episodes = EpisodeTracker(bag_name)
         self.log = log
         self.topics = topics                   # output key or input role -> topic name
         self.bag_topics = bag_topics
@@ -318,9 +329,13 @@ class _Run:
             self.decisions += 1
             name = update.decision.level.name
             self.levels[name] = self.levels.get(name, 0) + 1
-        for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
-                                                with_diagnostics=from_input):
-            self.record(key, msg, time_ns)
+            if update.decision.level in _ALERTING or self.episodes.in_episode:
+                self.episodes.add(DecisionPoint.from_key_values(
+                    time_ns, update.decision.key_values, update.decision.level))
+        if update.modes is not None or update.alert is not None or update.statuses_changed:
+            for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
+                                                    with_diagnostics=from_input):
+                self.record(key, msg, time_ns)
         if update.alert is not None:
             self._alert(update.alert, time_ns)
 
@@ -331,8 +346,11 @@ class _Run:
                     time_ns)
 
     def _alert(self, status: Any, time_ns: int) -> None:
+        level = Level(int(status.level))
         self.alerts.append(AlertEvent(time_ns, (time_ns - self.start_ns) * 1e-9,
-                                      Level(int(status.level)), status.message))
+                                      level, status.message))
+        if level in _ALERTING or self.episodes.in_episode:    # e.g. STALE with no new decision
+            self.episodes.add(DecisionPoint.from_key_values(time_ns, status.values, level))
 
 
 #: the live node logs its parameters on ``<ns>fc_monitor/parameters`` as a
@@ -435,7 +453,7 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             p.name for p in bag.paths)})
     elif out is not None:
         notes.append(f'no decision log written to {out}')
-    run = _Run(monitor, log, topics, bag.topics)
+    run = _Run(monitor, log, topics, bag.topics, ', '.join(str(p) for p in bag.paths))
     counts: Dict[str, int] = {}
     rejected: Dict[str, int] = {}
     undecodable: Dict[str, int] = {}
@@ -478,21 +496,23 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             role = roles.get(m.topic)
             if role is None:
                 continue
-            try:
-                msg = deserialize_message(m.data, _CLASSES[role])
-            except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
-                if m.topic not in undecodable:
-                    notes.append(f'{m.topic}: a message does not deserialize as '
-                                 f'{ROLES[role][1]} ({type(err).__name__}); skipped')
-                undecodable[m.topic] = undecodable.get(m.topic, 0) + 1
-                continue
+            # a joint state's two fields straight from its CDR (rclpy when that gives up)
+            fields = joint_state_fields(m.data) if role == 'joint_states' else None
+            if fields is None:
+                try:
+                    msg = deserialize_message(m.data, _CLASSES[role])
+                except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
+                    if m.topic not in undecodable:
+                        notes.append(f'{m.topic}: a message does not deserialize as '
+                                     f'{ROLES[role][1]} ({type(err).__name__}); skipped')
+                    undecodable[m.topic] = undecodable.get(m.topic, 0) + 1
+                    continue
+                if role == 'joint_states':
+                    fields = (msg.name, msg.position)
             run.record(m.topic, m.data, m.log_time_ns)
             t = m.log_time_ns * 1e-9
             if role == 'joint_states':
-                stamp = msg.header.stamp
-                update = monitor.on_joint_state(
-                    t, msg.name, msg.position,
-                    (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None)
+                update = monitor.on_joint_state(t, fields[0], fields[1], header_stamp_s(m.data))
             else:
                 update = monitor.on_spectrum(t, messages.layout_dims(msg), msg.data)
             if update.rejected:
@@ -504,15 +524,28 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     if skipped_ticks:
         notes.append(f'{skipped_ticks} ticks were left out in gaps of the recording longer '
                      f'than {gap_ticks} s (nothing changes there without input)')
+    compression = bag.compression
+    for name in compression['files']:
+        notes.append(f'{name} is compressed whole with zstd (rosbag2 compression mode file): '
+                     'decompressed as it was read')
+    if compression['messages']:
+        notes.append(f'{compression["messages"]} messages were zstd frames (rosbag2 '
+                     'compression mode message): decompressed one by one')
     for stop in bag.stops:
         last = ('' if stop.last_log_time_ns is None else
                 f', last message logged at {stop.last_log_time_ns * 1e-9:.3f} s')
+        where = (f'byte {stop.stopped_at_byte} of the decompressed data ({stop.file_bytes} '
+                 f'bytes compressed)' if stop.compression else
+                 f'byte {stop.stopped_at_byte} of {stop.file_bytes}')
         notes.append(f'{stop.path.name} is unfinished: read {stop.messages} messages up to '
-                     f'byte {stop.stopped_at_byte} of {stop.file_bytes} ({stop.reason}{last})')
+                     f'{where} ({stop.reason}{last})')
     return ReplaySummary(
         bags=tuple(str(p) for p in bag.paths), out=Path(out) if log is not None else None,
         messages_read=counts, topics_used=dict(used), topics_skipped=tuple(skipped),
         decisions=run.decisions, decision_levels=run.levels, alerts=tuple(run.alerts),
         start_ns=start_ns,
         end_ns=end_ns, inputs_rejected=rejected, undecodable=undecodable,
-        stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes))
+        stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes),
+        compressed_files=tuple(compression['files']),
+        compressed_messages=compression['messages'],
+        episodes=run.episodes.finish(end_ns))
