@@ -14,6 +14,7 @@ from typing import List, Optional
 from fc_monitor import __version__
 from fc_monitor.cli import (assess, bench, demo, hydro, modes, play, recover, replay, report,
                             run, simulate, sweep)
+from fc_monitor.cli import limits, response
 from fc_monitor.errors import FcMonitorError
 
 #: exit code for bad input (arguments, files, configurations), as argparse uses
@@ -37,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     sub.required = True
     for module in (modes, sweep, assess, run, demo, recover, hydro, bench, replay, play,
-                   simulate, report):
+                   simulate, report, response, limits):
         module.add_parser(sub)
     return parser
 

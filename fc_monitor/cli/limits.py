@@ -1,0 +1,127 @@
+"""
+``fc-monitor limits``: the operational limit diagram of one crane configuration.
+
+Allowable Hs over the peak period (JONSWAP, Tp 3 to 30 s) per wave heading, with the
+response that governs at each Tp: the picture a lift is planned with. The physics
+is :func:`fc_monitor.response.limits.limit_diagram`; the figure uses
+:mod:`fc_monitor.plots.style`.
+"""
+
+import argparse
+import math
+from typing import Any, Dict
+
+from fc_monitor.cli.common import boom_direction, print_json
+from fc_monitor.cli.response import add_common_options, response_model, settings_from
+from fc_monitor.model import Configuration
+from fc_monitor.plots import style
+from fc_monitor.response import check_heading
+from fc_monitor.response.limits import (DEFAULT_GAMMA, DEFAULT_HEADINGS_DEG, DEFAULT_TP_S,
+                                        limit_diagram, LimitDiagram)
+from fc_monitor.response.predict import RESPONSE_NAMES
+import numpy as np
+
+DESCRIPTION = """\
+Operational limit diagram of one crane configuration: the allowable significant
+wave height over the peak period of JONSWAP seas (Tp 3 to 30 s) for each wave
+heading, and the response that governs at each Tp (docs/response.md)."""
+
+_MARKERS = ('o', 's', '^', 'v', 'D', 'P', 'X', '<', '>', 'h', '*')
+
+
+def add_parser(sub: Any) -> None:
+    """Register the sub-command."""
+    p = sub.add_parser('limits', help='operational limit diagram: allowable Hs over Tp',
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description=DESCRIPTION)
+    add_common_options(p)
+    p.add_argument('--heading', type=float, nargs='+', metavar='DEG',
+                   help='waves coming from, deg relative to the bow, counter-clockwise '
+                        '(default 0 45 90 135 180)')
+    p.add_argument('--gamma', type=float, default=DEFAULT_GAMMA, metavar='G',
+                   help='JONSWAP peak enhancement of the seas (default 3.3)')
+    p.add_argument('--plot', metavar='FILE.png', required=True,
+                   help='write the diagram (PNG or SVG)')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute, plot and print."""
+    settings = settings_from(args)
+    headings = DEFAULT_HEADINGS_DEG if args.heading is None else tuple(
+        check_heading(h, '--heading') for h in args.heading)
+    model = response_model(args)
+    diagram = limit_diagram(model, Configuration(args.slew, args.wire_length), headings,
+                            DEFAULT_TP_S, args.gamma, settings)
+    style.save(figure(diagram, model.name), args.plot)
+    if args.json:
+        print_json(diagram_to_dict(diagram, model.name, args.plot))
+    else:
+        print(format_report(diagram, model.name, args.plot))
+    return 0
+
+
+def _hs(value: float) -> Any:
+    return float(value) if math.isfinite(value) else None
+
+
+def diagram_to_dict(d: LimitDiagram, model_name: str, plot: str) -> Dict[str, Any]:
+    """Return the JSON object of ``fc-monitor limits --json``."""
+    return {
+        'model': model_name, 'slew_deg': d.slew_deg, 'wire_length_m': d.wire_length_m,
+        'gamma': d.gamma, 'tp_s': d.tp_s, 'plot': plot,
+        'headings': [{'heading_deg': float(h),
+                      'allowable_hs_m': [_hs(v) for v in d.allowable_hs_m[i]],
+                      'governing': list(d.governing[i])}
+                     for i, h in enumerate(d.headings_deg)],
+    }
+
+
+def format_report(d: LimitDiagram, model_name: str, plot: str) -> str:
+    """Format a table: one row per Tp, allowable Hs and governing response per heading."""
+    lines = [f'model: {model_name}',
+             f'configuration: slew {d.slew_deg:g} deg ({boom_direction(d.slew_deg)}), wire '
+             f'{d.wire_length_m:g} m; JONSWAP gamma {d.gamma:g}',
+             'allowable Hs (m) and governing response, per heading (waves from, deg):', '']
+    head = f'{"Tp s":>5}' + ''.join(f'  {f"{h:g} deg":>22}' for h in d.headings_deg)
+    lines.append(head)
+    for j, tp in enumerate(d.tp_s):
+        cells = []
+        for i in range(len(d.headings_deg)):
+            v = d.allowable_hs_m[i, j]
+            text = 'unbounded' if not math.isfinite(v) else f'{v:5.2f} {d.governing[i][j]}'
+            cells.append(f'  {text:>22}')
+        lines.append(f'{tp:5.0f}' + ''.join(cells))
+    lines += ['', f'diagram written to {plot}']
+    return '\n'.join(lines)
+
+
+def figure(d: LimitDiagram, model_name: str):
+    """Draw the limit diagram: allowable Hs over Tp, a line per heading, markers by response."""
+    with style.figure_style():
+        fig = style.new_figure((1000, 620))
+        ax = fig.add_subplot(1, 1, 1)
+        used = set()
+        for i, h in enumerate(d.headings_deg):
+            colour = style.mode_colour(i)
+            hs = np.where(np.isfinite(d.allowable_hs_m[i]), d.allowable_hs_m[i], np.nan)
+            ax.plot(d.tp_s, hs, color=colour, label=f'waves from {h:g} deg')
+            for name in set(d.governing[i]) - {''}:
+                k = RESPONSE_NAMES.index(name)
+                sel = np.array([g == name for g in d.governing[i]])
+                ax.plot(d.tp_s[sel], hs[sel], linestyle='none', marker=_MARKERS[k],
+                        color=colour, markersize=6)
+                used.add(name)
+        for name in sorted(used, key=RESPONSE_NAMES.index):
+            ax.plot([], [], linestyle='none', marker=_MARKERS[RESPONSE_NAMES.index(name)],
+                    color='#555555', label=f'governing: {name}')
+        ax.set_xlabel('peak period Tp (s)')
+        ax.set_ylabel('allowable Hs (m)')
+        ax.set_xlim(d.tp_s[0], d.tp_s[-1])
+        ax.set_ylim(bottom=0.0)
+        ax.set_title(f'Operational limits, slew {d.slew_deg:g} deg, wire {d.wire_length_m:g} m '
+                     f'(JONSWAP gamma {d.gamma:g})\n{model_name}')
+        ax.legend(loc='upper left', ncol=2)
+        fig.tight_layout()
+    return fig

@@ -1,0 +1,199 @@
+"""
+``fc-monitor response``: the predicted motions of one configuration in a sea, against limits.
+
+A table of responses (barge heave, roll, pitch; boom tip accelerations; hook
+excursion; load tilt; dynamic wire tension) with their standard deviation,
+zero-crossing period, most probable maximum over the operation and utilisation of
+their limit; the governing one, the natural mode behind it and the allowable Hs of
+this sea's shape. The physics is :mod:`fc_monitor.response`; method: docs/response.md.
+"""
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any, Dict
+
+from fc_monitor.cli.assess import spectrum_from, SPECTRUM_HELP
+from fc_monitor.cli.common import add_configuration_options, boom_direction, print_json
+from fc_monitor.model import Configuration, default_model_path, FORMULATIONS, load_model
+from fc_monitor.model.modelfile import CraneModel
+from fc_monitor.response import (check_heading, DOF_ORDER, predict, require_excitation,
+                                 ResponsePrediction, ResponseSettings)
+import numpy as np
+
+#: The physically consistent model (own + added mass of the pile, Capytaine data of the
+#: barge), the default of the response commands.
+CONSISTENT_MODEL_NAME = 'omae2011_consistent.yaml'
+
+DESCRIPTION = """\
+Predict the response of one crane configuration to a long-crested sea from one
+heading: per response its RAO, standard deviation, zero-crossing period, most
+probable maximum over the operation, limit and utilisation; the governing response,
+the natural mode behind it and the allowable Hs of this sea's shape. Damping:
+the barge's radiation damping and the load's linearized drag (docs/response.md)."""
+
+
+def default_config_path() -> Path:
+    """Return the consistent model file if it is shipped, else the package's default."""
+    default = default_model_path()
+    consistent = default.parent / CONSISTENT_MODEL_NAME
+    return consistent if consistent.is_file() else default
+
+
+def response_model(args: argparse.Namespace) -> CraneModel:
+    """Load ``--config`` (default: the consistent model) and require its excitation data."""
+    model = load_model(args.config if args.config is not None else default_config_path())
+    require_excitation(model)
+    return model
+
+
+def add_common_options(p: argparse.ArgumentParser) -> None:
+    """Add the options ``response`` and ``limits`` share: model, configuration, damping."""
+    p.add_argument('--config', metavar='PATH',
+                   help=f'model file (YAML) with the barge wave excitation; default '
+                        f'config/{CONSISTENT_MODEL_NAME}')
+    p.add_argument('--formulation', choices=FORMULATIONS, default='paper',
+                   help="stiffness: the paper's non-symmetric eqs. 33-38 (default) or their "
+                        'symmetric part')
+    add_configuration_options(p)
+    p.add_argument('--duration-s', type=float, default=3.0 * 3600.0, metavar='S',
+                   help='duration of the operation for the most probable maximum, s (default '
+                        '10800, 3 h: the stationary sea state)')
+    p.add_argument('--zeta', type=float, default=0.0, metavar='Z',
+                   help='modal damping ratio added on top of radiation and drag damping '
+                        '(default 0)')
+
+
+def add_parser(sub: Any) -> None:
+    """Register the sub-command."""
+    p = sub.add_parser(
+        'response', help='predicted motions and limits of one configuration in a sea',
+        formatter_class=argparse.RawDescriptionHelpFormatter, description=DESCRIPTION,
+        epilog=SPECTRUM_HELP)
+    add_common_options(p)
+    p.add_argument('--heading', type=float, metavar='DEG',
+                   help='waves coming from, deg relative to the bow, counter-clockwise (0 head '
+                        'seas, 90 from port); default: the worst heading')
+    sea = p.add_mutually_exclusive_group(required=True)
+    sea.add_argument('--hs', type=float, metavar='M',
+                     help='significant wave height of a JONSWAP sea, m (needs --tp)')
+    sea.add_argument('--spectrum', metavar='FILE.csv', help='measured or forecast spectrum '
+                                                            '(format below)')
+    p.add_argument('--tp', type=float, metavar='S', help='peak period of the JONSWAP sea, s')
+    p.add_argument('--gamma', type=float, metavar='G',
+                   help='JONSWAP peak enhancement, 1 (Pierson-Moskowitz) to 7 (default 3.3)')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(run=run)
+
+
+def settings_from(args: argparse.Namespace) -> ResponseSettings:
+    """Build the prediction's settings from the options."""
+    return ResponseSettings(duration_s=args.duration_s, extra_zeta=args.zeta,
+                            formulation=args.formulation)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Predict and print."""
+    settings = settings_from(args)
+    spectrum = spectrum_from(args)
+    if args.heading is not None:
+        check_heading(args.heading, '--heading')
+    model = response_model(args)
+    pred = predict(model, Configuration(args.slew, args.wire_length), spectrum, args.heading,
+                   settings)
+    if args.json:
+        print_json(prediction_to_dict(pred, model.name, spectrum.source))
+    else:
+        print(format_report(pred, model.name, spectrum.source))
+    return 0
+
+
+def _num(value: float) -> Any:
+    """Return a float for JSON: None for NaN and infinity (JSON has neither)."""
+    return value if value is not None and math.isfinite(value) else None
+
+
+def prediction_to_dict(pred: ResponsePrediction, model_name: str,
+                       spectrum_source: str) -> Dict[str, Any]:
+    """Return the JSON object of ``fc-monitor response --json`` (keys of issue 11)."""
+    sol = pred.solution
+    x = sol.dof_rao[0][:, [i for i in range(12) if i != 8]]
+    return {
+        'model': model_name,
+        'slew_deg': pred.slew_deg,
+        'wire_length_m': pred.wire_length_m,
+        'immersion_m': pred.immersion_m,
+        'heading_deg': pred.heading_deg,
+        'worst_heading': pred.worst_heading,
+        'duration_s': pred.duration_s,
+        'level': pred.level.name,
+        'message': pred.message,
+        'allowable_hs_m': _num(pred.allowable_hs_m),
+        'governing': pred.governing,
+        'resonant_mode': pred.resonant_mode,
+        'resonant_period_s': pred.resonant_period_s,
+        'sea': {'source': spectrum_source, 'hs_m': pred.hs_m, 'tp_s': pred.tp_s,
+                'fraction_of_m0_in_grid': pred.spectrum_fraction},
+        'damping': {'radiation': True, 'drag': pred.settings.drag,
+                    'extra_zeta': pred.settings.extra_zeta,
+                    'drag_iterations': sol.drag_iterations,
+                    'drag_converged': sol.drag_converged},
+        'static_tension_n': pred.static_tension_n,
+        'omega_rad_s': pred.omega_rad_s,
+        'responses': [{
+            'name': r.name, 'unit': r.unit,
+            'rao_amplitude': np.abs(r.rao), 'rao_phase_rad': np.angle(r.rao),
+            'std': r.std, 'tz_s': _num(r.tz_s), 'mpm': r.mpm,
+            'limit': r.limit, 'utilisation': r.utilisation,
+        } for r in pred.responses],
+        'dof_order': list(DOF_ORDER),
+        'dof_rao_re': x.real,
+        'dof_rao_im': x.imag,
+        'inputs': {
+            'dof_order': list(DOF_ORDER),
+            'convention': '[-omega^2 (M + A) - i omega B + C] X = F, x(t) = Re{X exp(-i omega '
+                          't)}, per metre of wave amplitude',
+            'M': sol.mass[0],
+            'C': sol.stiffness[0],
+            'A': sol.added_mass[0],
+            'B': sol.damping[0],
+            'F_re': sol.force[0].real,
+            'F_im': sol.force[0].imag,
+        },
+    }
+
+
+def format_report(pred: ResponsePrediction, model_name: str, spectrum_source: str) -> str:
+    """Format the prediction for people: the situation, the table, the verdict."""
+    heading = (f'{pred.heading_deg:g} deg (the worst heading; none was given)'
+               if pred.worst_heading else f'{pred.heading_deg:g} deg')
+    sol = pred.solution
+    drag = (f'load drag linearized ({sol.drag_iterations} iterations'
+            + ('' if sol.drag_converged else ', NOT converged') + ')')
+    extra = f', modal zeta {pred.settings.extra_zeta:g}' if pred.settings.extra_zeta else ''
+    lines = [
+        f'model: {model_name}',
+        f'configuration: slew {pred.slew_deg:g} deg ({boom_direction(pred.slew_deg)}), '
+        f'wire {pred.wire_length_m:g} m, immersion {pred.immersion_m:.2f} m',
+        f'sea: {spectrum_source}, Hs {pred.hs_m:.3g} m, Tp {pred.tp_s:.3g} s; '
+        f'waves from {heading}',
+        f'damping: barge radiation, {drag}{extra}; duration {pred.duration_s / 3600.0:g} h',
+        '',
+        f'{"response":<14} {"unit":<7} {"std":>9} {"Tz s":>6} {"MPM":>9} {"limit":>9} '
+        f'{"util":>6}',
+    ]
+    for r in pred.responses:
+        lim = '-' if r.limit is None else f'{r.limit:9.3g}'
+        util = '-' if r.utilisation is None else f'{r.utilisation:6.2f}'
+        tz = '-' if not math.isfinite(r.tz_s) else f'{r.tz_s:6.2f}'
+        mark = ' <' if r.name == pred.governing else ''
+        lines.append(f'{r.name:<14} {r.unit:<7} {r.std:9.3g} {tz:>6} {r.mpm:9.3g} {lim:>9} '
+                     f'{util:>6}{mark}')
+    hs = 'unbounded' if not math.isfinite(pred.allowable_hs_m) else \
+        f'{pred.allowable_hs_m:.2f} m'
+    lines += ['', f'{pred.level.name}: {pred.message}',
+              f'governing: {pred.governing}; allowable Hs of this sea shape: {hs}']
+    if pred.spectrum_fraction < 0.99:
+        lines.append(f'note: {100.0 * (1.0 - pred.spectrum_fraction):.1f} % of the energy '
+                     f'of the sea lies outside the frequencies of the hydrodynamic data')
+    return '\n'.join(lines)

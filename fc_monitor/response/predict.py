@@ -1,0 +1,576 @@
+"""
+What a person watches, predicted for a sea: RAOs, statistics, limits, utilisation.
+
+Every response is a linear map of the solved coordinates X (per metre of wave
+amplitude), plus for the wire tension a direct term of the wave force on the load.
+For a one-sided wave spectrum S(omega) the moments m_n = int omega^n |RAO|^2 S d omega
+give the standard deviation sqrt(m0), the zero up-crossing period 2 pi sqrt(m0 / m2)
+and the most probable maximum over a duration D (Rayleigh peaks, D / Tz of them)
+sqrt(2 m0 ln(D / Tz)). Utilisation = MPM / limit; the allowable Hs of the sea's shape
+is the Hs at which the largest utilisation is 1.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+from typing import Optional, Sequence, Tuple
+
+from fc_monitor.assessment.alarm import Level
+from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
+from fc_monitor.errors import AssessmentError, ConfigurationError
+from fc_monitor.model.configuration import Configuration, Geometry, geometry
+from fc_monitor.model.matrices import ACTIVE_DOFS, DOF_NAMES, skew
+from fc_monitor.model.modelfile import CraneModel
+from fc_monitor.model.modes import LABELS, ModeBatch, solve_batch
+from fc_monitor.response import system, waves
+import numpy as np
+
+#: Names of the responses, in the order of every array and of the JSON list.
+RESPONSE_NAMES = ('barge_heave', 'barge_roll', 'barge_pitch', 'tip_x', 'tip_y', 'tip_z',
+                  'hook_x', 'hook_y', 'load_tilt_x', 'load_tilt_y', 'wire_tension')
+#: Unit of each response (RAOs are per metre of wave amplitude).
+RESPONSE_UNITS = ('m', 'deg', 'deg', 'm/s^2', 'm/s^2', 'm/s^2', 'm', 'm', 'deg', 'deg', 'kN')
+#: The coordinates of ``dof_rao`` (the eigenproblem's 11, wire twist dropped).
+DOF_ORDER = tuple(DOF_NAMES[i] for i in ACTIVE_DOFS)
+
+_DEG = 180.0 / math.pi
+_G = 9.80665
+
+#: Default operation duration, s: 3 h, the duration over which a sea state is taken
+#: stationary (DNV-RP-C205 3.5.1: 3 to 6 h) and the reference period of weather-
+#: restricted marine operations' statistics; a longer operation spans several sea states.
+DEFAULT_DURATION_S = 3.0 * 3600.0
+#: WARN from this utilisation (the issue's default); ERROR at 1.
+WARN_UTILISATION = 0.7
+#: Headings scanned for the worst one, deg (waves from).
+WORST_HEADING_STEP_DEG = 15.0
+
+
+@dataclass(frozen=True)
+class Limit:
+    """One operational limit on a response's most probable maximum."""
+
+    name: str          # one of RESPONSE_NAMES
+    value: float       # in the response's unit; for wire_tension a fraction of static
+    unit: str
+    reason: str
+
+
+#: The default limits (parameters of :class:`ResponseSettings`). Barge heave, roll and
+#: pitch are reported without a limit: the crane's limits come from what hangs from it.
+DEFAULT_LIMITS = (
+    Limit('tip_x', 0.1 * _G, 'm/s^2',
+          '0.1 g horizontal at the boom tip pulls the wire 5.7 deg off vertical (side-lead); '
+          'set it from the crane certificate'),
+    Limit('tip_y', 0.1 * _G, 'm/s^2', 'as tip_x'),
+    Limit('tip_z', 0.1 * _G, 'm/s^2',
+          '0.1 g vertical is a dynamic factor of 1.1 on the hook load, the value DNV-ST-N001 '
+          'assumes for a lift in air of this size; set it from the crane certificate'),
+    Limit('hook_x', 1.0, 'm',
+          'hook excursion: 1 m is the positioning tolerance assumed for guiding the pile '
+          'into its frame; set it from the lift procedure'),
+    Limit('hook_y', 1.0, 'm', 'as hook_x'),
+    Limit('load_tilt_x', 2.0, 'deg',
+          'load tilt from vertical: 2 deg assumed for the pile to pass its guide; set it '
+          'from the lift procedure'),
+    Limit('load_tilt_y', 2.0, 'deg', 'as load_tilt_x'),
+    Limit('wire_tension', 0.9, 'fraction of static tension',
+          'DNV-ST-N001 slack criterion: the dynamic tension stays below 0.9 of the static '
+          'tension, so the wire never goes slack (snap loads follow slack)'),
+)
+
+
+@dataclass(frozen=True)
+class ResponseSettings:
+    """
+    Parameters of a prediction, each with its default's reason in docs/response.md.
+
+    Attributes
+    ----------
+    duration_s : float
+        Duration of the operation for the most probable maximum, s (3 h).
+    extra_zeta : float
+        Modal damping ratio added on the undamped modes (0: only radiation and drag).
+    limits : tuple of Limit
+    drag : bool
+        Linearized Morison drag of the load (True).
+    drag_tolerance : float
+    max_drag_iterations : int
+    warn_utilisation : float
+
+    """
+
+    duration_s: float = DEFAULT_DURATION_S
+    extra_zeta: float = 0.0
+    limits: Tuple[Limit, ...] = DEFAULT_LIMITS
+    drag: bool = True
+    drag_tolerance: float = system.DRAG_TOLERANCE
+    max_drag_iterations: int = system.MAX_DRAG_ITERATIONS
+    warn_utilisation: float = WARN_UTILISATION
+    formulation: str = 'paper'
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
+            raise ConfigurationError(f'duration {self.duration_s!r} s is not a positive '
+                                     f'number; give the operation duration in s')
+        if not (math.isfinite(self.extra_zeta) and 0.0 <= self.extra_zeta < 1.0):
+            raise ConfigurationError(f'modal damping ratio {self.extra_zeta!r} is outside '
+                                     f'0 to 1 (fraction of critical)')
+
+
+@dataclass(frozen=True)
+class ResponseStats:
+    """One response in one sea: its RAO and statistics against its limit."""
+
+    name: str
+    unit: str
+    rao: np.ndarray                 # (n,) complex, unit per metre of wave amplitude
+    std: float
+    tz_s: float
+    mpm: float
+    limit: Optional[float]
+    utilisation: Optional[float]
+
+
+@dataclass(frozen=True)
+class ResponsePrediction:
+    """
+    The predicted response of one configuration at one heading in one sea.
+
+    ``solution`` holds the system (M, A, B, C, F per omega) that anyone can re-solve.
+    """
+
+    slew_deg: float
+    wire_length_m: float
+    immersion_m: float
+    heading_deg: float
+    worst_heading: bool             # True: the heading was not given, the worst was taken
+    duration_s: float
+    hs_m: float
+    tp_s: float
+    omega_rad_s: np.ndarray         # (n,)
+    responses: Tuple[ResponseStats, ...]
+    governing: Optional[str]        # name of the response of largest utilisation
+    max_utilisation: float
+    allowable_hs_m: float
+    resonant_mode: Optional[str]    # label of the mode behind the governing response
+    resonant_period_s: Optional[float]
+    level: Level
+    message: str
+    static_tension_n: float
+    solution: system.Solution       # N = 1
+    spectrum_fraction: float        # share of the sea's m0 inside the response grid
+    settings: ResponseSettings = field(default_factory=ResponseSettings)
+
+    def response(self, name: str) -> ResponseStats:
+        """Return the response called ``name``."""
+        return self.responses[RESPONSE_NAMES.index(name)]
+
+
+def response_operators(model: CraneModel, geo: Geometry, asm: system.Assembly) -> tuple:
+    """
+    Return the linear maps of the responses: R = (L @ X) + r0, per configuration and omega.
+
+    Returns
+    -------
+    L : ndarray, shape (N, n, 11, 12), complex
+        Rows in RESPONSE_NAMES order, units of RESPONSE_UNITS per unit of X.
+    r0 : ndarray, shape (N, n, 11), complex
+        The direct term (wire tension: minus the load's vertical wave force).
+
+    """
+    omega = asm.omega_rad_s
+    n_cfg, n = len(geo), len(omega)
+    rows = np.zeros((n_cfg, 11, 12))
+    rows[:, 0, 2] = 1.0
+    rows[:, 1, 3] = _DEG
+    rows[:, 2, 4] = _DEG
+    tip = np.zeros((n_cfg, 3, 12))
+    tip[:, :, 0:3] = np.eye(3)
+    tip[:, :, 3:6] = -skew(geo.p_C)
+    rows[:, 3:6] = tip
+    hook = tip.copy()
+    hook[:, :, 6:9] = -skew(geo.p_W)
+    rows[:, 6:8] = hook[:, 0:2]
+    rows[:, 8, 9] = _DEG
+    rows[:, 9, 10] = _DEG
+    op = np.repeat(rows[:, None].astype(complex), n, axis=1)
+    op[:, :, 3:6] *= -(omega ** 2)[None, :, None, None]                 # accelerations
+    # wire tension change = (-w^2 (m + A) z_L + C33 z_L) - F_z (the load's vertical balance)
+    m_zz = asm.load_own_mass + asm.load_added_mass                       # (N, 6, 6)
+    c33 = geo.load_heave_stiffness_n_m
+    row_z = (-(omega ** 2)[None, :, None] * (m_zz[:, None, 2, :] @ asm.load_transform)
+             + (c33[:, None] * asm.load_transform[:, 2, :])[:, None, :])
+    op[:, :, 10] = row_z / 1000.0
+    r0 = np.zeros((n_cfg, n, 11), dtype=complex)
+    r0[:, :, 10] = -asm.load_force[:, :, 2] / 1000.0
+    return op, r0
+
+
+def statistics(rao: np.ndarray, omega_rad_s: np.ndarray, weights: np.ndarray,
+               duration_s: float) -> tuple:
+    """
+    Return the standard deviation, zero up-crossing period and most probable maximum.
+
+    Parameters
+    ----------
+    rao : ndarray, shape (..., n) complex
+        Response amplitude operators, per metre of wave amplitude.
+    omega_rad_s, weights : ndarray, shape (n,)
+        Grid and S d omega on it, m^2.
+    duration_s : float
+        Duration of the operation, s.
+
+    Returns
+    -------
+    std, tz_s, mpm : ndarray, shape (...)
+        MPM = std sqrt(2 ln(D / Tz)), with D / Tz held at e^0.5 or more (MPM >= std).
+
+    """
+    p = np.abs(rao) ** 2 * weights
+    m0 = p.sum(axis=-1)
+    m2 = (p * omega_rad_s ** 2).sum(axis=-1)
+    std = np.sqrt(m0)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        tz = np.where(m2 > 0.0, 2.0 * np.pi * np.sqrt(m0 / np.where(m2 > 0.0, m2, 1.0)), np.nan)
+        log_n = np.log(np.where(np.isfinite(tz) & (tz > 0.0), duration_s / tz, 1.0))
+    mpm = std * np.sqrt(2.0 * np.maximum(log_n, 0.5))
+    return std, tz, mpm
+
+
+def limit_values(settings: ResponseSettings, static_tension_n: np.ndarray) -> np.ndarray:
+    """Limits in the responses' units, shape (N, 11); NaN where a response has none."""
+    out = np.full(np.shape(static_tension_n) + (11,), np.nan)
+    for lim in settings.limits:
+        j = RESPONSE_NAMES.index(lim.name)
+        out[..., j] = lim.value * static_tension_n / 1000.0 if lim.name == 'wire_tension' \
+            else lim.value
+    return out
+
+
+@dataclass(frozen=True)
+class Core:
+    """One solved configuration at one heading: the system and its responses in one sea."""
+
+    geo: Geometry
+    modes: ModeBatch
+    asm: system.Assembly
+    sol: system.Solution
+    rao: np.ndarray          # (n, 11) responses
+    weights: np.ndarray
+    std: np.ndarray
+    tz: np.ndarray
+    mpm: np.ndarray
+    limits: np.ndarray
+    utilisation: np.ndarray  # (11,) NaN without a limit
+    operators: np.ndarray    # (1, n, 11, 12) response maps
+    direct: np.ndarray       # (1, n, 11)
+    extra_damping: Optional[np.ndarray]  # (1, 12, 12) B_zeta or None
+
+
+def solve_core(model: CraneModel, geo: Geometry, modes: ModeBatch, omega: np.ndarray,
+               heading: float, spectrum: WaveSpectrum, settings: ResponseSettings,
+               require_barge_excitation: bool, asm: Optional[system.Assembly] = None,
+               sigma0: Optional[np.ndarray] = None) -> Core:
+    """
+    Solve one configuration (``geo``, N = 1) at one heading in one sea.
+
+    ``asm`` reuses an assembly of the same configuration, heading and grid; ``sigma0``
+    starts the drag iteration (see :func:`fc_monitor.response.system.solve_system`).
+    """
+    if asm is None:
+        asm = system.assemble(model, geo, omega, heading, settings.formulation,
+                              require_barge_excitation)
+    weights = system.spectrum_weights(omega, spectrum)
+    extra = system.modal_damping(model, geo, modes, settings.extra_zeta) \
+        if settings.extra_zeta > 0.0 else None
+    drag = None if settings.drag else np.zeros(asm.strips.length_m.shape + (2,))
+    sol = system.solve_system(asm, weights, extra, drag, settings.drag_tolerance,
+                              settings.max_drag_iterations, sigma0=sigma0)
+    op, r0 = response_operators(model, geo, asm)
+    rao = (np.einsum('cnrj,cnj->cnr', op, sol.dof_rao) + r0)[0]          # (n, 11)
+    std, tz, mpm = statistics(rao.T, omega, weights, settings.duration_s)
+    static = -(geo.G_L[0, 2] + geo.F_LB0[0, 2])
+    limits = limit_values(settings, np.array(static))
+    with np.errstate(invalid='ignore'):
+        util = mpm / limits
+    return Core(geo, modes, asm, sol, rao, weights, std, tz, mpm, limits, util, op, r0, extra)
+
+
+def predict(model: CraneModel, configuration: Configuration, spectrum: WaveSpectrum,
+            heading_deg: Optional[float] = None,
+            settings: ResponseSettings = ResponseSettings(),
+            require_barge_excitation: bool = True,
+            allowable: bool = True) -> ResponsePrediction:
+    """
+    Predict every response of one configuration in a sea, against its limits.
+
+    Parameters
+    ----------
+    model : CraneModel
+        With the barge's excitation (``barge.added_mass_by_frequency``).
+    configuration : Configuration
+        Slew, wire length (immersion from geometry unless given).
+    spectrum : WaveSpectrum
+        The sea (one-sided elevation spectrum), long-crested from ``heading_deg``.
+    heading_deg : float or None
+        Waves coming from, deg relative to the bow, counter-clockwise; None: the worst
+        heading of a scan every 15 deg (the largest governing utilisation).
+    settings : ResponseSettings
+        Duration, extra damping, limits, drag iteration.
+    require_barge_excitation : bool
+        False lets a model without barge data run with the load's excitation only
+        (tests, studies); the commands keep True.
+    allowable : bool
+        Compute the allowable Hs (a few more solves when the drag is on).
+
+    Raises
+    ------
+    ModelFileError
+        The model has no barge excitation (and it is required).
+    ConfigurationError
+        A heading that is not finite, a configuration the model refuses.
+
+    """
+    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
+                   configuration.immersion_m)
+    modes = solve_batch(model, geo, settings.formulation)
+    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    if require_barge_excitation:
+        waves.require_excitation(model)
+    worst = heading_deg is None
+    if worst:
+        cores = [solve_core(model, geo, modes, omega, h, spectrum, settings,
+                            require_barge_excitation)
+                 for h in np.arange(0.0, 360.0, WORST_HEADING_STEP_DEG)]
+        core = max(cores, key=lambda c: max_utilisation(c.utilisation))
+    else:
+        core = solve_core(model, geo, modes, omega, waves.check_heading(heading_deg),
+                          spectrum, settings, require_barge_excitation)
+    summary = summarize(spectrum)
+    umax = max_utilisation(core.utilisation)
+    hs_allow = math.inf
+    if allowable and umax > 0.0:
+        hs_allow = allowable_hs(core, spectrum, settings)
+    inside = float(core.weights.sum()) / summary.m0
+    return _prediction(model, configuration, core, summary, worst, settings, hs_allow, inside)
+
+
+def max_utilisation(util: np.ndarray) -> float:
+    """Return the largest finite utilisation (0 when no response has a limit)."""
+    finite = util[np.isfinite(util)]
+    return float(finite.max()) if finite.size else 0.0
+
+
+def scaled_spectrum(spectrum: WaveSpectrum, factor: float) -> WaveSpectrum:
+    """Return the sea of the same shape with Hs times ``factor`` (S times factor^2)."""
+    return WaveSpectrum(spectrum.omega_rad_s, spectrum.s_m2s_rad * factor ** 2,
+                        f'{spectrum.source} x {factor:.4g} in Hs')
+
+
+#: The allowable Hs is found to this relative accuracy of the utilisation (with drag
+#: the response is not linear in Hs; without it one step is exact).
+ALLOWABLE_TOLERANCE = 1e-3
+MAX_ALLOWABLE_STEPS = 30
+
+
+def allowable_batch(prep: system.Prepared, operators: np.ndarray, direct: np.ndarray,
+                    limits: np.ndarray, weights_unit: np.ndarray, settings: ResponseSettings,
+                    factor0: Optional[np.ndarray] = None) -> tuple:
+    """
+    Return the allowable scale of M seas of given shapes: where the largest utilisation is 1.
+
+    Parameters
+    ----------
+    prep : Prepared
+        One configuration at one heading (N = 1).
+    operators, direct : ndarray, shapes (1, n, 11, 12) and (1, n, 11)
+        :func:`response_operators`.
+    limits : ndarray, shape (11,)
+        NaN for a response without a limit.
+    weights_unit : ndarray, shape (M, n)
+        S d omega of each sea at its reference Hs, m^2.
+    settings : ResponseSettings
+        Duration and drag iteration.
+    factor0 : ndarray, shape (M,), optional
+        First guess of the factor on Hs.
+
+    Returns
+    -------
+    factor : ndarray, shape (M,)
+        Factor on the reference Hs at which the largest utilisation is 1 (inf where no
+        limited response responds).
+    governing : ndarray of int, shape (M,)
+        Index of the governing response there.
+    iterations : int
+
+    Notes
+    -----
+    Without drag the system is linear: one solve, factor = 1 / utilisation. With the
+    linearized drag, which grows with the sea, the drag state sigma_u and the factor are
+    iterated together: factor <- factor / utilisation, sigma_u relaxed towards the
+    response's and scaled with the factor, until the utilisation is 1 within
+    :data:`ALLOWABLE_TOLERANCE` and sigma_u within the drag tolerance.
+
+    """
+    omega = prep.asm.omega_rad_s
+    m = weights_unit.shape[0]
+    f = np.ones(m) if factor0 is None else np.asarray(factor0, dtype=float).copy()
+    drag_on = settings.drag and prep.wet
+    sigma = prep.wave_sigma(weights_unit * (f ** 2)[:, None]) if drag_on else None
+    zero = np.zeros(prep.asm.strips.length_m.shape + (2,))
+    limited = np.isfinite(limits)
+    u = np.zeros(m)
+    gov = np.zeros(m, dtype=int)
+    for iterations in range(1, settings.max_drag_iterations + 1):
+        weights = weights_unit * (f ** 2)[:, None]
+        b = system.drag_coefficients(prep.asm, sigma) if drag_on else zero
+        x, _, _ = prep.solve(b)
+        x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
+        x12[:, :, ACTIVE_DOFS] = x
+        rao = np.einsum('nrj,mnj->mnr', operators[0], x12) + direct[0][None]
+        _, _, mpm = statistics(np.swapaxes(rao, 1, 2), omega, weights[:, None, :],
+                               settings.duration_s)
+        util = np.where(limited[None, :], mpm / np.where(limited, limits, 1.0)[None, :], -1.0)
+        gov = np.argmax(util, axis=1)
+        u = util.max(axis=1)
+        if not drag_on:
+            break
+        target = prep.sigma(x, weights)
+        scale = np.maximum(target.max(axis=(-2, -1), keepdims=True), 1e-300)
+        change = float((np.abs(target - sigma) / scale).max())
+        positive = u > 0.0
+        if change < settings.drag_tolerance and \
+                np.all(np.abs(np.log(u[positive])) < ALLOWABLE_TOLERANCE):
+            break
+        ratio = np.where(positive, 1.0 / np.where(positive, u, 1.0), 1.0)
+        sigma = (sigma + system.DRAG_RELAXATION * (target - sigma)) * ratio[:, None, None]
+        f = f * ratio
+    with np.errstate(divide='ignore'):
+        factor = np.where(u > 0.0, f / np.where(u > 0.0, u, 1.0), np.inf)
+    return factor, gov, iterations
+
+
+def allowable_hs(core: Core, spectrum: WaveSpectrum, settings: ResponseSettings) -> float:
+    """
+    Return the Hs of this sea's shape at which the largest utilisation is 1, m.
+
+    Without drag, Hs / max utilisation; with the linearized drag (which makes the
+    utilisation grow slower than Hs) the Hs where a fresh prediction's largest
+    utilisation is 1 (:func:`allowable_batch`).
+    """
+    hs0 = summarize(spectrum).hs_m
+    umax = max_utilisation(core.utilisation)
+    if umax <= 0.0:
+        return math.inf
+    if not settings.drag:
+        return hs0 / umax
+    prep = system.prepare(core.asm, core.extra_damping)
+    factor, _, _ = allowable_batch(prep, core.operators, core.direct, core.limits,
+                                   core.weights[None, :], settings, np.array([1.0 / umax]))
+    return float(hs0 * factor[0])
+
+
+def _prediction(model: CraneModel, configuration: Configuration, core: Core, summary,
+                worst: bool, settings: ResponseSettings, hs_allow: float,
+                inside: float) -> ResponsePrediction:
+    responses = []
+    for j, name in enumerate(RESPONSE_NAMES):
+        lim = core.limits[j]
+        util = core.utilisation[j]
+        responses.append(ResponseStats(
+            name=name, unit=RESPONSE_UNITS[j], rao=core.rao[:, j], std=float(core.std[j]),
+            tz_s=float(core.tz[j]), mpm=float(core.mpm[j]),
+            limit=None if not np.isfinite(lim) else float(lim),
+            utilisation=None if not np.isfinite(util) else float(util)))
+    umax = max_utilisation(core.utilisation)
+    governing = None
+    if np.isfinite(core.utilisation).any():
+        governing = RESPONSE_NAMES[int(np.nanargmax(core.utilisation))]
+    mode_label, mode_period = _resonant_mode(core, governing)
+    level = Level.OK
+    if umax >= 1.0:
+        level = Level.ERROR
+    elif umax >= settings.warn_utilisation:
+        level = Level.WARN
+    geo = core.geo
+    pred = ResponsePrediction(
+        slew_deg=float(geo.slew_deg[0]), wire_length_m=float(geo.wire_length_m[0]),
+        immersion_m=float(geo.immersion_m[0]), heading_deg=float(core.asm.heading_deg),
+        worst_heading=worst, duration_s=settings.duration_s, hs_m=summary.hs_m,
+        tp_s=summary.tp_s, omega_rad_s=core.sol.omega_rad_s, responses=tuple(responses),
+        governing=governing, max_utilisation=umax, allowable_hs_m=hs_allow,
+        resonant_mode=mode_label, resonant_period_s=mode_period, level=level, message='',
+        static_tension_n=float(-(geo.G_L[0, 2] + geo.F_LB0[0, 2])),
+        solution=core.sol, spectrum_fraction=inside, settings=settings)
+    return replace(pred, message=sentence(pred))
+
+
+#: A mode is named as the one behind a response when the response spectrum's peak lies
+#: within this fraction of its natural frequency.
+RESONANCE_BAND = 0.15
+
+
+def _resonant_mode(core: Core, governing: Optional[str]):
+    """Return the mode whose natural frequency is nearest the peak of the governing response."""
+    if governing is None:
+        return None, None
+    j = RESPONSE_NAMES.index(governing)
+    density = np.abs(core.rao[:, j]) ** 2 * core.weights
+    if not density.any():
+        return None, None
+    w_peak = core.sol.omega_rad_s[int(np.argmax(density))]
+    omegas = core.modes.omega_rad_s[0]
+    i = int(np.argmin(np.abs(omegas / w_peak - 1.0)))
+    if abs(omegas[i] / w_peak - 1.0) > RESONANCE_BAND:
+        return None, None
+    return LABELS[int(core.modes.label_codes[0, i])], float(2.0 * np.pi / omegas[i])
+
+
+_WHAT = {
+    'barge_heave': 'barge heave', 'barge_roll': 'barge roll', 'barge_pitch': 'barge pitch',
+    'tip_x': 'boom tip acceleration (x)', 'tip_y': 'boom tip acceleration (y)',
+    'tip_z': 'boom tip acceleration (z)', 'hook_x': 'hook excursion (x)',
+    'hook_y': 'hook excursion (y)', 'load_tilt_x': 'load tilt about x',
+    'load_tilt_y': 'load tilt about y', 'wire_tension': 'dynamic wire tension',
+}
+
+
+def format_value(value: float, unit: str) -> str:
+    """Format a response value with its unit for a sentence: '4.1 deg', '0.31 m'."""
+    return f'{value:.3g} {unit}'
+
+
+def sentence(pred: ResponsePrediction) -> str:
+    """Return the operator's sentence: predicted figure, limit, mode, allowable Hs."""
+    if pred.governing is None:
+        return 'No response has a limit.'
+    r = pred.response(pred.governing)
+    hours = pred.duration_s / 3600.0
+    within = f'{hours:g} h' if hours >= 1.0 else f'{pred.duration_s:g} s'
+    head = (f'Predicted {_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
+            f'{format_value(r.limit, r.unit)}) within {within}')
+    if pred.resonant_mode is not None:
+        head += f': {pred.resonant_mode} (period {pred.resonant_period_s:.3g} s) resonates'
+    else:
+        head += ': no natural mode near the peak of the response'
+    hs = 'no limit' if not math.isfinite(pred.allowable_hs_m) else \
+        f'{pred.allowable_hs_m:.2f} m'
+    return f'{head}; allowable Hs {hs}.'
+
+
+def heading_scan(model: CraneModel, configuration: Configuration, spectrum: WaveSpectrum,
+                 headings_deg: Sequence[float], settings: ResponseSettings = ResponseSettings(),
+                 require_barge_excitation: bool = True) -> np.ndarray:
+    """Return the largest utilisation at each heading, shape (h,) (no allowable Hs)."""
+    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
+                   configuration.immersion_m)
+    modes = solve_batch(model, geo, settings.formulation)
+    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    out = []
+    for h in headings_deg:
+        core = solve_core(model, geo, modes, omega, waves.check_heading(h), spectrum,
+                          settings, require_barge_excitation)
+        out.append(max_utilisation(core.utilisation))
+    if not out:
+        raise AssessmentError('no heading to scan')
+    return np.array(out)

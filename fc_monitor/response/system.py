@@ -1,0 +1,443 @@
+"""
+The coupled frequency-domain equation of motion on the 11 coordinates, and its solution.
+
+For each wave frequency omega, with Capytaine's convention x(t) = Re{X exp(-i omega t)}::
+
+    [ -omega^2 (M_own + A(omega)) - i omega (B(omega) + B_v + B_zeta) + C ] X = F(omega)
+
+- M_own: the barge's own mass (the frequency table's ``own_mass_matrix``) and the load's
+  (``LoadAddedMass.own_mass_matrix``), assembled with T_C and T_L as the mass matrix is
+  (:mod:`fc_monitor.model.matrices`). A model without a frequency table has no separate
+  barge own mass: its total (own + A_inf) matrix stands in M_own and A = 0 (likewise a
+  load with a fixed total mass matrix, like the paper's).
+- A(omega), B(omega): the barge's added mass and radiation damping from the table, and
+  the load's strip-theory added mass at the configuration's immersion.
+- B_v: the load's Morison drag, linearized on the response (Borgman): per metre
+  sqrt(8/pi) sigma_u (1/2) rho C_D D, sigma_u the standard deviation of the relative
+  velocity at the strip, found by fixed-point iteration (as NREL RAFT does).
+- B_zeta: an optional modal damping ratio on top, projected on the undamped modes.
+- C: the paper's stiffness (:func:`fc_monitor.model.matrices.stiffness_matrix`).
+- F: barge excitation from the table (mapped with T_C^T), load inertia and drag
+  excitation by strip theory (mapped with T_L^T).
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+from fc_monitor.errors import ModelFileError
+from fc_monitor.model.configuration import Geometry
+from fc_monitor.model.matrices import ACTIVE_DOFS, load_transform, mass_matrix, stiffness_matrix
+from fc_monitor.model.modelfile import CraneModel
+from fc_monitor.model.modes import ModeBatch
+from fc_monitor.response import waves
+import numpy as np
+
+_ROWS = ACTIVE_DOFS[:, None]
+
+#: Lowest and highest response frequency, rad/s, when the model's table does not set
+#: them: periods of 1.6 to 125 s hold every sea the monitor assesses (Tp 3 to 30 s).
+MIN_OMEGA_RAD_S = 0.05
+MAX_OMEGA_RAD_S = 4.0
+#: Points of the base grid (geometric: the same relative spacing at every period).
+BASE_POINTS = 120
+#: Points added around each natural frequency omega_n, over omega_n (1 +- 12 %),
+#: dense at omega_n (0.6 % spacing there), so that a lightly damped peak is resolved.
+MODE_POINTS = 17
+MODE_SPAN = 0.12
+
+
+def frequency_grid(model: CraneModel, natural_rad_s: np.ndarray) -> np.ndarray:
+    """
+    Return the response frequencies, rad/s, increasing: a geometric base grid plus refinements.
+
+    Parameters
+    ----------
+    model : CraneModel
+        Its frequency table, if any, bounds the grid (no extrapolation of BEM data).
+    natural_rad_s : ndarray, shape (k,)
+        Natural frequencies to resolve, rad/s.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        About 120 + 17 k frequencies within the table's range (or 0.05 to 4 rad/s).
+
+    """
+    lo, hi = MIN_OMEGA_RAD_S, MAX_OMEGA_RAD_S
+    table = model.barge_added_mass_by_frequency
+    if table is not None:
+        lo, hi = max(lo, float(table.omega_rad_s[0])), min(hi, float(table.omega_rad_s[-1]))
+    base = np.geomspace(lo, hi, BASE_POINTS)
+    t = np.linspace(-1.0, 1.0, MODE_POINTS)
+    offsets = MODE_SPAN * np.sinh(3.0 * t) / np.sinh(3.0)
+    extra = (np.asarray(natural_rad_s, dtype=float)[:, None] * (1.0 + offsets[None, :])).ravel()
+    grid = np.unique(np.concatenate((base, extra[(extra > lo) & (extra < hi)])))
+    keep = np.concatenate(([True], np.diff(grid) > 1e-9 * grid[1:]))
+    return grid[keep]
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """
+    Everything of the equation of motion of N configurations except the drag.
+
+    n frequencies, 12 coordinates (the wire twist row and column stay zero; the
+    solve uses the 11 active ones).
+
+    Attributes
+    ----------
+    omega_rad_s : ndarray, shape (n,)
+    heading_deg : float
+        Waves coming from, deg.
+    own_mass : ndarray, shape (N, 12, 12)
+        M_own, kg, kg m, kg m^2.
+    added_mass : ndarray, shape (N, n, 12, 12)
+        A(omega) of barge and load.
+    radiation_damping : ndarray, shape (n, 12, 12)
+        B(omega) of the barge (zero without a table), N s/m etc.
+    stiffness : ndarray, shape (N, 12, 12)
+        C.
+    wave_force : ndarray, shape (N, n, 12), complex
+        F without the drag, per metre of wave amplitude.
+    load_transform : ndarray, shape (N, 6, 12)
+        T_L.
+    load_own_mass : ndarray, shape (N, 6, 6)
+        The load's own mass about CG^L (its total for a fixed load matrix).
+    load_added_mass : ndarray, shape (N, 6, 6)
+        The load's added mass about CG^L (zero for a fixed load matrix).
+    load_force : ndarray, shape (N, n, 6), complex
+        The load's wave force without drag, about CG^L.
+    strips : LoadStrips
+        The load's immersed strips, with the wave on them.
+    barge_table : bool
+        True when the barge's A, B and F come from a frequency table.
+    drag_scale_kg_m2 : float
+        (1/2) rho C_D D of the load, kg/m^2.
+
+    """
+
+    omega_rad_s: np.ndarray
+    heading_deg: float
+    own_mass: np.ndarray
+    added_mass: np.ndarray
+    radiation_damping: np.ndarray
+    stiffness: np.ndarray
+    wave_force: np.ndarray
+    load_transform: np.ndarray
+    load_own_mass: np.ndarray
+    load_added_mass: np.ndarray
+    load_force: np.ndarray
+    strips: waves.LoadStrips
+    barge_table: bool
+    drag_scale_kg_m2: float
+
+
+def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_deg: float,
+             formulation: str = 'paper', require_barge_excitation: bool = True) -> Assembly:
+    """
+    Assemble M_own, A(omega), B(omega), C and the wave force of N configurations.
+
+    Parameters
+    ----------
+    model : CraneModel
+        Barge, crane, load and the barge's frequency table.
+    geo : Geometry
+        N configurations (:func:`fc_monitor.model.geometry`).
+    omega_rad_s : ndarray, shape (n,)
+        Frequencies, rad/s.
+    heading_deg : float
+        Waves coming from, deg, relative to the bow, counter-clockwise.
+    formulation : {'paper', 'symmetric'}
+        Stiffness formulation.
+    require_barge_excitation : bool
+        Raise for a model without barge excitation (True, what the commands do);
+        False assembles with the load's excitation only and A = A_inf, B = 0 for the
+        barge when the model has no table.
+
+    Raises
+    ------
+    ModelFileError
+        The model has no barge excitation and ``require_barge_excitation`` is set.
+
+    """
+    omega = np.asarray(omega_rad_s, dtype=float)
+    heading = waves.check_heading(heading_deg)
+    n_cfg, n = len(geo), len(omega)
+    table = model.barge_added_mass_by_frequency
+    if require_barge_excitation:
+        waves.require_excitation(model)
+
+    t_l = load_transform(geo)
+    t_lt = np.swapaxes(t_l, 1, 2)
+    load_total = geo.load_mass_matrix                                    # (N, 6, 6)
+    if model.load_added_mass is not None:
+        load_own = np.broadcast_to(model.load_added_mass.own_mass_matrix, load_total.shape)
+    else:
+        load_own = load_total
+    load_added = load_total - load_own
+
+    own = t_lt @ load_own @ t_l
+    added_load = t_lt @ load_added @ t_l                                  # (N, 12, 12)
+    added = np.repeat(added_load[:, None], n, axis=1)
+    damping = np.zeros((n, 12, 12))
+    force = np.zeros((n_cfg, n, 12), dtype=complex)
+    if table is not None:
+        own[:, 0:6, 0:6] += table.own_mass_matrix
+        added[:, :, 0:6, 0:6] += waves.interp_rows(table.omega_rad_s, table.matrices, omega)
+        if table.damping is not None:
+            damping[:, 0:6, 0:6] = waves.interp_rows(table.omega_rad_s, table.damping, omega)
+    else:
+        own[:, 0:6, 0:6] += model.barge_mass_matrix
+    if waves.has_excitation(model):
+        force[:, :, 0:6] = waves.barge_excitation(table, heading, omega)[None]
+    elif require_barge_excitation:     # pragma: no cover - require_excitation raised
+        raise ModelFileError(f'{model.source}: no barge excitation')
+
+    strips = waves.load_strips(model, geo, omega, heading)
+    heave_added = load_added[:, 2, 2]
+    if model.load_added_mass is None:   # a fixed total matrix: strip theory's foot disc
+        heave_added = np.full(n_cfg, model.water_density_kg_m3 * strips.diameter_m ** 3 / 6.0)
+    load_force = waves.load_inertia_excitation(model, geo, strips, omega, heading,
+                                               heave_added)
+    force += np.einsum('cij,cnj->cni', t_lt, load_force)
+    stiff = stiffness_matrix(model, geo, formulation == 'symmetric')
+    return Assembly(omega_rad_s=omega, heading_deg=heading, own_mass=own, added_mass=added,
+                    radiation_damping=damping, stiffness=stiff, wave_force=force,
+                    load_transform=t_l, load_own_mass=np.array(load_own),
+                    load_added_mass=load_added, load_force=load_force, strips=strips,
+                    barge_table=table is not None,
+                    drag_scale_kg_m2=0.5 * model.water_density_kg_m3 * model.load_drag_coefficient
+                    * strips.diameter_m)
+
+
+def modal_damping(model: CraneModel, geo: Geometry, modes: ModeBatch,
+                  zeta: float) -> np.ndarray:
+    """
+    B_zeta = sum_j 2 zeta omega_j (M phi_j)(M phi_j)^T / (phi_j^T M phi_j): (N, 12, 12).
+
+    On the undamped non-zero modes of ``modes`` (A_inf masses); zero for zeta = 0.
+    """
+    m = mass_matrix(model, geo)                                          # (N, 12, 12)
+    if zeta == 0.0:
+        return np.zeros_like(m)
+    phi = modes.shapes                                                   # (N, k, 12)
+    m_phi = np.einsum('cij,ckj->cki', m, phi)
+    gen = (phi * m_phi).sum(axis=2)                                      # (N, k)
+    coef = 2.0 * zeta * modes.omega_rad_s / gen
+    return np.einsum('ck,cki,ckj->cij', coef, m_phi, m_phi)
+
+
+def spectrum_weights(omega_rad_s: np.ndarray, spectrum) -> np.ndarray:
+    """
+    S(omega) d omega on the response grid (trapezoid rule), m^2: shape (n,).
+
+    The wave spectrum's piecewise-linear density is sampled at the grid (zero outside
+    its bins).
+    """
+    s = np.interp(omega_rad_s, spectrum.omega_rad_s, spectrum.s_m2s_rad, left=0.0, right=0.0)
+    d = np.zeros_like(omega_rad_s)
+    d[1:] += np.diff(omega_rad_s) / 2.0
+    d[:-1] += np.diff(omega_rad_s) / 2.0
+    return s * d
+
+
+@dataclass(frozen=True)
+class Solution:
+    """
+    The solved system of N configurations on the 11 active coordinates.
+
+    Attributes
+    ----------
+    omega_rad_s : ndarray, shape (n,)
+    mass : ndarray, shape (N, 11, 11)
+        M_own.
+    added_mass : ndarray, shape (N, n, 11, 11)
+        A(omega).
+    damping : ndarray, shape (N, n, 11, 11)
+        B(omega) + B_v + B_zeta, everything that multiplies -i omega X.
+    stiffness : ndarray, shape (N, 11, 11)
+    force : ndarray, shape (N, n, 11), complex
+        F with the drag excitation, per metre of wave amplitude.
+    dof_rao : ndarray, shape (N, n, 12), complex
+        X per metre of wave amplitude, in the 12 coordinates (wire twist 0).
+    drag_per_metre : ndarray, shape (N, q, 2)
+        The converged linear drag coefficient of each strip in x and y, N s/m^2.
+    sigma_u : ndarray, shape (N, q, 2)
+        Standard deviation of the relative velocity at each strip, m/s (zero without
+        the iteration).
+    drag_iterations : int
+    drag_converged : bool
+    drag_change : float
+        Largest relative change of sigma_u in the last iteration.
+
+    """
+
+    omega_rad_s: np.ndarray
+    mass: np.ndarray
+    added_mass: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray
+    force: np.ndarray
+    dof_rao: np.ndarray
+    drag_per_metre: np.ndarray
+    sigma_u: np.ndarray
+    drag_iterations: int
+    drag_converged: bool
+    drag_change: float
+
+
+#: The drag iteration stops when sigma_u changes by less than this fraction of its
+#: largest value, or after MAX_DRAG_ITERATIONS (then the solution says not converged).
+DRAG_TOLERANCE = 1e-3
+MAX_DRAG_ITERATIONS = 60
+#: Under-relaxation of sigma_u between iterations (new = old + w (computed - old));
+#: 0.8 is what NREL RAFT uses on its response amplitudes.
+DRAG_RELAXATION = 0.8
+
+
+def solve_system(asm: Assembly, weights: np.ndarray, extra_damping: Optional[np.ndarray] = None,
+                 drag: Optional[np.ndarray] = None, tolerance: float = DRAG_TOLERANCE,
+                 max_iterations: int = MAX_DRAG_ITERATIONS,
+                 relaxation: float = DRAG_RELAXATION,
+                 sigma0: Optional[np.ndarray] = None) -> Solution:
+    """
+    Solve the system, iterating the linearized drag on the response.
+
+    Parameters
+    ----------
+    asm : Assembly
+        The system without drag (:func:`assemble`).
+    weights : ndarray, shape (n,)
+        S(omega) d omega on the grid, m^2 (:func:`spectrum_weights`): the sea the
+        drag is linearized in.
+    extra_damping : ndarray, shape (N, 12, 12), optional
+        B_zeta (:func:`modal_damping`).
+    drag : ndarray, shape (N, q, 2), optional
+        Fixed drag coefficients per metre (no iteration); zeros switch drag off.
+    tolerance, max_iterations, relaxation : float, int, float
+        The fixed-point iteration of sigma_u.
+    sigma0 : ndarray, shape (N, q, 2), optional
+        Start of the iteration (a neighbouring sea's converged ``sigma_u``); default
+        the undisturbed wave's velocity.
+
+    """
+    prep = prepare(asm, extra_damping)
+    iterations, converged, change = 0, True, 0.0
+    if drag is None:
+        sigma = sigma0 if sigma0 is not None else prep.wave_sigma(weights)
+        b = drag_coefficients(asm, sigma)
+        converged = False
+        for iterations in range(1, max_iterations + 1):
+            x, b11, force = prep.solve(b)
+            target = prep.sigma(x, weights)
+            scale = np.maximum(target.max(axis=(-2, -1), keepdims=True), 1e-300)
+            change = float((np.abs(target - sigma) / scale).max()) if prep.wet else 0.0
+            if change < tolerance:
+                sigma = target
+                converged = True
+                break
+            sigma = sigma + relaxation * (target - sigma)
+            b = drag_coefficients(asm, sigma)
+        if not converged:
+            x, b11, force = prep.solve(b)
+    else:
+        b = np.asarray(drag, dtype=float)
+        sigma = np.zeros_like(b)
+        x, b11, force = prep.solve(b)
+    return prep.solution(x, b11, force, b, sigma, iterations, converged, change)
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """
+    The system of an assembly with everything but the drag in place, ready to solve.
+
+    Attributes
+    ----------
+    asm : Assembly
+    base : ndarray, shape (N, n, 11, 11), complex
+        -omega^2 (M_own + A) - i omega (B + B_zeta) + C on the active coordinates.
+    extra_damping : ndarray, shape (N, 12, 12) or None
+    wet : bool
+        Some configuration's load is in the water (else the drag is zero).
+
+    """
+
+    asm: Assembly
+    base: np.ndarray
+    extra_damping: Optional[np.ndarray]
+    wet: bool
+
+    def solve(self, drag: np.ndarray) -> tuple:
+        """
+        Solve with per-metre drag coefficients ``drag`` (M, q, 2), M = N or broadcast to it.
+
+        Returns X (M, n, 11), B_v (M, 11, 11) and F (M, n, 11) on the active coordinates.
+        """
+        asm = self.asm
+        t_l = asm.load_transform[:, :, ACTIVE_DOFS]
+        t_lt = np.swapaxes(t_l, 1, 2)
+        iw = 1j * asm.omega_rad_s[None, :, None, None]
+        b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
+        force = asm.wave_force[:, :, ACTIVE_DOFS] + \
+            waves.strip_drag_excitation(asm.strips, drag) @ t_l
+        x = np.linalg.solve(self.base - iw * b11[:, None], force[..., None])[..., 0]
+        return x, b11, force
+
+    def sigma(self, x: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """
+        Std of the relative velocity at each strip, m/s: (M, q, 2).
+
+        ``x`` (M, n, 11); ``weights`` (n,) or (M, n), S d omega in m^2.
+        """
+        asm = self.asm
+        q_load = x @ np.swapaxes(asm.load_transform[:, :, ACTIVE_DOFS], 1, 2)
+        rel = asm.strips.velocity - waves.strip_body_velocity(asm.strips, q_load,
+                                                              asm.omega_rad_s)
+        return np.sqrt((np.abs(rel) ** 2 * _spread(weights)).sum(axis=1))
+
+    def wave_sigma(self, weights: np.ndarray) -> np.ndarray:
+        """Std of the undisturbed wave velocity at each strip, m/s: the iteration's start."""
+        return np.sqrt((np.abs(self.asm.strips.velocity) ** 2 * _spread(weights)).sum(axis=1))
+
+    def solution(self, x, b11, force, drag, sigma, iterations=0, converged=True,
+                 change=0.0) -> 'Solution':
+        """Wrap one solve (:meth:`solve`'s output) as a :class:`Solution`."""
+        asm = self.asm
+        damping = asm.radiation_damping[None, :, _ROWS, ACTIVE_DOFS] + b11[:, None]
+        if self.extra_damping is not None:
+            damping = damping + self.extra_damping[:, None, _ROWS, ACTIVE_DOFS]
+        x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
+        x12[:, :, ACTIVE_DOFS] = x
+        return Solution(omega_rad_s=asm.omega_rad_s, mass=asm.own_mass[:, _ROWS, ACTIVE_DOFS],
+                        added_mass=asm.added_mass[:, :, _ROWS, ACTIVE_DOFS],
+                        damping=damping, stiffness=asm.stiffness[:, _ROWS, ACTIVE_DOFS],
+                        force=force, dof_rao=x12, drag_per_metre=drag, sigma_u=sigma,
+                        drag_iterations=iterations, drag_converged=converged,
+                        drag_change=change)
+
+
+def _spread(weights: np.ndarray) -> np.ndarray:
+    """S d omega (n,) or (M, n) shaped to multiply (M, n, q, 2) strip arrays."""
+    w = np.asarray(weights)
+    return w[None, :, None, None] if w.ndim == 1 else w[:, :, None, None]
+
+
+def prepare(asm: Assembly, extra_damping: Optional[np.ndarray] = None) -> Prepared:
+    """Build the drag-free part of the system matrix once (:class:`Prepared`)."""
+    omega = asm.omega_rad_s
+    w2 = omega[None, :, None, None] ** 2
+    iw = 1j * omega[None, :, None, None]
+    base = (-w2 * (asm.own_mass[:, None, _ROWS, ACTIVE_DOFS]
+                   + asm.added_mass[:, :, _ROWS, ACTIVE_DOFS])
+            - iw * asm.radiation_damping[None, :, _ROWS, ACTIVE_DOFS]
+            + asm.stiffness[:, None, _ROWS, ACTIVE_DOFS])
+    if extra_damping is not None:
+        base = base - iw * extra_damping[:, None, _ROWS, ACTIVE_DOFS]
+    return Prepared(asm=asm, base=base, extra_damping=extra_damping,
+                    wet=bool((asm.strips.length_m.sum(axis=1) > 0.0).any()))
+
+
+def drag_coefficients(asm: Assembly, sigma: np.ndarray) -> np.ndarray:
+    """Per-metre linear drag sqrt(8/pi) sigma_u (1/2) rho C_D D of each strip: (N, q, 2)."""
+    return np.sqrt(8.0 / np.pi) * sigma * asm.drag_scale_kg_m2

@@ -1,0 +1,303 @@
+"""
+Waves and the load's hydrodynamics by strip theory: excitation, drag strips, headings.
+
+Conventions (the shared contract, docs/response.md):
+
+- complex amplitudes as Capytaine's: x(t) = Re{X exp(-i omega t)};
+- phase reference: the undisturbed incident wave elevation at the barge origin (the
+  still-water point below CG^C) is Re{1 exp(-i omega t)}; a point at (x, y) sees
+  exp(i k (x cos b + y sin b)), b the direction of travel = heading + 180 deg;
+- heading: degrees, waves coming FROM, relative to the bow, counter-clockwise
+  (0 head seas, 90 from port, 180 following seas);
+- deep water: k = omega^2 / g, kinematics decay as e^{kz} (z up, 0 at still water).
+
+Nothing here reads files or the clock.
+"""
+
+from dataclasses import dataclass
+
+from fc_monitor.errors import ConfigurationError, ModelFileError
+from fc_monitor.model.configuration import Geometry
+from fc_monitor.model.modelfile import CraneModel, FrequencyTable
+import numpy as np
+
+#: Gauss-Legendre points on the load's immersed length (exact for the e^{kz} integrals
+#: to far below 0.1 % at k d < 10).
+STRIP_POINTS = 12
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(STRIP_POINTS)
+
+#: 6-DOF entries whose sign flips when a heading h is mirrored to 360 - h about the
+#: barge's centre plane (sway, roll, yaw).
+_MIRROR_SIGN = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+
+
+def check_heading(heading_deg: float, where: str = 'heading') -> float:
+    """
+    Return a wave heading wrapped to [0, 360) deg, or raise for one that is not finite.
+
+    Raises
+    ------
+    ConfigurationError
+        The heading is NaN or infinite.
+
+    """
+    value = float(heading_deg)
+    if not np.isfinite(value):
+        raise ConfigurationError(
+            f'{where} {value} deg is not a finite number; give the direction the waves come '
+            f'from, deg relative to the bow, counter-clockwise (0 head seas, 90 from port)')
+    return value % 360.0
+
+
+def wave_number(omega_rad_s: np.ndarray, gravity_m_s2: float) -> np.ndarray:
+    """Deep-water wave number k = omega^2 / g, rad/m, same shape as ``omega_rad_s``."""
+    return np.asarray(omega_rad_s, dtype=float) ** 2 / gravity_m_s2
+
+
+def has_excitation(model: CraneModel) -> bool:
+    """Return True when the model file carries the barge's wave excitation over headings."""
+    table = model.barge_added_mass_by_frequency
+    return table is not None and table.excitation is not None and table.heading_deg is not None
+
+
+def require_excitation(model: CraneModel) -> FrequencyTable:
+    """
+    Return the barge's frequency table, or raise when it has no wave excitation.
+
+    Raises
+    ------
+    ModelFileError
+        One sentence naming the file and the command that writes the data.
+
+    """
+    if not has_excitation(model):
+        raise ModelFileError(
+            f'{model.source}: the model has no barge wave excitation '
+            f'(barge.added_mass_by_frequency with damping, heading_deg and excitation), so '
+            f"no response can be predicted; 'fc-monitor hydro box --out FILE' writes it")
+    return model.barge_added_mass_by_frequency
+
+
+def barge_excitation(table: FrequencyTable, heading_deg: float,
+                     omega_rad_s: np.ndarray) -> np.ndarray:
+    """
+    Return the barge's first-order wave force at one heading, interpolated, about CG^C.
+
+    Parameters
+    ----------
+    table : FrequencyTable
+        With ``heading_deg`` (h,) and ``excitation`` (h, n_table, 6), per metre of
+        wave amplitude (N/m, N m/m).
+    heading_deg : float
+        Waves coming from, deg (contract convention), any finite value.
+    omega_rad_s : ndarray, shape (n,)
+        Frequencies, rad/s; held at the table's ends outside it.
+
+    Returns
+    -------
+    ndarray, shape (n, 6), complex
+        Linear in heading between the table's headings (periodic over 360 deg). A table
+        that covers 0 to 180 deg only is mirrored about the centre plane (sway, roll
+        and yaw change sign) for the other side.
+
+    Raises
+    ------
+    ModelFileError
+        The table's headings do not cover the heading asked for.
+
+    """
+    h = check_heading(heading_deg)
+    heads = np.asarray(table.heading_deg, dtype=float)
+    force = np.asarray(table.excitation)
+    if heads.min() >= -1e-9 and heads.max() <= 180.0 + 1e-9 and h > 180.0 + 1e-9:
+        h = 360.0 - h
+        sign = _MIRROR_SIGN
+    else:
+        sign = np.ones(6)
+    span = heads.max() - heads.min()
+    if len(heads) > 1 and span < 360.0 - 1e-9:
+        step = np.diff(heads).max()
+        if heads.min() + 360.0 - heads.max() <= step + 1e-9:       # periodic table
+            heads = np.append(heads, heads[0] + 360.0)
+            force = np.concatenate((force, force[:1]), axis=0)
+    hh = h
+    if hh < heads.min() - 1e-9:
+        hh += 360.0
+    if not heads.min() - 1e-9 <= hh <= heads.max() + 1e-9:
+        raise ModelFileError(
+            f'the barge excitation covers headings {table.heading_deg[0]:g} to '
+            f'{table.heading_deg[-1]:g} deg, not {heading_deg:g} deg; write it for more '
+            f'headings with fc-monitor hydro box')
+    if len(heads) == 1:
+        at_heading = force[0]
+    else:
+        j = int(np.clip(np.searchsorted(heads, hh) - 1, 0, len(heads) - 2))
+        t = (hh - heads[j]) / (heads[j + 1] - heads[j])
+        at_heading = (1.0 - t) * force[j] + t * force[j + 1]          # (n_table, 6)
+    return interp_rows(table.omega_rad_s, at_heading, omega_rad_s) * sign
+
+
+def interp_rows(x_table: np.ndarray, values: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """
+    Interpolate ``values`` (n_table, ...) linearly in x, held at the ends: (n, ...).
+
+    Works for real and complex values of any trailing shape.
+    """
+    x_table = np.asarray(x_table, dtype=float)
+    x = np.asarray(x, dtype=float)
+    j = np.clip(np.searchsorted(x_table, x) - 1, 0, len(x_table) - 2)
+    t = np.clip((x - x_table[j]) / (x_table[j + 1] - x_table[j]), 0.0, 1.0)
+    t = t.reshape(t.shape + (1,) * (values.ndim - 1))
+    return (1.0 - t) * values[j] + t * values[j + 1]
+
+
+@dataclass(frozen=True)
+class LoadStrips:
+    """
+    The load's immersed length cut into strips, and the undisturbed wave on them.
+
+    N configurations, n frequencies, q = :data:`STRIP_POINTS` strips.
+
+    Attributes
+    ----------
+    z_m : ndarray, shape (N, q)
+        Height of each strip relative to CG^L, m (negative: below it).
+    length_m : ndarray, shape (N, q)
+        Length each strip stands for (Gauss weight), m; zero for a load clear of the water.
+    velocity : ndarray, shape (N, n, q, 2), complex
+        Horizontal wave particle velocity (x, y) at each strip per metre of wave
+        amplitude, (m/s)/m.
+    area_m2 : float
+        Cross-section of the load, pi D^2 / 4, m^2.
+    diameter_m : float
+        The load's diameter D, m.
+
+    """
+
+    z_m: np.ndarray
+    length_m: np.ndarray
+    velocity: np.ndarray
+    area_m2: float
+    diameter_m: float
+
+
+def load_diameter_m(model: CraneModel) -> float:
+    """
+    Return the load's diameter: ``load.diameter_m`` or, without it, from the waterplane area.
+
+    A model with a fixed load mass matrix (the paper's) gives no diameter; the one of
+    a circle of the waterplane area A_WL = C_L33 / (rho g) stands for it.
+    """
+    if model.load_added_mass is not None and model.load_added_mass.diameter_m > 0.0:
+        return float(model.load_added_mass.diameter_m)
+    area = model.load_heave_stiffness_n_m / (model.water_density_kg_m3 * model.gravity_m_s2)
+    return float(np.sqrt(4.0 * area / np.pi))
+
+
+def load_strips(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray,
+                heading_deg: float) -> LoadStrips:
+    """
+    Cut the immersed length of each configuration's load into strips, with the wave on them.
+
+    The pile hangs vertically under the hook, its foot at z = -d below still water
+    (d = the geometry's immersion), CG^L at -d + L/2; the strips cover [-d, 0].
+    """
+    d = geo.immersion_m                                         # (N,)
+    L = model.load_length_m
+    z_water = -d[:, None] * (1.0 - _GAUSS_X[None, :]) / 2.0     # (N, q) in [-d, 0]
+    length = d[:, None] * _GAUSS_W[None, :] / 2.0
+    z_rel = z_water - (-d[:, None] + L / 2.0)
+    k = wave_number(omega_rad_s, model.gravity_m_s2)            # (n,)
+    b = np.radians(check_heading(heading_deg) + 180.0)
+    phase = np.exp(1j * k[None, :] * (geo.p_C[:, 0:1] * np.cos(b) + geo.p_C[:, 1:2] * np.sin(b)))
+    decay = np.exp(k[None, :, None] * z_water[:, None, :])      # (N, n, q)
+    speed = omega_rad_s[None, :, None] * decay * phase[:, :, None]
+    velocity = np.stack((speed * np.cos(b), speed * np.sin(b)), axis=-1)
+    diameter = load_diameter_m(model)
+    return LoadStrips(z_m=z_rel, length_m=length, velocity=velocity,
+                      area_m2=np.pi * diameter ** 2 / 4.0, diameter_m=diameter)
+
+
+def load_inertia_excitation(model: CraneModel, geo: Geometry, strips: LoadStrips,
+                            omega_rad_s: np.ndarray, heading_deg: float,
+                            heave_added_mass_kg: np.ndarray) -> np.ndarray:
+    """
+    Return the load's wave force by strip theory, without drag, about CG^L: (N, n, 6) complex.
+
+    Horizontal: rho C_M (pi D^2 / 4) du/dt per metre of the undisturbed wave on each
+    strip (C_M = ``model.load_inertia_coefficient``, 2 for a cylinder: Froude-Krylov
+    plus diffraction), moments about CG^L from the same strips. Vertical: the dynamic
+    pressure rho g e^{-kd} on the foot over the waterplane area A_WL = C_L33 / (rho g),
+    plus the heave added mass times the vertical wave acceleration there. Zero for a
+    load clear of the water.
+    """
+    rho, g = model.water_density_kg_m3, model.gravity_m_s2
+    acc = -1j * omega_rad_s[None, :, None, None] * strips.velocity          # (N, n, q, 2)
+    f = rho * model.load_inertia_coefficient * strips.area_m2 * acc
+    w = strips.length_m[:, None, :, None]
+    z = strips.z_m[:, None, :]
+    out = np.zeros(acc.shape[:2] + (6,), dtype=complex)
+    out[..., 0] = (w[..., 0] * f[..., 0]).sum(axis=2)
+    out[..., 1] = (w[..., 0] * f[..., 1]).sum(axis=2)
+    out[..., 4] = (w[..., 0] * z * f[..., 0]).sum(axis=2)
+    out[..., 3] = -(w[..., 0] * z * f[..., 1]).sum(axis=2)
+    k = wave_number(omega_rad_s, g)
+    d = geo.immersion_m[:, None]
+    b = np.radians(check_heading(heading_deg) + 180.0)
+    phase = np.exp(1j * k[None, :] * (geo.p_C[:, 0:1] * np.cos(b) + geo.p_C[:, 1:2] * np.sin(b)))
+    foot = np.exp(-k[None, :] * d) * phase                                 # (N, n)
+    area_wl = model.load_heave_stiffness_n_m / (rho * g)
+    wet = (geo.immersion_m > 0.0)[:, None]
+    out[..., 2] = np.where(wet, rho * g * area_wl * foot
+                           - heave_added_mass_kg[:, None] * omega_rad_s[None, :] ** 2 * foot,
+                           0.0)
+    return out
+
+
+def strip_drag_matrices(strips: LoadStrips, drag_n_s_m2: np.ndarray) -> np.ndarray:
+    """
+    Return the load's linear drag damping about CG^L from per-strip coefficients: (N, 6, 6).
+
+    ``drag_n_s_m2`` (N, q, 2): coefficient per metre of each strip in x and y. A point
+    at height z on the load moves by x + z alpha_y in x and y - z alpha_x in y.
+    """
+    w = strips.length_m
+    z = strips.z_m
+    bx = w * drag_n_s_m2[..., 0]
+    by = w * drag_n_s_m2[..., 1]
+    out = np.zeros(bx.shape[:1] + (6, 6))
+    out[:, 0, 0] = bx.sum(axis=1)
+    out[:, 0, 4] = out[:, 4, 0] = (bx * z).sum(axis=1)
+    out[:, 4, 4] = (bx * z * z).sum(axis=1)
+    out[:, 1, 1] = by.sum(axis=1)
+    out[:, 1, 3] = out[:, 3, 1] = -(by * z).sum(axis=1)
+    out[:, 3, 3] = (by * z * z).sum(axis=1)
+    return out
+
+
+def strip_drag_excitation(strips: LoadStrips, drag_n_s_m2: np.ndarray) -> np.ndarray:
+    """Return the wave's drag force on the load, b u per strip, about CG^L: (N, n, 6) complex."""
+    w = strips.length_m[:, None, :]
+    z = strips.z_m[:, None, :]
+    fx = w * drag_n_s_m2[:, None, :, 0] * strips.velocity[..., 0]
+    fy = w * drag_n_s_m2[:, None, :, 1] * strips.velocity[..., 1]
+    out = np.zeros(fx.shape[:2] + (6,), dtype=complex)
+    out[..., 0] = fx.sum(axis=2)
+    out[..., 1] = fy.sum(axis=2)
+    out[..., 4] = (z * fx).sum(axis=2)
+    out[..., 3] = -(z * fy).sum(axis=2)
+    return out
+
+
+def strip_body_velocity(strips: LoadStrips, q_load: np.ndarray,
+                        omega_rad_s: np.ndarray) -> np.ndarray:
+    """
+    Return the horizontal velocity of each strip from the load's motion: (N, n, q, 2) complex.
+
+    ``q_load`` (N, n, 6): the load's (x^L, alpha^L) per metre of wave amplitude; the
+    velocity is -i omega times the displacement (x + z alpha_y, y - z alpha_x).
+    """
+    z = strips.z_m[:, None, :]
+    vx = q_load[..., 0:1] + z * q_load[..., 4:5]
+    vy = q_load[..., 1:2] - z * q_load[..., 3:4]
+    return -1j * omega_rad_s[None, :, None, None] * np.stack((vx, vy), axis=-1)
