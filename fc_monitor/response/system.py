@@ -91,8 +91,10 @@ class Assembly:
         Waves coming from, deg.
     own_mass : ndarray, shape (N, 12, 12)
         M_own, kg, kg m, kg m^2.
-    added_mass : ndarray, shape (N, n, 12, 12)
-        A(omega) of barge and load.
+    added_mass_load : ndarray, shape (N, 12, 12)
+        The load's added mass (strip theory at the immersion), the same at every omega.
+    added_mass_barge : ndarray, shape (n, 12, 12)
+        The barge's A(omega) (zero without a table: its A_inf is in ``own_mass``).
     radiation_damping : ndarray, shape (n, 12, 12)
         B(omega) of the barge (zero without a table), N s/m etc.
     stiffness : ndarray, shape (N, 12, 12)
@@ -119,7 +121,8 @@ class Assembly:
     omega_rad_s: np.ndarray
     heading_deg: float
     own_mass: np.ndarray
-    added_mass: np.ndarray
+    added_mass_load: np.ndarray
+    added_mass_barge: np.ndarray
     radiation_damping: np.ndarray
     stiffness: np.ndarray
     wave_force: np.ndarray
@@ -130,6 +133,11 @@ class Assembly:
     strips: waves.LoadStrips
     barge_table: bool
     drag_scale_kg_m2: float
+
+    @property
+    def added_mass(self) -> np.ndarray:
+        """A(omega) of barge and load, shape (N, n, 12, 12)."""
+        return self.added_mass_load[:, None] + self.added_mass_barge[None]
 
 
 def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_deg: float,
@@ -178,12 +186,12 @@ def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_
 
     own = t_lt @ load_own @ t_l
     added_load = t_lt @ load_added @ t_l                                  # (N, 12, 12)
-    added = np.repeat(added_load[:, None], n, axis=1)
+    added_barge = np.zeros((n, 12, 12))
     damping = np.zeros((n, 12, 12))
     force = np.zeros((n_cfg, n, 12), dtype=complex)
     if table is not None:
         own[:, 0:6, 0:6] += table.own_mass_matrix
-        added[:, :, 0:6, 0:6] += waves.interp_rows(table.omega_rad_s, table.matrices, omega)
+        added_barge[:, 0:6, 0:6] = waves.interp_rows(table.omega_rad_s, table.matrices, omega)
         if table.damping is not None:
             damping[:, 0:6, 0:6] = waves.interp_rows(table.omega_rad_s, table.damping, omega)
     else:
@@ -201,7 +209,8 @@ def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_
                                                heave_added)
     force += np.einsum('cij,cnj->cni', t_lt, load_force)
     stiff = stiffness_matrix(model, geo, formulation == 'symmetric')
-    return Assembly(omega_rad_s=omega, heading_deg=heading, own_mass=own, added_mass=added,
+    return Assembly(omega_rad_s=omega, heading_deg=heading, own_mass=own,
+                    added_mass_load=added_load, added_mass_barge=added_barge,
                     radiation_damping=damping, stiffness=stiff, wave_force=force,
                     load_transform=t_l, load_own_mass=np.array(load_own),
                     load_added_mass=load_added, load_force=load_force, strips=strips,
@@ -368,11 +377,13 @@ class Prepared:
     extra_damping: Optional[np.ndarray]
     wet: bool
 
-    def solve(self, drag: np.ndarray) -> tuple:
+    def solve(self, drag: np.ndarray, damping_in_base: bool = False) -> tuple:
         """
         Solve with per-metre drag coefficients ``drag`` (M, q, 2), M = N or broadcast to it.
 
         Returns X (M, n, 11), B_v (M, 11, 11) and F (M, n, 11) on the active coordinates.
+        ``damping_in_base``: the drag's damping is in :attr:`base` already (a held drag
+        passed to :func:`prepare` as extra damping); only its excitation is added.
         """
         asm = self.asm
         t_l = asm.load_transform[:, :, ACTIVE_DOFS]
@@ -381,7 +392,8 @@ class Prepared:
         b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
         force = asm.wave_force[:, :, ACTIVE_DOFS] + \
             waves.strip_drag_excitation(asm.strips, drag) @ t_l
-        x = np.linalg.solve(self.base - iw * b11[:, None], force[..., None])[..., 0]
+        z = self.base if damping_in_base else self.base - iw * b11[:, None]
+        x = np.linalg.solve(z, force[..., None])[..., 0]
         return x, b11, force
 
     def sigma(self, x: np.ndarray, weights: np.ndarray) -> np.ndarray:
@@ -426,14 +438,17 @@ def _spread(weights: np.ndarray) -> np.ndarray:
 def prepare(asm: Assembly, extra_damping: Optional[np.ndarray] = None) -> Prepared:
     """Build the drag-free part of the system matrix once (:class:`Prepared`)."""
     omega = asm.omega_rad_s
-    w2 = omega[None, :, None, None] ** 2
-    iw = 1j * omega[None, :, None, None]
-    base = (-w2 * (asm.own_mass[:, None, _ROWS, ACTIVE_DOFS]
-                   + asm.added_mass[:, :, _ROWS, ACTIVE_DOFS])
-            - iw * asm.radiation_damping[None, :, _ROWS, ACTIVE_DOFS]
-            + asm.stiffness[:, None, _ROWS, ACTIVE_DOFS])
+    w2 = omega[:, None, None] ** 2
+    mass = (asm.own_mass + asm.added_mass_load)[:, _ROWS, ACTIVE_DOFS]            # (N, 11, 11)
+    barge = (-w2 * asm.added_mass_barge[:, _ROWS, ACTIVE_DOFS]
+             - 1j * omega[:, None, None] * asm.radiation_damping[:, _ROWS, ACTIVE_DOFS])
+    static = asm.stiffness[:, _ROWS, ACTIVE_DOFS].astype(complex)
     if extra_damping is not None:
-        base = base - iw * extra_damping[:, None, _ROWS, ACTIVE_DOFS]
+        barge_extra = extra_damping[:, _ROWS, ACTIVE_DOFS]
+        base = (static[:, None] - w2[None] * mass[:, None] + barge[None]
+                - 1j * omega[None, :, None, None] * barge_extra[:, None])
+    else:
+        base = static[:, None] - w2[None] * mass[:, None] + barge[None]
     return Prepared(asm=asm, base=base, extra_damping=extra_damping,
                     wet=bool((asm.strips.length_m.sum(axis=1) > 0.0).any()))
 

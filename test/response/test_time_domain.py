@@ -107,7 +107,7 @@ def _simulate(pred, model, heading, seed):
 
 
 def _responses(model, geo, asm, x11, a11, f_lz):
-    """The eleven responses from the time series, by the kinematics of model.md."""
+    """Return the eleven responses from the time series, by the kinematics of model.md."""
     deg = 180.0 / np.pi
     x = np.zeros((len(x11), 12))
     a = np.zeros((len(x11), 12))

@@ -1,0 +1,269 @@
+"""
+Advice on the limits: which slew sectors, wire lengths and headings bring the lift within limits.
+
+For the sea of the moment and the current configuration, the largest utilisation of
+the limits at every slew sector (current wire, current heading), every wire length
+(current slew and heading) and every heading (current slew and wire), and the
+sentence an operator can act on: "wire <= 9 m or slew 95-160 deg brings it within
+limits". Pure and batched: the configurations of a line are assembled and solved
+together (one numpy solve of all their frequencies), cheap enough to run beside the
+node (it must run off the node's executor thread; wiring it is the node's business).
+
+Approximations, each stated in docs/response.md:
+
+- the linearized drag is held at the current configuration's (per metre, by depth
+  below the water line; zero where the current load is dry), not iterated per
+  configuration;
+- one common frequency grid for all configurations: :data:`ADVICE_POINTS` geometric
+  points (about 1.5 % spacing) instead of each configuration's refinement at its
+  own natural frequencies.
+"""
+
+from dataclasses import dataclass, fields, replace
+import math
+from typing import Optional, Sequence, Tuple
+
+from fc_monitor.assessment.advice import default_wire_lengths, sector_ranges
+from fc_monitor.assessment.spectrum import WaveSpectrum
+from fc_monitor.errors import ConfigurationError, FcMonitorError, SolverError
+from fc_monitor.model.configuration import geometry
+from fc_monitor.model.modelfile import CraneModel
+from fc_monitor.model.modes import solve_batch
+from fc_monitor.response import system, waves
+from fc_monitor.response.predict import (limit_values, response_operators,
+                                         ResponsePrediction, ResponseSettings, statistics)
+import numpy as np
+
+#: Points of the advice's common frequency grid (geometric over the grid's range).
+ADVICE_POINTS = 300
+#: Slew sectors every 5 deg, headings every 15 deg.
+SECTOR_STEP_DEG = 5.0
+HEADING_STEP_DEG = 15.0
+#: At most this many ranges per quantity in the sentence (nearest first).
+MAX_RANGES = 2
+
+
+@dataclass(frozen=True)
+class LimitAdvice:
+    """
+    Largest utilisation along the three lines through the current configuration.
+
+    NaN marks a configuration the model refuses (hook under water, slack wire,
+    statically unstable).
+
+    Attributes
+    ----------
+    slew_deg, wire_length_m, heading_deg : float
+        The current configuration and heading (waves from, deg).
+    utilisation : float
+        The current configuration's largest utilisation on the advice's grid.
+    sector_slew_deg, sector_utilisation : ndarray, shape (72,)
+    wire_lengths_m, wire_utilisation : ndarray, shape (w,)
+    headings_deg, heading_utilisation : ndarray, shape (24,)
+    sentence : str
+        What brings it within limits, or '' when it is within them already.
+
+    """
+
+    slew_deg: float
+    wire_length_m: float
+    heading_deg: float
+    utilisation: float
+    sector_slew_deg: np.ndarray
+    sector_utilisation: np.ndarray
+    wire_lengths_m: np.ndarray
+    wire_utilisation: np.ndarray
+    headings_deg: np.ndarray
+    heading_utilisation: np.ndarray
+    sentence: str
+
+
+def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: WaveSpectrum,
+                  settings: ResponseSettings = ResponseSettings(),
+                  wire_lengths_m: Optional[Sequence[float]] = None,
+                  require_barge_excitation: bool = True) -> LimitAdvice:
+    """
+    Find the slew sectors, wire lengths and headings that bring the utilisation below 1.
+
+    Parameters
+    ----------
+    model : CraneModel
+    prediction : ResponsePrediction
+        The current configuration's prediction in ``spectrum`` (its heading and its
+        converged drag are used).
+    spectrum : WaveSpectrum
+        The sea.
+    settings : ResponseSettings
+        Limits, duration, extra damping (the drag is held, see the module).
+    wire_lengths_m : sequence of float, optional
+        Default: every 1 m from 1 m to the hook at the water line.
+    require_barge_excitation : bool
+        As :func:`fc_monitor.response.predict`.
+
+    Returns
+    -------
+    LimitAdvice
+
+    """
+    table = model.barge_added_mass_by_frequency
+    lo, hi = system.MIN_OMEGA_RAD_S, system.MAX_OMEGA_RAD_S
+    if table is not None:
+        lo, hi = max(lo, float(table.omega_rad_s[0])), min(hi, float(table.omega_rad_s[-1]))
+    omega = np.geomspace(lo, hi, ADVICE_POINTS)
+    weights = system.spectrum_weights(omega, spectrum)
+    drag_depth, drag_value = _held_drag(prediction)
+
+    sectors = np.arange(0.0, 360.0, SECTOR_STEP_DEG)
+    wires = default_wire_lengths(model) if wire_lengths_m is None else \
+        np.asarray(wire_lengths_m, dtype=float)
+    headings = np.arange(0.0, 360.0, HEADING_STEP_DEG)
+    slew, wire, heading = prediction.slew_deg, prediction.wire_length_m, prediction.heading_deg
+
+    def line(slews, lengths, head):
+        return _utilisation(model, slews, lengths, head, omega, weights, drag_depth,
+                            drag_value, settings, require_barge_excitation)
+
+    sector_u = line(sectors, np.full_like(sectors, wire), heading)
+    wire_u = line(np.full_like(wires, slew), wires, heading)
+    heading_u = np.array([line(np.array([slew]), np.array([wire]), h)[0] for h in headings])
+    current = float(line(np.array([slew]), np.array([wire]), heading)[0])
+    advice = LimitAdvice(slew_deg=slew, wire_length_m=wire, heading_deg=heading,
+                         utilisation=current, sector_slew_deg=sectors,
+                         sector_utilisation=sector_u, wire_lengths_m=wires,
+                         wire_utilisation=wire_u, headings_deg=headings,
+                         heading_utilisation=heading_u, sentence='')
+    return LimitAdvice(**{**advice.__dict__, 'sentence': advice_sentence(advice)})
+
+
+def _held_drag(prediction: ResponsePrediction) -> Tuple[np.ndarray, np.ndarray]:
+    """Return the current drag per metre (x, y) against depth below the water line, increasing."""
+    sol = prediction.solution
+    d = prediction.immersion_m
+    if d <= 0.0:
+        return np.array([0.0, 1.0]), np.zeros((2, 2))
+    depth = d * (1.0 - waves._GAUSS_X) / 2.0            # strips from the water line down
+    order = np.argsort(depth)
+    return depth[order], sol.drag_per_metre[0][order]
+
+
+def _utilisation(model, slews, lengths, heading, omega, weights, drag_depth, drag_value,
+                 settings, require_barge_excitation) -> np.ndarray:
+    """Largest utilisation of each configuration of a line, NaN where refused: (N,)."""
+    out = np.full(len(slews), np.nan)
+    ok = np.zeros(len(slews), dtype=bool)
+    for i, (s, w) in enumerate(zip(slews, lengths)):
+        try:
+            geometry(model, s, w)
+            ok[i] = True
+        except ConfigurationError:
+            pass
+    index = np.flatnonzero(ok)
+    if index.size == 0:
+        return out
+    geo = geometry(model, slews[index], lengths[index])
+    stable = _stable(model, geo, settings.formulation)
+    index = index[stable]
+    if index.size == 0:
+        return out
+    geo = geometry(model, slews[index], lengths[index])
+    asm = system.assemble(model, geo, omega, heading, settings.formulation,
+                          require_barge_excitation)
+    depth = -asm.strips.z_m - (-geo.immersion_m[:, None] + model.load_length_m / 2.0)
+    depth = np.maximum(depth, 0.0)                    # below the water line, m
+    b = np.stack([np.interp(depth, drag_depth, drag_value[:, j]) for j in range(2)], axis=-1)
+    t_l = asm.load_transform
+    extra = np.swapaxes(t_l, 1, 2) @ waves.strip_drag_matrices(asm.strips, b) @ t_l
+    if settings.extra_zeta > 0.0:
+        extra = extra + system.modal_damping(
+            model, geo, solve_batch(model, geo, settings.formulation), settings.extra_zeta)
+    prep = system.prepare(asm, extra)                  # the held drag in the matrix
+    x, _, _ = prep.solve(b, damping_in_base=True)
+    x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
+    x12[:, :, [i for i in range(12) if i != 8]] = x
+    op, r0 = response_operators(model, geo, asm)
+    rao = np.einsum('cnrj,cnj->crn', op, x12) + np.swapaxes(r0, 1, 2)
+    _, _, mpm = statistics(rao, omega, weights, settings.duration_s)
+    static = -(geo.G_L[:, 2] + geo.F_LB0[:, 2])
+    limits = limit_values(settings, static)
+    util = np.where(np.isfinite(limits), mpm / np.where(np.isfinite(limits), limits, 1.0), 0.0)
+    out[index] = util.max(axis=1)
+    return out
+
+
+def _stable(model, geo, formulation) -> np.ndarray:
+    """Mask of the configurations the eigenproblem accepts (bisecting a refused batch)."""
+    keep = np.ones(len(geo), dtype=bool)
+    pending = [(0, len(geo))]
+    while pending:
+        low, high = pending.pop()
+        part = _subset(geo, low, high)
+        try:
+            solve_batch(model, part, formulation)
+        except (SolverError, FcMonitorError):
+            if high - low == 1:
+                keep[low] = False
+            else:
+                middle = (low + high) // 2
+                pending.extend(((middle, high), (low, middle)))
+    return keep
+
+
+def _subset(geo, low, high):
+    return replace(geo, **{f.name: getattr(geo, f.name)[low:high] for f in fields(geo)})
+
+
+def advice_sentence(advice: LimitAdvice) -> str:
+    """
+    Say what brings the utilisation below 1, nearest changes first.
+
+    '' when the current configuration is within its limits; 'no slew, wire length or
+    heading on its own brings it within limits' when none does.
+    """
+    if advice.utilisation < 1.0:
+        return ''
+    parts = []
+    wires = advice.wire_lengths_m
+    runs = _runs(advice.wire_utilisation < 1.0)
+    runs.sort(key=lambda r: max(wires[r[0]] - advice.wire_length_m,
+                                advice.wire_length_m - wires[r[1]], 0.0))
+    texts = []
+    for i, j in runs[:MAX_RANGES]:
+        if i == j:
+            texts.append(f'{wires[i]:g} m')
+        elif i == 0:
+            texts.append(f'<= {wires[j]:g} m')
+        elif j == len(wires) - 1:
+            texts.append(f'>= {wires[i]:g} m')
+        else:
+            texts.append(f'{wires[i]:g}-{wires[j]:g} m')
+    if texts:
+        parts.append('wire ' + ' or '.join(texts))
+    for name, values, util, current in (
+            ('slew', advice.sector_slew_deg, advice.sector_utilisation, advice.slew_deg),
+            ('waves from', advice.headings_deg, advice.heading_utilisation,
+             advice.heading_deg)):
+        selected = util < 1.0
+        if selected.all():
+            parts.append(f'any {name}')
+        elif selected.any():
+            ranges = sector_ranges(values, selected, current)[:MAX_RANGES]
+            parts.append(f'{name} ' + ' or '.join(
+                f'{a:g} deg' if a == b else f'{a:g}-{b:g} deg' for a, b in ranges))
+    if not parts:
+        return 'no slew, wire length or heading on its own brings it within limits'
+    return ' or '.join(parts) + ' brings it within limits'
+
+
+def _runs(selected: np.ndarray) -> list:
+    index = np.flatnonzero(selected)
+    if index.size == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(index) > 1)
+    starts = np.concatenate(([index[0]], index[breaks + 1]))
+    ends = np.concatenate((index[breaks], [index[-1]]))
+    return [(int(i), int(j)) for i, j in zip(starts, ends)]
+
+
+def within_limits(advice: LimitAdvice) -> bool:
+    """Return True when the current configuration is within every limit."""
+    return math.isfinite(advice.utilisation) and advice.utilisation < 1.0

@@ -1,0 +1,45 @@
+"""The advice on limits agrees with full predictions and says what brings it within limits."""
+
+from fc_monitor.assessment.spectrum import jonswap
+from fc_monitor.model import Configuration
+from fc_monitor.response import predict
+from fc_monitor.response.advice import advise_limits
+import numpy as np
+import pytest
+
+
+def _sea_at(model, cfg, heading, target, tp=9.0):
+    """Return a JONSWAP sea in which the configuration's utilisation is about ``target``."""
+    first = predict(model, cfg, jonswap(1.0, tp), heading)
+    return jonswap(first.allowable_hs_m * target, tp)
+
+
+@pytest.mark.timeout(60)
+def test_advice_agrees_with_predictions_and_names_what_clears(synthetic_model):
+    cfg, heading = Configuration(150.0), 30.0
+    sea = _sea_at(synthetic_model, cfg, heading, 1.1)
+    pred = predict(synthetic_model, cfg, sea, heading)
+    advice = advise_limits(synthetic_model, pred, sea)
+    assert advice.utilisation == pytest.approx(pred.max_utilisation, rel=0.02)
+    assert advice.utilisation > 1.0 and advice.sentence.endswith('brings it within limits')
+    # spot checks against full predictions (own grid, drag iterated per configuration)
+    for slew in advice.sector_slew_deg[::18]:
+        full = predict(synthetic_model, Configuration(slew), sea, heading, allowable=False)
+        i = int(np.flatnonzero(advice.sector_slew_deg == slew)[0])
+        assert advice.sector_utilisation[i] == pytest.approx(full.max_utilisation, rel=0.05)
+    clear = np.flatnonzero(advice.wire_utilisation < 0.95)
+    assert clear.size, 'the test sea should let some wire lengths clear'
+    for i in clear[:: max(1, clear.size // 3)]:
+        full = predict(synthetic_model, Configuration(150.0, advice.wire_lengths_m[i]), sea,
+                       heading, allowable=False)
+        assert full.max_utilisation < 1.0
+    assert 'wire' in advice.sentence
+
+
+def test_advice_within_limits_says_nothing(synthetic_model):
+    cfg, heading = Configuration(150.0), 30.0
+    sea = _sea_at(synthetic_model, cfg, heading, 0.5)
+    pred = predict(synthetic_model, cfg, sea, heading)
+    advice = advise_limits(synthetic_model, pred, sea)
+    assert advice.utilisation < 1.0 and advice.sentence == ''
+    assert np.isnan(advice.wire_utilisation).any()      # the model refuses long wires
