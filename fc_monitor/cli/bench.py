@@ -55,10 +55,13 @@ def run(args: argparse.Namespace) -> int:
         print_json(figures) if args.json else print(node_bench.format_report(figures))
         return 0
     figures = model_bench.run(quick=args.quick, model_path=args.config)
+    from fc_monitor.benchmarks import response as response_bench
+    figures['response'] = response_bench.run(quick=args.quick)
     if args.json:
         print_json(figures)
     else:
         print(format_report(figures))
+        print(response_bench.format_report(figures['response']))
     return 0
 
 

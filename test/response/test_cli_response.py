@@ -1,0 +1,126 @@
+"""``fc-monitor response`` and ``fc-monitor limits`` as a person types them (docs/response.md)."""
+
+import json
+
+import numpy as np
+from PIL import Image
+import pytest
+
+CONSISTENT = 'config/omae2011_consistent.yaml'
+PAPER = 'config/omae2011_barge.yaml'
+RESPONSE_KEYS = {'name', 'unit', 'rao_amplitude', 'rao_phase_rad', 'std', 'tz_s', 'mpm',
+                 'limit', 'utilisation'}
+NAMES = ['barge_heave', 'barge_roll', 'barge_pitch', 'tip_x', 'tip_y', 'tip_z', 'hook_x',
+         'hook_y', 'load_tilt_x', 'load_tilt_y', 'wire_tension']
+
+
+@pytest.mark.timeout(60)
+def test_a_heading_that_is_not_a_number_is_one_sentence(fc_monitor, refused):
+    out = fc_monitor('response', '--config', CONSISTENT, '--hs', '1', '--tp', '9',
+                     '--heading', 'nan')
+    refused(out, '--heading', 'not a finite number')
+
+
+@pytest.mark.timeout(60)
+def test_limits_with_a_heading_that_is_not_a_number(fc_monitor, refused, tmp_path):
+    out = fc_monitor('limits', '--config', CONSISTENT, '--heading', '0', 'nan', '--plot',
+                     tmp_path / 'l.png')
+    refused(out, '--heading', 'not a finite number')
+    assert not (tmp_path / 'l.png').exists()
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize('command', [['response', '--hs', '1', '--tp', '9'],
+                                     ['limits', '--plot', 'never.png']])
+def test_a_model_without_excitation_data_is_one_sentence(fc_monitor, refused, command):
+    out = fc_monitor(command[0], '--config', PAPER, *command[1:])
+    refused(out, PAPER, 'no barge wave excitation', 'fc-monitor hydro box --out')
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize('args, words', [
+    (['--hs', '1'], ['--hs needs --tp']),
+    (['--hs', '-1', '--tp', '9'], ['Hs must be finite and > 0']),
+    (['--hs', '1', '--tp', '9', '--duration-s', '0'], ['duration', 'not a positive']),
+    (['--hs', '1', '--tp', '9', '--slew', 'inf'], ['slew angle', 'not a finite number']),
+    (['--spectrum', 'no-such-file.csv'], ['cannot read the spectrum file']),
+])
+def test_bad_sea_and_configuration_are_one_sentence(fc_monitor, refused, consistent_model, args,
+                                                   words):
+    refused(fc_monitor('response', '--config', CONSISTENT, *args), *words)
+
+
+def _response(fc_monitor, *args):
+    out = fc_monitor('response', '--config', CONSISTENT, *args, '--json')
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+@pytest.mark.timeout(60)
+def test_response_json_has_the_keys_of_the_issue_and_re_solves(fc_monitor, consistent_model):
+    doc = _response(fc_monitor, '--slew', '150', '--heading', '30', '--hs', '1.5', '--tp',
+                    '11')
+    for key in ('slew_deg', 'wire_length_m', 'heading_deg', 'duration_s', 'level', 'message',
+                'allowable_hs_m', 'omega_rad_s', 'responses', 'dof_rao_re', 'dof_rao_im',
+                'inputs'):
+        assert key in doc, key
+    assert doc['slew_deg'] == 150.0 and doc['heading_deg'] == 30.0
+    assert doc['duration_s'] == 10800.0
+    assert [r['name'] for r in doc['responses']] == NAMES
+    n = len(doc['omega_rad_s'])
+    for r in doc['responses']:
+        assert set(r) == RESPONSE_KEYS
+        assert len(r['rao_amplitude']) == len(r['rao_phase_rad']) == n
+    inputs = doc['inputs']
+    assert len(inputs['dof_order']) == 11
+    # anyone can re-solve the system from the inputs: [-w^2 (M + A) - i w B + C] X = F
+    w = np.array(doc['omega_rad_s'])[:, None, None]
+    z = (-w ** 2 * (np.array(inputs['M']) + np.array(inputs['A']))
+         - 1j * w * np.array(inputs['B']) + np.array(inputs['C']))
+    f = np.array(inputs['F_re']) + 1j * np.array(inputs['F_im'])
+    x = np.linalg.solve(z, f[..., None])[..., 0]
+    x_doc = np.array(doc['dof_rao_re']) + 1j * np.array(doc['dof_rao_im'])
+    np.testing.assert_allclose(x, x_doc, rtol=1e-6, atol=1e-9 * np.abs(x_doc).max())
+    governing = max((r for r in doc['responses'] if r['utilisation'] is not None),
+                    key=lambda r: r['utilisation'])
+    assert doc['allowable_hs_m'] > 0.0
+    assert doc['message'].startswith('Predicted')
+    assert f'{governing["limit"]:.3g}' in doc['message']
+
+
+@pytest.mark.timeout(120)
+def test_without_a_heading_the_worst_is_taken_and_said(fc_monitor, consistent_model):
+    out = fc_monitor('response', '--config', CONSISTENT, '--hs', '1', '--tp', '9')
+    assert out.returncode == 0, out.stderr
+    assert 'the worst heading; none was given' in out.stdout
+    assert 'allowable Hs' in out.stdout
+    for name in NAMES:
+        assert name in out.stdout
+    doc = _response(fc_monitor, '--hs', '1', '--tp', '9')
+    worst = max(r['utilisation'] for r in doc['responses'] if r['utilisation'] is not None)
+    given = _response(fc_monitor, '--hs', '1', '--tp', '9', '--heading', '0')
+    assert worst >= max(r['utilisation'] for r in given['responses']
+                        if r['utilisation'] is not None) - 1e-9
+
+
+@pytest.mark.timeout(60)
+def test_twice_the_sea_gives_about_the_same_allowable_hs(fc_monitor, consistent_model):
+    one = _response(fc_monitor, '--heading', '90', '--hs', '1', '--tp', '9')
+    two = _response(fc_monitor, '--heading', '90', '--hs', '2', '--tp', '9')
+    assert two['allowable_hs_m'] == pytest.approx(one['allowable_hs_m'], rel=0.02)
+
+
+@pytest.mark.timeout(120)
+def test_limits_writes_the_diagram_and_its_json(fc_monitor, consistent_model, tmp_path):
+    plot = tmp_path / 'limits.png'
+    out = fc_monitor('limits', '--config', CONSISTENT, '--slew', '180', '--heading', '0', '90',
+                     '--plot', plot, '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['tp_s'] == [float(t) for t in range(3, 31)]
+    assert [h['heading_deg'] for h in doc['headings']] == [0.0, 90.0]
+    for h in doc['headings']:
+        assert len(h['allowable_hs_m']) == len(h['governing']) == 28
+        assert set(h['governing']) <= set(NAMES)
+    with Image.open(plot) as image:
+        assert image.format == 'PNG' and image.size == (1000, 620)
