@@ -46,7 +46,7 @@ def test_a_model_without_excitation_data_is_one_sentence(fc_monitor, refused, co
     (['--spectrum', 'no-such-file.csv'], ['cannot read the spectrum file']),
 ])
 def test_bad_sea_and_configuration_are_one_sentence(fc_monitor, refused, consistent_model, args,
-                                                   words):
+                                                    words):
     refused(fc_monitor('response', '--config', CONSISTENT, *args), *words)
 
 
