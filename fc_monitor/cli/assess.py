@@ -80,10 +80,16 @@ def run(args: argparse.Namespace) -> int:
                     alarm_level=decision.level)
     if decision.level in (Level.WARN, Level.ERROR):
         decision = with_advice(decision, advice.sentence, thresholds)
+    from fc_monitor.cli.response import response_line, response_summary
+    predicted = response_summary(model, Configuration(args.slew, args.wire_length), spectrum,
+                                 args.formulation)
     if args.json:
-        print_json(decision_to_dict(decision, advice, thresholds, model.name, spectrum.source))
+        doc = decision_to_dict(decision, advice, thresholds, model.name, spectrum.source)
+        print_json({**doc, 'response': predicted} if predicted else doc)
     else:
         print(format_report(decision, advice, thresholds, model.name, spectrum.source))
+        if predicted:
+            print(response_line(predicted))
     return 0
 
 

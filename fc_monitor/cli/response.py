@@ -197,3 +197,58 @@ def format_report(pred: ResponsePrediction, model_name: str, spectrum_source: st
         lines.append(f'note: {100.0 * (1.0 - pred.spectrum_fraction):.1f} % of the energy '
                      f'of the sea lies outside the frequencies of the hydrodynamic data')
     return '\n'.join(lines)
+
+
+def response_summary(model: CraneModel, configuration: Configuration, spectrum,
+                     formulation: str = 'paper') -> Dict[str, Any]:
+    """
+    Return the predicted utilisation for ``assess`` and ``sweep`` (worst heading), or {}.
+
+    {} for a model without barge excitation (the paper's): those commands then show the
+    resonance metrics only.
+    """
+    from fc_monitor.response import has_excitation
+    if not has_excitation(model):
+        return {}
+    pred = predict(model, configuration, spectrum, None, ResponseSettings(formulation=formulation))
+    return {
+        'heading_deg': pred.heading_deg, 'worst_heading': True, 'level': pred.level.name,
+        'message': pred.message, 'governing': pred.governing,
+        'max_utilisation': pred.max_utilisation, 'allowable_hs_m': _num(pred.allowable_hs_m),
+        'utilisation': {r.name: r.utilisation for r in pred.responses},
+    }
+
+
+def response_line(summary: Dict[str, Any]) -> str:
+    """Return the one line ``assess`` prints about the predicted response ('' without one)."""
+    if not summary:
+        return ''
+    return (f'predicted response (worst heading, waves from {summary["heading_deg"]:g} deg): '
+            f'{summary["level"]}, utilisation {summary["max_utilisation"]:.2f}: '
+            f'{summary["message"]}')
+
+
+def sweep_note(model: CraneModel, result, spectrum, formulation: str = 'paper') -> str:
+    """
+    Return the note ``sweep --plot`` adds: the predicted utilisation along the sweep.
+
+    At the worst heading of the sweep's first configuration; '' for a model without
+    barge excitation.
+    """
+    from fc_monitor.response import has_excitation
+    from fc_monitor.response.advice import line_utilisation
+    if not has_excitation(model):
+        return ''
+    slews, wires = np.asarray(result.slew_deg), np.asarray(result.wire_length_m)
+    settings = ResponseSettings(formulation=formulation)
+    pred = predict(model, Configuration(float(slews[0]), float(wires[0])), spectrum, None,
+                   settings, allowable=False)
+    util = line_utilisation(model, pred, spectrum, slews, wires, settings)
+    if not np.isfinite(util).any():
+        return ''
+    i = int(np.nanargmax(util))
+    over = 'slew' if np.ptp(slews) > 0.0 else 'wire'
+    where = f'slew {slews[i]:g} deg' if over == 'slew' else f'wire {wires[i]:g} m'
+    below = int(np.sum(util < 1.0))
+    return (f'predicted utilisation of the limits (waves from {pred.heading_deg:g} deg): '
+            f'max {util[i]:.2f} at {where}; below 1 in {below} of {len(util)} configurations')

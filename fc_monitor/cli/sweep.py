@@ -304,9 +304,16 @@ def plot(args: argparse.Namespace) -> int:
         subtitle += f'\n{_sea_text(spectrum)}'
         notes.insert(0, 'WARN/ERROR: as fc-monitor assess grades each configuration (effective '
                         'metrics: waves short against the barge hardly move it)')
+    if spectrum is not None:
+        from fc_monitor.cli.response import sweep_note
+        note = sweep_note(model, result, spectrum, args.formulation)
+        if note:
+            notes.append(note)
     save(campbell_figure(data, model.name, subtitle, tuple(notes)), args.plot)
     print(f'wrote {args.plot}: {len(result.labels)} modes, {len(data.x)} configurations '
-          f'{sweep_text}' + (f'; {_level_summary(data)}' if data.levels is not None else ''))
+          f'{sweep_text}' + (f'; {_level_summary(data)}' if data.levels is not None else '')
+          + (f'; {notes[-1]}' if spectrum is not None and notes and
+             notes[-1].startswith('predicted') else ''))
     return 0
 
 

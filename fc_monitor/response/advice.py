@@ -135,6 +135,26 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     return LimitAdvice(**{**advice.__dict__, 'sentence': advice_sentence(advice)})
 
 
+def line_utilisation(model: CraneModel, prediction: ResponsePrediction, spectrum: WaveSpectrum,
+                     slews_deg: np.ndarray, wire_lengths_m: np.ndarray,
+                     settings: ResponseSettings = ResponseSettings()) -> np.ndarray:
+    """
+    Return the largest utilisation of configurations at the prediction's heading: (N,).
+
+    As the advice computes its lines (drag held at ``prediction``'s, common grid); NaN
+    where the model refuses a configuration.
+    """
+    table = model.barge_added_mass_by_frequency
+    lo, hi = system.MIN_OMEGA_RAD_S, system.MAX_OMEGA_RAD_S
+    if table is not None:
+        lo, hi = max(lo, float(table.omega_rad_s[0])), min(hi, float(table.omega_rad_s[-1]))
+    omega = np.geomspace(lo, hi, ADVICE_POINTS)
+    depth, value = _held_drag(prediction)
+    return _utilisation(model, np.asarray(slews_deg, dtype=float),
+                        np.asarray(wire_lengths_m, dtype=float), prediction.heading_deg, omega,
+                        system.spectrum_weights(omega, spectrum), depth, value, settings, True)
+
+
 def _held_drag(prediction: ResponsePrediction) -> Tuple[np.ndarray, np.ndarray]:
     """Return the current drag per metre (x, y) against depth below the water line, increasing."""
     sol = prediction.solution
