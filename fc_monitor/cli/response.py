@@ -9,12 +9,14 @@ this sea's shape. The physics is :mod:`fc_monitor.response`; method: docs/respon
 """
 
 import argparse
+from dataclasses import replace
 import math
 from pathlib import Path
 from typing import Any, Dict
 
 from fc_monitor.cli.assess import spectrum_from, SPECTRUM_HELP
 from fc_monitor.cli.common import add_configuration_options, boom_direction, print_json
+from fc_monitor.errors import ConfigurationError
 from fc_monitor.model import Configuration, default_model_path, FORMULATIONS, load_model
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.response import (check_heading, DOF_ORDER, predict, require_excitation,
@@ -44,6 +46,12 @@ def response_model(args: argparse.Namespace) -> CraneModel:
     """Load ``--config`` (default: the consistent model) and require its excitation data."""
     model = load_model(args.config if args.config is not None else default_config_path())
     require_excitation(model)
+    cd = getattr(args, 'drag_coefficient', None)
+    if cd is not None:
+        if not (math.isfinite(cd) and cd >= 0.0):
+            raise ConfigurationError(f'--drag-coefficient {cd!r} is not a number >= 0 (the '
+                                     f"load's Morison C_D, about 1 for a cylinder)")
+        model = replace(model, load_drag_coefficient=cd)
     return model
 
 
@@ -62,6 +70,9 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument('--zeta', type=float, default=0.0, metavar='Z',
                    help='modal damping ratio added on top of radiation and drag damping '
                         '(default 0)')
+    p.add_argument('--drag-coefficient', type=float, metavar='CD',
+                   help="the load's Morison drag coefficient (default: the model's, 1.0); 0 "
+                        'switches the drag off')
 
 
 def add_parser(sub: Any) -> None:

@@ -388,11 +388,15 @@ class Prepared:
         asm = self.asm
         t_l = asm.load_transform[:, :, ACTIVE_DOFS]
         t_lt = np.swapaxes(t_l, 1, 2)
-        iw = 1j * asm.omega_rad_s[None, :, None, None]
         b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
         force = asm.wave_force[:, :, ACTIVE_DOFS] + \
             waves.strip_drag_excitation(asm.strips, drag) @ t_l
-        z = self.base if damping_in_base else self.base - iw * b11[:, None]
+        if damping_in_base:
+            z = self.base
+        else:       # -i omega B_v: only the imaginary part changes (real arithmetic)
+            z = np.broadcast_to(self.base, np.broadcast_shapes(
+                self.base.shape, (b11.shape[0],) + self.base.shape[1:])).copy()
+            z.imag -= asm.omega_rad_s[None, :, None, None] * b11[:, None]
         x = np.linalg.solve(z, force[..., None])[..., 0]
         return x, b11, force
 
