@@ -150,6 +150,7 @@ def prediction_to_dict(pred: ResponsePrediction, model_name: str,
                     'drag_iterations': sol.drag_iterations,
                     'drag_converged': sol.drag_converged},
         'static_tension_n': pred.static_tension_n,
+        'notes': list(pred.notes),
         'omega_rad_s': pred.omega_rad_s,
         'responses': [{
             'name': r.name, 'unit': r.unit,
@@ -204,6 +205,7 @@ def format_report(pred: ResponsePrediction, model_name: str, spectrum_source: st
         f'{pred.allowable_hs_m:.2f} m'
     lines += ['', f'{pred.level.name}: {pred.message}',
               f'governing: {pred.governing}; allowable Hs of this sea shape: {hs}']
+    lines += [f'note: {note}' for note in pred.notes]
     if pred.spectrum_fraction < 0.99:
         lines.append(f'note: {100.0 * (1.0 - pred.spectrum_fraction):.1f} % of the energy '
                      f'of the sea lies outside the frequencies of the hydrodynamic data')

@@ -160,6 +160,7 @@ class ResponsePrediction:
     solution: system.Solution       # N = 1
     spectrum_fraction: float        # share of the sea's m0 inside the response grid
     settings: ResponseSettings = field(default_factory=ResponseSettings)
+    notes: Tuple[str, ...] = ()     # what the model lacks and how it was stood in for
 
     def response(self, name: str) -> ResponseStats:
         """Return the response called ``name``."""
@@ -501,8 +502,21 @@ def _prediction(model: CraneModel, configuration: Configuration, core: Core, sum
         governing=governing, max_utilisation=umax, allowable_hs_m=hs_allow,
         resonant_mode=mode_label, resonant_period_s=mode_period, level=level, message='',
         static_tension_n=float(-(geo.G_L[0, 2] + geo.F_LB0[0, 2])),
-        solution=core.sol, spectrum_fraction=inside, settings=settings)
+        solution=core.sol, spectrum_fraction=inside, settings=settings,
+        notes=model_notes(model))
     return replace(pred, message=sentence(pred))
+
+
+def model_notes(model: CraneModel) -> Tuple[str, ...]:
+    """Say which masses the model does not separate into own and added mass."""
+    notes = []
+    if model.load_added_mass is None:
+        notes.append("the load's mass matrix is a fixed total (own + added, like the paper's "
+                     'Annex A): it stands in as own mass, with no added mass of its own')
+    if model.barge_added_mass_by_frequency is None:
+        notes.append("the barge has no frequency table: its total matrix (own + A_inf) stands "
+                     'in as own mass, A(omega) = A_inf and B(omega) = 0')
+    return tuple(notes)
 
 
 #: A mode is named as the one behind a response when the response spectrum's peak lies
