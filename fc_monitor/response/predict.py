@@ -514,7 +514,7 @@ def model_notes(model: CraneModel) -> Tuple[str, ...]:
         notes.append("the load's mass matrix is a fixed total (own + added, like the paper's "
                      'Annex A): it stands in as own mass, with no added mass of its own')
     if model.barge_added_mass_by_frequency is None:
-        notes.append("the barge has no frequency table: its total matrix (own + A_inf) stands "
+        notes.append('the barge has no frequency table: its total matrix (own + A_inf) stands '
                      'in as own mass, A(omega) = A_inf and B(omega) = 0')
     return tuple(notes)
 
