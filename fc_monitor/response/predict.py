@@ -524,20 +524,46 @@ def model_notes(model: CraneModel) -> Tuple[str, ...]:
 RESONANCE_BAND = 0.15
 
 
+#: ... and when its modal estimate at that peak, |L phi_j| |phi_j^T F| / |k_j - omega^2 m_j
+#: - i omega b_j|, is at least this share of the response there.
+RESONANCE_SHARE = 0.25
+
+
 def _resonant_mode(core: Core, governing: Optional[str]):
-    """Return the mode whose natural frequency is nearest the peak of the governing response."""
+    """
+    Return the mode behind the governing response (label, period), or (None, None).
+
+    At the peak of the response's spectrum |RAO|^2 S, each non-zero mode within
+    :data:`RESONANCE_BAND` of it is weighed by its modal-superposition estimate there
+    (the response of that mode alone: shape, modal force, modal mass, stiffness and
+    projected damping); the largest, if it explains :data:`RESONANCE_SHARE` of the
+    response, is the mode behind it. A mode the sea does not excite (roll in head seas)
+    is never named, however near its frequency.
+    """
     if governing is None:
         return None, None
-    j = RESPONSE_NAMES.index(governing)
-    density = np.abs(core.rao[:, j]) ** 2 * core.weights
+    r = RESPONSE_NAMES.index(governing)
+    density = np.abs(core.rao[:, r]) ** 2 * core.weights
     if not density.any():
         return None, None
-    w_peak = core.sol.omega_rad_s[int(np.argmax(density))]
+    i = int(np.argmax(density))
+    w = core.sol.omega_rad_s[i]
     omegas = core.modes.omega_rad_s[0]
-    i = int(np.argmin(np.abs(omegas / w_peak - 1.0)))
-    if abs(omegas[i] / w_peak - 1.0) > RESONANCE_BAND:
+    phi = core.modes.shapes[0][:, ACTIVE_DOFS]                          # (k, 11)
+    mass = phi @ (core.sol.mass[0] + core.sol.added_mass[0, i]) @ phi.T
+    damp = phi @ core.sol.damping[0, i] @ phi.T
+    stiff = phi @ core.sol.stiffness[0] @ phi.T
+    force = phi @ core.sol.force[0, i]
+    effect = core.operators[0, i, r][ACTIVE_DOFS] @ phi.T                 # (k,)
+    modal = np.abs(effect * force / (np.diag(stiff) - w ** 2 * np.diag(mass)
+                                      - 1j * w * np.diag(damp)))
+    near = np.abs(omegas / w - 1.0) <= RESONANCE_BAND
+    if not near.any():
         return None, None
-    return LABELS[int(core.modes.label_codes[0, i])], float(2.0 * np.pi / omegas[i])
+    j = int(np.flatnonzero(near)[np.argmax(modal[near])])
+    if modal[j] < RESONANCE_SHARE * abs(core.rao[i, r]):
+        return None, None
+    return LABELS[int(core.modes.label_codes[0, j])], float(2.0 * np.pi / omegas[j])
 
 
 _WHAT = {
@@ -564,9 +590,10 @@ def sentence(pred: ResponsePrediction) -> str:
     head = (f'Predicted {_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
             f'{format_value(r.limit, r.unit)}) within {within}')
     if pred.resonant_mode is not None:
-        head += f': {pred.resonant_mode} (period {pred.resonant_period_s:.3g} s) resonates'
+        head += (f': {pred.resonant_mode} (period {pred.resonant_period_s:.3g} s) resonates '
+                 'with the sea')
     else:
-        head += ': no natural mode near the peak of the response'
+        head += ': driven by the waves, no natural mode resonates'
     hs = 'no limit' if not math.isfinite(pred.allowable_hs_m) else \
         f'{pred.allowable_hs_m:.2f} m'
     return f'{head}; allowable Hs {hs}.'
