@@ -555,8 +555,8 @@ def _resonant_mode(core: Core, governing: Optional[str]):
     stiff = phi @ core.sol.stiffness[0] @ phi.T
     force = phi @ core.sol.force[0, i]
     effect = core.operators[0, i, r][ACTIVE_DOFS] @ phi.T                 # (k,)
-    modal = np.abs(effect * force / (np.diag(stiff) - w ** 2 * np.diag(mass)
-                                      - 1j * w * np.diag(damp)))
+    impedance = np.diag(stiff) - w ** 2 * np.diag(mass) - 1j * w * np.diag(damp)
+    modal = np.abs(effect * force / impedance)
     near = np.abs(omegas / w - 1.0) <= RESONANCE_BAND
     if not near.any():
         return None, None
