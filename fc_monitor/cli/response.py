@@ -14,6 +14,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict
 
+from fc_monitor.assessment import Level
 from fc_monitor.cli.assess import spectrum_from, SPECTRUM_HELP
 from fc_monitor.cli.common import add_configuration_options, boom_direction, print_json
 from fc_monitor.errors import ConfigurationError
@@ -21,6 +22,8 @@ from fc_monitor.model import Configuration, default_model_path, FORMULATIONS, lo
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.response import (check_heading, DOF_ORDER, predict, require_excitation,
                                  ResponsePrediction, ResponseSettings)
+from fc_monitor.response.advice import advise_limits
+from fc_monitor.response.predict import sentence
 import numpy as np
 
 #: The physically consistent model (own + added mass of the pile, Capytaine data of the
@@ -112,8 +115,23 @@ def run(args: argparse.Namespace) -> int:
     model = response_model(args)
     pred = predict(model, Configuration(args.slew, args.wire_length), spectrum, args.heading,
                    settings)
+    advice = None
+    if pred.level in (Level.WARN, Level.ERROR):
+        advice = advise_limits(model, pred, spectrum, settings)
+        pred = replace(pred, message=sentence(pred, advice.sentence))
     if args.json:
-        print_json(prediction_to_dict(pred, model.name, spectrum.source))
+        doc = prediction_to_dict(pred, model.name, spectrum.source)
+        if advice is not None:
+            doc['advice'] = {
+                'sentence': advice.sentence, 'utilisation': advice.utilisation,
+                'sector_slew_deg': advice.sector_slew_deg,
+                'sector_utilisation': [_num(u) for u in advice.sector_utilisation],
+                'wire_lengths_m': advice.wire_lengths_m,
+                'wire_utilisation': [_num(u) for u in advice.wire_utilisation],
+                'headings_deg': advice.headings_deg,
+                'heading_utilisation': [_num(u) for u in advice.heading_utilisation],
+            }
+        print_json(doc)
     else:
         print(format_report(pred, model.name, spectrum.source))
     return 0

@@ -580,8 +580,13 @@ def format_value(value: float, unit: str) -> str:
     return f'{value:.3g} {unit}'
 
 
-def sentence(pred: ResponsePrediction) -> str:
-    """Return the operator's sentence: predicted figure, limit, mode, allowable Hs."""
+def sentence(pred: ResponsePrediction, advice: str = '') -> str:
+    """
+    Return the operator's sentence: predicted figure, limit, mode, advice, allowable Hs.
+
+    ``advice``: what brings it within limits (:func:`fc_monitor.response.advice.
+    advice_sentence`), '' for none.
+    """
     if pred.governing is None:
         return 'No response has a limit.'
     r = pred.response(pred.governing)
@@ -594,6 +599,8 @@ def sentence(pred: ResponsePrediction) -> str:
                  'with the sea')
     else:
         head += ': driven by the waves, no natural mode resonates'
+    if advice:
+        head += f'; {advice}'
     hs = 'no limit' if not math.isfinite(pred.allowable_hs_m) else \
         f'{pred.allowable_hs_m:.2f} m'
     return f'{head}; allowable Hs {hs}.'
