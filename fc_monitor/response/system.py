@@ -439,20 +439,23 @@ def _spread(weights: np.ndarray) -> np.ndarray:
     return w[None, :, None, None] if w.ndim == 1 else w[:, :, None, None]
 
 
+def _active(x: np.ndarray) -> np.ndarray:
+    """The 11 active rows and columns of (..., 12, 12) matrices."""
+    return x.take(ACTIVE_DOFS, axis=-2).take(ACTIVE_DOFS, axis=-1)
+
+
 def prepare(asm: Assembly, extra_damping: Optional[np.ndarray] = None) -> Prepared:
     """Build the drag-free part of the system matrix once (:class:`Prepared`)."""
     omega = asm.omega_rad_s
     w2 = omega[:, None, None] ** 2
-    mass = (asm.own_mass + asm.added_mass_load)[:, _ROWS, ACTIVE_DOFS]            # (N, 11, 11)
-    barge = (-w2 * asm.added_mass_barge[:, _ROWS, ACTIVE_DOFS]
-             - 1j * omega[:, None, None] * asm.radiation_damping[:, _ROWS, ACTIVE_DOFS])
-    static = asm.stiffness[:, _ROWS, ACTIVE_DOFS].astype(complex)
+    mass = _active(asm.own_mass + asm.added_mass_load)                   # (N, 11, 11)
+    base = np.empty((len(mass), len(omega), 11, 11), dtype=complex)
+    base.real[:] = _active(asm.stiffness)[:, None] - w2[None] * (
+        mass[:, None] + _active(asm.added_mass_barge)[None])
+    damping = _active(asm.radiation_damping)[None] * omega[None, :, None, None]
     if extra_damping is not None:
-        barge_extra = extra_damping[:, _ROWS, ACTIVE_DOFS]
-        base = (static[:, None] - w2[None] * mass[:, None] + barge[None]
-                - 1j * omega[None, :, None, None] * barge_extra[:, None])
-    else:
-        base = static[:, None] - w2[None] * mass[:, None] + barge[None]
+        damping = damping + _active(extra_damping)[:, None] * omega[None, :, None, None]
+    base.imag[:] = -damping
     return Prepared(asm=asm, base=base, extra_damping=extra_damping,
                     wet=bool((asm.strips.length_m.sum(axis=1) > 0.0).any()))
 
