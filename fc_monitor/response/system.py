@@ -440,7 +440,7 @@ def _spread(weights: np.ndarray) -> np.ndarray:
 
 
 def _active(x: np.ndarray) -> np.ndarray:
-    """The 11 active rows and columns of (..., 12, 12) matrices."""
+    """Return the 11 active rows and columns of (..., 12, 12) matrices."""
     return x.take(ACTIVE_DOFS, axis=-2).take(ACTIVE_DOFS, axis=-1)
 
 
