@@ -26,6 +26,9 @@ Operational limit diagram of one crane configuration: the allowable significant
 wave height over the peak period of JONSWAP seas (Tp 3 to 30 s) for each wave
 heading, and the response that governs at each Tp (docs/response.md)."""
 
+#: Below this share of the sea's m0 inside the hydrodynamic data, a Tp is marked.
+SHORT_FRACTION = 0.95
+
 _MARKERS = ('o', 's', '^', 'v', 'D', 'P', 'X', '<', '>', 'h', '*')
 
 
@@ -71,6 +74,7 @@ def diagram_to_dict(d: LimitDiagram, model_name: str, plot: str) -> Dict[str, An
     return {
         'model': model_name, 'slew_deg': d.slew_deg, 'wire_length_m': d.wire_length_m,
         'gamma': d.gamma, 'tp_s': d.tp_s, 'plot': plot,
+        'fraction_of_m0_in_grid': d.fraction_in_grid,
         'headings': [{'heading_deg': float(h),
                       'allowable_hs_m': [_hs(v) for v in d.allowable_hs_m[i]],
                       'governing': list(d.governing[i])}
@@ -92,7 +96,12 @@ def format_report(d: LimitDiagram, model_name: str, plot: str) -> str:
             v = d.allowable_hs_m[i, j]
             text = 'unbounded' if not math.isfinite(v) else f'{v:5.2f} {d.governing[i][j]}'
             cells.append(f'  {text:>22}')
-        lines.append(f'{tp:5.0f}' + ''.join(cells))
+        short = ' *' if d.fraction_in_grid[j] < SHORT_FRACTION else ''
+        lines.append(f'{tp:5.0f}' + ''.join(cells) + short)
+    if (d.fraction_in_grid < SHORT_FRACTION).any():
+        lines += ['', f'* less than {100 * SHORT_FRACTION:g} % of the energy of the sea lies '
+                  'within the frequencies of the hydrodynamic data: that allowable Hs is '
+                  'optimistic']
     lines += ['', f'diagram written to {plot}']
     return '\n'.join(lines)
 
@@ -116,6 +125,10 @@ def figure(d: LimitDiagram, model_name: str):
         for name in sorted(used, key=RESPONSE_NAMES.index):
             ax.plot([], [], linestyle='none', marker=_MARKERS[RESPONSE_NAMES.index(name)],
                     color='#555555', label=f'governing: {name}')
+        short = d.tp_s[d.fraction_in_grid < SHORT_FRACTION]
+        if short.size:
+            ax.axvspan(d.tp_s[0], short.max() + 0.5, color='#dddddd', zorder=0,
+                       label='sea partly beyond the hydrodynamic data')
         ax.set_xlabel('peak period Tp (s)')
         ax.set_ylabel('allowable Hs (m)')
         ax.set_xlim(d.tp_s[0], d.tp_s[-1])

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import math
 from typing import Sequence, Tuple
 
-from fc_monitor.assessment.spectrum import jonswap
+from fc_monitor.assessment.spectrum import jonswap, summarize
 from fc_monitor.model.configuration import Configuration, geometry
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import solve_batch
@@ -46,6 +46,9 @@ class LimitDiagram:
         Inf where no limited response responds at all.
     governing : tuple of tuple of str, shape (h, t)
         Name of the governing response at each point.
+    fraction_in_grid : ndarray, shape (t,)
+        Share of each sea's m0 inside the frequencies of the hydrodynamic data; below
+        about 0.95 the allowable Hs is optimistic (the energy outside is not counted).
 
     """
 
@@ -56,6 +59,7 @@ class LimitDiagram:
     gamma: float
     allowable_hs_m: np.ndarray
     governing: Tuple[Tuple[str, ...], ...]
+    fraction_in_grid: np.ndarray
 
 
 def limit_diagram(model: CraneModel, configuration: Configuration,
@@ -105,4 +109,6 @@ def limit_diagram(model: CraneModel, configuration: Configuration,
                            for g, f in zip(gov, factor)))
     return LimitDiagram(slew_deg=float(geo.slew_deg[0]), wire_length_m=float(geo.wire_length_m[0]),
                         headings_deg=heads, tp_s=tps, gamma=gamma, allowable_hs_m=hs,
-                        governing=tuple(names))
+                        governing=tuple(names),
+                        fraction_in_grid=weights.sum(axis=1) / np.array(
+                            [summarize(sea).m0 for sea in seas]))
