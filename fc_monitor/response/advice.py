@@ -193,9 +193,12 @@ def _utilisation(model, slews, lengths, heading, omega, weights, drag_depth, dra
     b = np.stack([np.interp(depth, drag_depth, drag_value[:, j]) for j in range(2)], axis=-1)
     t_l = asm.load_transform
     extra = np.swapaxes(t_l, 1, 2) @ waves.strip_drag_matrices(asm.strips, b) @ t_l
-    if settings.extra_zeta > 0.0:
-        extra = extra + system.modal_damping(
-            model, geo, solve_batch(model, geo, settings.formulation), settings.extra_zeta)
+    if settings.extra_zeta > 0.0:       # one configuration at a time: the number of
+        for c in range(len(geo)):          # rigid-body modes may differ along a line
+            one = _subset(geo, c, c + 1)
+            extra[c] += system.modal_damping(model, one, solve_batch(model, one,
+                                                                     settings.formulation),
+                                             settings.extra_zeta)[0]
     prep = system.prepare(asm, extra)                  # the held drag in the matrix
     x, _, _ = prep.solve(b, damping_in_base=True)
     x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)

@@ -43,3 +43,18 @@ def test_advice_within_limits_says_nothing(synthetic_model):
     advice = advise_limits(synthetic_model, pred, sea)
     assert advice.utilisation < 1.0 and advice.sentence == ''
     assert np.isnan(advice.wire_utilisation).any()      # the model refuses long wires
+
+
+@pytest.mark.timeout(60)
+def test_advice_with_modal_damping_on_the_capytaine_barge(consistent_model):
+    """Along a wire line the number of rigid-body modes may change: still one answer each."""
+    from fc_monitor.response import ResponseSettings
+    cfg, heading, sea = Configuration(180.0), 90.0, jonswap(1.0, 10.0)
+    plain = advise_limits(consistent_model, predict(consistent_model, cfg, sea, heading), sea)
+    damped_settings = ResponseSettings(extra_zeta=0.05)
+    damped = advise_limits(consistent_model,
+                           predict(consistent_model, cfg, sea, heading, damped_settings), sea,
+                           damped_settings)
+    assert damped.utilisation < plain.utilisation
+    ok = np.isfinite(plain.wire_utilisation)
+    assert (damped.wire_utilisation[ok] <= plain.wire_utilisation[ok] * 1.001).all()
