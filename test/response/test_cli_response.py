@@ -124,3 +124,17 @@ def test_limits_writes_the_diagram_and_its_json(fc_monitor, consistent_model, tm
         assert set(h['governing']) <= set(NAMES)
     with Image.open(plot) as image:
         assert image.format == 'PNG' and image.size == (1000, 620)
+
+
+@pytest.mark.timeout(120)
+def test_assess_shows_the_predicted_utilisation(fc_monitor, consistent_model):
+    out = fc_monitor('assess', '--config', CONSISTENT, '--hs', '1', '--tp', '26', '--json')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    resp = doc['response']
+    assert resp['worst_heading'] and set(resp['utilisation']) == set(NAMES)
+    assert resp['max_utilisation'] == max(u for u in resp['utilisation'].values()
+                                          if u is not None)
+    paper = json.loads(fc_monitor('assess', '--config', PAPER, '--hs', '1', '--tp', '26',
+                                  '--json').stdout)
+    assert 'response' not in paper          # no excitation data: the resonance metrics only
