@@ -88,6 +88,7 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     Parameters
     ----------
     model : CraneModel
+        Barge (with its wave excitation), crane and load.
     prediction : ResponsePrediction
         The current configuration's prediction in ``spectrum`` (its heading and its
         converged drag are used).
