@@ -12,6 +12,7 @@ import argparse
 from dataclasses import replace
 import math
 from pathlib import Path
+import sys
 from typing import Any, Dict
 
 from fc_monitor.assessment import Level
@@ -19,6 +20,7 @@ from fc_monitor.cli.assess import spectrum_from, SPECTRUM_HELP
 from fc_monitor.cli.common import add_configuration_options, boom_direction, print_json
 from fc_monitor.errors import ConfigurationError
 from fc_monitor.model import Configuration, default_model_path, FORMULATIONS, load_model
+from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.response import (check_heading, DOF_ORDER, predict, require_excitation,
                                  ResponsePrediction, ResponseSettings)
@@ -48,7 +50,10 @@ def default_config_path() -> Path:
 def response_model(args: argparse.Namespace) -> CraneModel:
     """Load ``--config`` (default: the consistent model) and require its excitation data."""
     model = load_model(args.config if args.config is not None else default_config_path())
-    require_excitation(model)
+    require_excitation(model)       # refused: that one sentence, no WARN line before it
+    warning = load_mass_warning(model)
+    if warning:
+        print(f'WARN: {model.source}: {warning}', file=sys.stderr)
     cd = getattr(args, 'drag_coefficient', None)
     if cd is not None:
         if not (math.isfinite(cd) and cd >= 0.0):
