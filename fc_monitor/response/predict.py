@@ -12,11 +12,11 @@ is the Hs at which the largest utilisation is 1.
 
 from dataclasses import dataclass, field, replace
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Tuple
 
 from fc_monitor.assessment.alarm import Level
 from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
-from fc_monitor.errors import AssessmentError, ConfigurationError
+from fc_monitor.errors import ConfigurationError
 from fc_monitor.model.configuration import Configuration, Geometry, geometry
 from fc_monitor.model.matrices import ACTIVE_DOFS, DOF_NAMES, skew
 from fc_monitor.model.modelfile import CraneModel
@@ -604,21 +604,3 @@ def sentence(pred: ResponsePrediction, advice: str = '') -> str:
     hs = 'no limit' if not math.isfinite(pred.allowable_hs_m) else \
         f'{pred.allowable_hs_m:.2f} m'
     return f'{head}; allowable Hs {hs}.'
-
-
-def heading_scan(model: CraneModel, configuration: Configuration, spectrum: WaveSpectrum,
-                 headings_deg: Sequence[float], settings: ResponseSettings = ResponseSettings(),
-                 require_barge_excitation: bool = True) -> np.ndarray:
-    """Return the largest utilisation at each heading, shape (h,) (no allowable Hs)."""
-    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
-                   configuration.immersion_m)
-    modes = solve_batch(model, geo, settings.formulation)
-    omega = system.frequency_grid(model, modes.omega_rad_s[0])
-    out = []
-    for h in headings_deg:
-        core = solve_core(model, geo, modes, omega, waves.check_heading(h), spectrum,
-                          settings, require_barge_excitation)
-        out.append(max_utilisation(core.utilisation))
-    if not out:
-        raise AssessmentError('no heading to scan')
-    return np.array(out)

@@ -177,7 +177,7 @@ def test_long_wave_limits_on_the_capytaine_barge(consistent_model):
     k0 = w0 ** 2 / consistent_model.gravity_m_s2
     assert abs(pred.response('barge_heave').rao[0]) == pytest.approx(1.0, rel=0.02)
     pitch = abs(pred.response('barge_pitch').rao[0]) * np.pi / 180.0
-    assert pitch == pytest.approx(k0, rel=0.05)
+    assert pitch == pytest.approx(k0, rel=0.02)
 
 
 @pytest.mark.parametrize('slew', [0.0, 180.0])
