@@ -15,39 +15,49 @@ from pathlib import Path
 from typing import Any, Dict, List
 
 from fc_monitor.assessment import Level
+from fc_monitor.cli.outputs import check_new_output, new_output
 from fc_monitor.errors import LogError
 from fc_monitor.replay.episodes import COLUMNS
 
 
 def run_several(args: argparse.Namespace) -> int:
     """Read every log, draw them and the episode summary, write the report."""
-    from fc_monitor.cli.report import read_decisions, titles
+    from fc_monitor.cli.report import check_joint_names, titles
+    from fc_monitor.log.decisions import read_decisions
     from fc_monitor.plots import png_bytes, save
     from fc_monitor.plots.episodes import episode_counts, episodes_figure
     from fc_monitor.plots.timeline import alert_changes, timeline_figure
     from fc_monitor.replay.log_episodes import log_episodes
 
-    out = Path(args.out)
+    out = check_new_output(args.out, args.force)
     drawn = []
     rows: List[Dict[str, Any]] = []
     for log in args.log:
         series = read_decisions(log, args.namespace, args.slew_joint, args.hoist_joint)
+        check_joint_names(args, series)
         title, subtitle = titles(series)
         figure, _ = timeline_figure(series, title, subtitle)
         drawn.append((log, series, title, subtitle, figure))
         rows += [e.as_row() for e in log_episodes(log, args.namespace)]
     summary = episodes_figure(episode_counts(rows, len(args.log)))
     if out.suffix.lower() == '.png':
-        save(summary, out)
-        for n, (log, _, _, _, figure) in enumerate(drawn, start=1):
-            save(figure, out.with_name(f'{out.stem}-{n}-{_name(log)}.png'))
+        figures = [(out, summary)] + [
+            (out.with_name(f'{out.stem}-{n}-{_name(log)}.png'), figure)
+            for n, (log, _, _, _, figure) in enumerate(drawn, start=1)]
+        for target, _ in figures:         # refuse before anything is written
+            check_new_output(target, args.force)
+        for target, figure in figures:
+            with new_output(target, args.force) as partial:
+                save(figure, partial)
         where = f'{out} (episodes) and {len(drawn)} timelines beside it'
     else:
         page = _page(drawn, png_bytes(summary), rows, png_bytes, alert_changes)
-        try:
-            out.write_text(page, encoding='utf-8')
-        except OSError as err:
-            raise LogError(f'cannot write the report {out}: {err.strerror or err}') from err
+        with new_output(out, args.force) as partial:
+            try:
+                partial.write_text(page, encoding='utf-8')
+            except OSError as err:
+                raise LogError(f'cannot write the report {out}: {err.strerror or err}') \
+                    from err
         where = str(out)
     print(f'wrote {where}: {len(drawn)} decision logs, {len(rows)} alert episodes')
     return 0
