@@ -4,7 +4,7 @@ import argparse
 import json
 import math
 import sys
-from typing import Any
+from typing import Any, List
 
 from fc_monitor.model import CraneModel, FORMULATIONS, load_model
 from fc_monitor.model.checks import load_mass_warning
@@ -31,13 +31,26 @@ def add_configuration_options(parser: argparse.ArgumentParser) -> None:
                         help="wire paid out from boom tip to hook, m (default: the model's)")
 
 
+#: WARN lines about the models loaded, printed once the command has run: a refused
+#: command stays one sentence
+_MODEL_WARNINGS: List[str] = []
+
+
 def model_from(args: argparse.Namespace) -> CraneModel:
     """Load the model named by ``--config`` (or the default); WARN on stderr if implausible."""
     model = load_model(args.config)
     warning = load_mass_warning(model)
     if warning:
-        print(f'WARN: {model.source}: {warning}', file=sys.stderr)
+        _MODEL_WARNINGS.append(f'WARN: {model.source}: {warning}')
     return model
+
+
+def print_model_warnings(show: bool = True) -> None:
+    """Print (``show``) or drop the WARN lines of :func:`model_from`, each once."""
+    if show:
+        for line in dict.fromkeys(_MODEL_WARNINGS):
+            print(line, file=sys.stderr)
+    _MODEL_WARNINGS.clear()
 
 
 def boom_direction(slew_deg: float) -> str:

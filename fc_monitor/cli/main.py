@@ -15,6 +15,7 @@ from fc_monitor import __version__
 from fc_monitor.cli import (assess, bench, demo, hydro, modes, play, recover, replay, report,
                             run, simulate, sweep)
 from fc_monitor.cli import limits, response, verify
+from fc_monitor.cli.common import print_model_warnings
 from fc_monitor.cli.outputs import (EXIT_INTERRUPTED, interruption_note,
                                     raise_keyboard_interrupt_on_sigterm)
 from fc_monitor.errors import FcMonitorError
@@ -51,11 +52,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.command != 'run':               # the node handles its own signals
         raise_keyboard_interrupt_on_sigterm()
     try:
-        return args.run(args) or 0
+        code = args.run(args) or 0
+        print_model_warnings()
+        return code
     except FcMonitorError as err:
+        print_model_warnings(show=False)        # a refusal is one sentence
         print(f'fc-monitor {args.command}: error: {err}', file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt as err:
+        print_model_warnings(show=False)        # the note on the output is the one line
         how = str(err) or 'SIGINT'
         print(f'fc-monitor {args.command}: interrupted ({how}): {interruption_note()}',
               file=sys.stderr)

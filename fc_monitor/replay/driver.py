@@ -369,11 +369,20 @@ def _apply_parameters(monitor: Monitor, data: bytes, notes: List[str]) -> None:
     # (replay --params-file)
     if status.message != 'changed':
         return
-    values = {kv.key: kv.value for kv in status.values}
+    # the record's values are text; a parameters file's are YAML numbers
+    values = {kv.key: _logged_value(kv.value) for kv in status.values}
     try:
         monitor.update_settings(settings_from_parameters(values, monitor.settings))
     except (BagError, TypeError, ValueError) as err:
         notes.append(f'a logged parameter change could not be applied: {err}')
+
+
+def _logged_value(text: str) -> Any:
+    """Return a logged parameter value as the number it was, or the text itself."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:

@@ -66,9 +66,12 @@ def test_a_replay_gives_the_episodes_its_alert_timeline_shows(model):
             if level not in (Level.WARN, Level.ERROR) and before in (Level.WARN, Level.ERROR)]
     assert len(summary.episodes) == len(starts) == 1
     (episode,) = summary.episodes
-    assert (episode.start_ns, episode.end_ns) == (starts[0], ends[0])
+    # the bag ends in WARN (the counter-swing in the wind sea at 25 m of wire): the
+    # episode is still open at its end
+    assert ends == [] and levels[-1][1] == Level.WARN
+    assert (episode.start_ns, episode.end_ns) == (starts[0], None)
     assert episode.peak.level == Level.ERROR
-    assert 'pendulum' in episode.peak.mode and 15.0 < episode.peak.tp_s < 20.0
+    assert 'pendulum' in episode.peak.mode and 25.0 < episode.peak.tp_s < 28.0
     rows = summary_rows([summary.as_dict()])
     back = list(csv.DictReader(io.StringIO(summary_csv(rows))))
     assert back[0]['bag'] == str(BAGS / 'swell_on_pendulum.mcap')

@@ -144,15 +144,19 @@ def test_an_external_scheduler_and_worker_give_the_same_summary(serial, fleet_ba
 
 
 def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
+    # the scenarios' model (their swell is tuned to its 26 s pendulum)
+    consistent = CONFIG.with_name('omae2011_consistent.yaml')
     out = fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', BAGS / 'sensor_dropout.mcap',
-                     '--jobs', '1', '--config', CONFIG, '--summary', tmp_path / 'f.csv')
+                     '--jobs', '1', '--config', consistent, '--summary', tmp_path / 'f.csv')
     assert out.returncode == 0, out.stderr
     assert '1 alert episodes in 1 bags:' in out.stdout
-    assert 'ERROR  load pendulum, longitudinal  Hs 2.002 m, Tp 18.57 s' in out.stdout
+    # the bag ends in WARN (the counter-swing in the wind sea at 25 m of wire): open
+    assert ('to the end  ERROR  load pendulum, longitudinal  Hs 2.002 m, Tp 26.6 s; '
+            'slew 90.01 deg, wire 12.837 m') in out.stdout
     assert len((tmp_path / 'f.csv').read_text().splitlines()) == 2
     # one recording (no --jobs): its episodes, in --json too
-    doc = json.loads(fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', '--config', CONFIG,
-                                '--json').stdout)
+    doc = json.loads(fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', '--config',
+                                consistent, '--json').stdout)
     assert doc['summary'] == doc['episodes'] and len(doc['summary']) == 1
 
 
