@@ -163,12 +163,30 @@ def load_model(path: Union[str, Path, None] = None) -> CraneModel:
     except OSError as err:
         raise ModelFileError(f'{path}: cannot read the model file ({err.strerror})') from err
     try:
-        data = yaml.safe_load(text)
+        data = _safe_yaml(text)
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
         raise ModelFileError(f'{path}: not valid YAML{where}') from err
     return model_from_dict(data, source=str(path))
+
+
+def _safe_yaml(text: str) -> Any:
+    """
+    Parse YAML as ``yaml.safe_load`` does, with libyaml's safe loader where there is one.
+
+    The consistent model's frequency tables make a 250 kB file: PyYAML's pure-Python
+    parser takes about 1.3 s on it, libyaml's about 0.15 s. Both are safe loaders
+    (plain data only, no Python objects).
+    """
+    loader_class = getattr(yaml, 'CSafeLoader', None)
+    if loader_class is None:
+        return yaml.safe_load(text)
+    loader = loader_class(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
 
 
 def model_from_dict(data: Any, source: str = 'model') -> CraneModel:

@@ -1,6 +1,7 @@
 """The model file: the shipped one loads, every bad one is refused with a clear message."""
 
 import math
+from pathlib import Path
 
 from fc_monitor.errors import ModelFileError
 from fc_monitor.model import default_model_path, load_model, model_from_dict
@@ -129,3 +130,12 @@ def test_overrides_are_read(model_dict):
     assert model.buoyancy_override_n == 2.0e5
     np.testing.assert_array_equal(model.centre_of_buoyancy_override_m, [0.0, 0.0, -45.0])
     assert not math.isnan(model.gravity_m_s2)
+
+
+def test_the_fast_yaml_parser_reads_what_safe_load_reads_and_refuses_objects():
+    from fc_monitor.model.modelfile import _safe_yaml
+    for name in ('omae2011_barge.yaml', 'omae2011_consistent.yaml'):
+        text = (Path(__file__).resolve().parents[2] / 'config' / name).read_text()
+        assert _safe_yaml(text) == yaml.safe_load(text)
+    with pytest.raises(yaml.YAMLError):
+        _safe_yaml("!!python/object/apply:os.system ['true']")
