@@ -9,9 +9,11 @@ is :func:`fc_monitor.response.limits.limit_diagram`; the figure uses
 
 import argparse
 import math
+from pathlib import Path
 from typing import Any, Dict
 
 from fc_monitor.cli.common import boom_direction, print_json
+from fc_monitor.cli.outputs import check_new_output, new_output
 from fc_monitor.cli.response import add_common_options, response_model, settings_from
 from fc_monitor.model import Configuration
 from fc_monitor.plots import style
@@ -20,6 +22,9 @@ from fc_monitor.response.limits import (DEFAULT_GAMMA, DEFAULT_HEADINGS_DEG, DEF
                                         limit_diagram, LimitDiagram)
 from fc_monitor.response.predict import RESPONSE_NAMES
 import numpy as np
+
+#: figure formats of --plot (as ``fc-monitor sweep --plot``)
+PLOT_SUFFIXES = ('.png', '.svg')
 
 DESCRIPTION = """\
 Operational limit diagram of one crane configuration: the allowable significant
@@ -43,21 +48,34 @@ def add_parser(sub: Any) -> None:
                         '(default 0 45 90 135 180)')
     p.add_argument('--gamma', type=float, default=DEFAULT_GAMMA, metavar='G',
                    help='JONSWAP peak enhancement of the seas (default 3.3)')
-    p.add_argument('--plot', metavar='FILE.png', required=True,
-                   help='write the diagram (PNG or SVG)')
+    p.add_argument('--plot', type=_plot_file, metavar='FILE.png|.svg', required=True,
+                   help='write the diagram (PNG or SVG); an existing file is kept unless '
+                        '--force is given')
+    p.add_argument('--force', action='store_true',
+                   help='replace the --plot file if it exists')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
 
 
+def _plot_file(text: str) -> str:
+    """Check the suffix of --plot (argparse reports the error in one sentence)."""
+    if Path(text).suffix.lower() not in PLOT_SUFFIXES:
+        raise argparse.ArgumentTypeError(
+            f'{text!r} must end in {" or ".join(PLOT_SUFFIXES)} (the figure format)')
+    return text
+
+
 def run(args: argparse.Namespace) -> int:
     """Compute, plot and print."""
+    check_new_output(args.plot, args.force, '--plot')     # refused before the work
     settings = settings_from(args)
     headings = DEFAULT_HEADINGS_DEG if args.heading is None else tuple(
         check_heading(h, '--heading') for h in args.heading)
     model = response_model(args)
     diagram = limit_diagram(model, Configuration(args.slew, args.wire_length), headings,
                             DEFAULT_TP_S, args.gamma, settings)
-    style.save(figure(diagram, model.name), args.plot)
+    with new_output(args.plot, args.force, '--plot') as partial:
+        style.save(figure(diagram, model.name), partial)
     if args.json:
         print_json(diagram_to_dict(diagram, model.name, args.plot))
     else:

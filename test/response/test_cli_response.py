@@ -126,6 +126,30 @@ def test_limits_writes_the_diagram_and_its_json(fc_monitor, consistent_model, tm
         assert image.format == 'PNG' and image.size == (1000, 620)
 
 
+@pytest.mark.timeout(180)
+def test_limits_plot_follows_the_output_convention(fc_monitor, refused, consistent_model,
+                                                   tmp_path):
+    # docs/commands.md: never replaced without --force, parents created, no partial left
+    plot = tmp_path / 'new' / 'folder' / 'limits.png'
+    args = ('limits', '--config', CONSISTENT, '--slew', '180', '--heading', '90', '--plot')
+    out = fc_monitor(*args, plot)
+    assert out.returncode == 0, out.stderr
+    assert f'diagram written to {plot}' in out.stdout
+    first = plot.read_bytes()
+    plot.write_bytes(b'not a figure')
+    out = fc_monitor(*args, plot)
+    refused(out, '--plot', str(plot), 'exists already', '--force')
+    assert plot.read_bytes() == b'not a figure'
+    out = fc_monitor(*args, plot, '--force', '--json')
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)['plot'] == str(plot)
+    assert plot.read_bytes() == first
+    assert sorted(p.name for p in plot.parent.iterdir()) == ['limits.png']
+    out = fc_monitor(*args, tmp_path / 'limits.pdf')
+    assert out.returncode == 2 and '.png or .svg' in out.stderr, out.stderr
+    assert not (tmp_path / 'limits.pdf').exists()
+
+
 @pytest.mark.timeout(120)
 def test_assess_shows_the_predicted_utilisation(fc_monitor, consistent_model):
     out = fc_monitor('assess', '--config', CONSISTENT, '--hs', '1', '--tp', '26', '--json')
