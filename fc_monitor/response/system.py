@@ -369,6 +369,14 @@ class Prepared:
     extra_damping : ndarray, shape (N, 12, 12) or None
     wet : bool
         Some configuration's load is in the water (else the drag is zero).
+    strip_map : ndarray, shape (N, 2q, 11)
+        Row 2 s + d: the horizontal displacement (d = x, y) of strip s per unit of each
+        active coordinate (T_L's rows x + z alpha_y and y - z alpha_x). The drag's
+        damping is G^T diag(w b) G, its wave force (w b u) G, the strips' motion X G^T.
+    wave_force : ndarray, shape (N, n, 11), complex
+        F without the drag on the active coordinates.
+    strip_velocity : ndarray, shape (N, n, 2q), complex
+        The undisturbed wave's velocity at the strips, in the order of ``strip_map``.
 
     """
 
@@ -376,6 +384,26 @@ class Prepared:
     base: np.ndarray
     extra_damping: Optional[np.ndarray]
     wet: bool
+    strip_map: Optional[np.ndarray] = None
+    wave_force: Optional[np.ndarray] = None
+    strip_velocity: Optional[np.ndarray] = None
+
+    def __post_init__(self) -> None:
+        if self.strip_map is None:          # built by hand: derive what solve needs
+            g, f, u = _strip_parts(self.asm)
+            object.__setattr__(self, 'strip_map', g)
+            object.__setattr__(self, 'wave_force', f)
+            object.__setattr__(self, 'strip_velocity', u)
+
+    def _weighted(self, drag: np.ndarray) -> np.ndarray:
+        """Strip length times drag per metre, (M, 2q), in the order of ``strip_map``."""
+        lw = self.asm.strips.length_m[:, :, None] * np.asarray(drag, dtype=float)
+        return lw.reshape(lw.shape[0], -1)
+
+    def drag_damping(self, drag: np.ndarray) -> np.ndarray:
+        """B_v on the active coordinates, (M, 11, 11), from per-metre drag (M, q, 2)."""
+        g = self.strip_map
+        return np.swapaxes(g * self._weighted(drag)[:, :, None], 1, 2) @ g
 
     def solve(self, drag: np.ndarray, damping_in_base: bool = False) -> tuple:
         """
@@ -385,18 +413,16 @@ class Prepared:
         ``damping_in_base``: the drag's damping is in :attr:`base` already (a held drag
         passed to :func:`prepare` as extra damping); only its excitation is added.
         """
-        asm = self.asm
-        t_l = asm.load_transform[:, :, ACTIVE_DOFS]
-        t_lt = np.swapaxes(t_l, 1, 2)
-        b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
-        force = asm.wave_force[:, :, ACTIVE_DOFS] + \
-            waves.strip_drag_excitation(asm.strips, drag) @ t_l
+        g = self.strip_map
+        dw = self._weighted(drag)                                        # (M, 2q)
+        b11 = np.swapaxes(g * dw[:, :, None], 1, 2) @ g
+        force = self.wave_force + (self.strip_velocity * dw[:, None, :]) @ g
         if damping_in_base:
             z = self.base
         else:       # -i omega B_v: only the imaginary part changes (real arithmetic)
             z = np.broadcast_to(self.base, np.broadcast_shapes(
                 self.base.shape, (b11.shape[0],) + self.base.shape[1:])).copy()
-            z.imag -= asm.omega_rad_s[None, :, None, None] * b11[:, None]
+            z.imag -= self.asm.omega_rad_s[None, :, None, None] * b11[:, None]
         x = np.linalg.solve(z, force[..., None])[..., 0]
         return x, b11, force
 
@@ -406,11 +432,13 @@ class Prepared:
 
         ``x`` (M, n, 11); ``weights`` (n,) or (M, n), S d omega in m^2.
         """
-        asm = self.asm
-        q_load = x @ np.swapaxes(asm.load_transform[:, :, ACTIVE_DOFS], 1, 2)
-        rel = asm.strips.velocity - waves.strip_body_velocity(asm.strips, q_load,
-                                                              asm.omega_rad_s)
-        return np.sqrt((np.abs(rel) ** 2 * _spread(weights)).sum(axis=1))
+        body = (x @ np.swapaxes(self.strip_map, 1, 2)) * \
+            (-1j * self.asm.omega_rad_s)[None, :, None]                  # (M, n, 2q)
+        rel = self.strip_velocity - body
+        w = np.asarray(weights)
+        w = w[None, :, None] if w.ndim == 1 else w[:, :, None]
+        power = ((rel.real ** 2 + rel.imag ** 2) * w).sum(axis=1)        # (M, 2q)
+        return np.sqrt(power).reshape(power.shape[0], -1, 2)
 
     def wave_sigma(self, weights: np.ndarray) -> np.ndarray:
         """Std of the undisturbed wave velocity at each strip, m/s: the iteration's start."""
@@ -420,17 +448,30 @@ class Prepared:
                  change=0.0) -> 'Solution':
         """Wrap one solve (:meth:`solve`'s output) as a :class:`Solution`."""
         asm = self.asm
-        damping = asm.radiation_damping[None, :, _ROWS, ACTIVE_DOFS] + b11[:, None]
+        damping = _active(asm.radiation_damping)[None] + b11[:, None]
         if self.extra_damping is not None:
-            damping = damping + self.extra_damping[:, None, _ROWS, ACTIVE_DOFS]
+            damping = damping + _active(self.extra_damping)[:, None]
         x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
         x12[:, :, ACTIVE_DOFS] = x
-        return Solution(omega_rad_s=asm.omega_rad_s, mass=asm.own_mass[:, _ROWS, ACTIVE_DOFS],
-                        added_mass=asm.added_mass[:, :, _ROWS, ACTIVE_DOFS],
-                        damping=damping, stiffness=asm.stiffness[:, _ROWS, ACTIVE_DOFS],
+        return Solution(omega_rad_s=asm.omega_rad_s, mass=_active(asm.own_mass),
+                        added_mass=_active(asm.added_mass_load)[:, None]
+                        + _active(asm.added_mass_barge)[None],
+                        damping=damping, stiffness=_active(asm.stiffness),
                         force=force, dof_rao=x12, drag_per_metre=drag, sigma_u=sigma,
                         drag_iterations=iterations, drag_converged=converged,
                         drag_change=change)
+
+
+def _strip_parts(asm: Assembly) -> tuple:
+    """Return the strips' map G (N, 2q, 11), F (N, n, 11) and the wave at the strips (N, n, 2q)."""
+    t_a = asm.load_transform[:, :, ACTIVE_DOFS]                           # (N, 6, 11)
+    z = asm.strips.z_m[:, :, None]                                        # (N, q, 1)
+    gx = t_a[:, None, 0, :] + z * t_a[:, None, 4, :]
+    gy = t_a[:, None, 1, :] - z * t_a[:, None, 3, :]
+    g = np.stack((gx, gy), axis=2).reshape(len(t_a), -1, 11)
+    vel = asm.strips.velocity
+    return (g, np.ascontiguousarray(asm.wave_force[:, :, ACTIVE_DOFS]),
+            vel.reshape(vel.shape[:2] + (-1,)))
 
 
 def _spread(weights: np.ndarray) -> np.ndarray:
@@ -441,7 +482,7 @@ def _spread(weights: np.ndarray) -> np.ndarray:
 
 def _active(x: np.ndarray) -> np.ndarray:
     """Return the 11 active rows and columns of (..., 12, 12) matrices."""
-    return x.take(ACTIVE_DOFS, axis=-2).take(ACTIVE_DOFS, axis=-1)
+    return x[..., _ROWS, ACTIVE_DOFS]
 
 
 def prepare(asm: Assembly, extra_damping: Optional[np.ndarray] = None) -> Prepared:

@@ -1,0 +1,89 @@
+"""
+The faster paths of the response equal the direct formulas they replaced (round-off only).
+
+Each check computes the old way with the public building blocks of
+:mod:`fc_monitor.response.waves` (the 6x6 strip matrices about CG^L mapped with T_L)
+and compares at 1e-12 of the largest entry.
+"""
+
+from fc_monitor.assessment.spectrum import jonswap
+from fc_monitor.model import geometry, solve_batch
+from fc_monitor.model.matrices import ACTIVE_DOFS
+from fc_monitor.response import system, waves
+import numpy as np
+import pytest
+
+RTOL = 1e-12
+
+
+def close(new, old):
+    """Assert ``new`` equals ``old`` to RTOL of the largest magnitude of ``old``."""
+    new, old = np.asarray(new), np.asarray(old)
+    assert new.shape == old.shape
+    scale = np.abs(old).max()
+    assert scale > 0.0
+    assert np.abs(new - old).max() <= RTOL * scale, np.abs(new - old).max() / scale
+
+
+def old_solve(asm, prep, drag):
+    """The solve before the strip map: 6x6 strip matrices mapped by T_L, per call."""
+    t_l = asm.load_transform[:, :, ACTIVE_DOFS]
+    t_lt = np.swapaxes(t_l, 1, 2)
+    b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
+    force = asm.wave_force[:, :, ACTIVE_DOFS] + \
+        waves.strip_drag_excitation(asm.strips, drag) @ t_l
+    z = prep.base - 1j * asm.omega_rad_s[None, :, None, None] * b11[:, None]
+    return np.linalg.solve(z, force[..., None])[..., 0], b11, force
+
+
+def old_sigma(asm, x, weights):
+    """Std of the strips' relative velocity the way it was computed before."""
+    q_load = x @ np.swapaxes(asm.load_transform[:, :, ACTIVE_DOFS], 1, 2)
+    rel = asm.strips.velocity - waves.strip_body_velocity(asm.strips, q_load,
+                                                          asm.omega_rad_s)
+    w = np.asarray(weights)
+    w = w[None, :, None, None] if w.ndim == 1 else w[:, :, None, None]
+    return np.sqrt((np.abs(rel) ** 2 * w).sum(axis=1))
+
+
+@pytest.fixture(scope='module')
+def systems(synthetic_model):
+    """Three configurations of the synthetic model (wire 8 to 20 m) in a quartering sea."""
+    model = synthetic_model
+    geo = geometry(model, np.array([0.0, 75.0, 200.0]), np.array([8.0, 12.837, 20.0]))
+    modes = solve_batch(model, geo)
+    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    asm = system.assemble(model, geo, omega, 30.0)
+    return model, asm, system.spectrum_weights(omega, jonswap(2.0, 9.0))
+
+
+def test_solve_with_the_strip_map_equals_the_6x6_strip_matrices(systems):
+    _, asm, weights = systems
+    prep = system.prepare(asm)
+    rng = np.random.default_rng(3)
+    drag = rng.uniform(100.0, 5000.0, asm.strips.length_m.shape + (2,))
+    for new, old in zip(prep.solve(drag), old_solve(asm, prep, drag)):
+        close(new, old)
+    close(prep.drag_damping(drag), old_solve(asm, prep, drag)[1])
+
+
+def test_sigma_with_the_strip_map_equals_the_strip_kinematics(systems):
+    _, asm, weights = systems
+    prep = system.prepare(asm)
+    drag = np.full(asm.strips.length_m.shape + (2,), 800.0)
+    x = prep.solve(drag)[0]
+    close(prep.sigma(x, weights), old_sigma(asm, x, weights))
+    many = np.stack((weights, 0.5 * weights, 3.0 * weights))
+    close(prep.sigma(x, many), old_sigma(asm, x, many))
+
+
+def test_one_configuration_broadcast_to_many_seas(systems):
+    # allowable_batch: one configuration (N = 1), M drag states
+    model, asm, weights = systems
+    geo = geometry(model, 75.0, 12.837)
+    one = system.assemble(model, geo, asm.omega_rad_s, 30.0)
+    prep = system.prepare(one)
+    drag = np.random.default_rng(5).uniform(100.0, 5000.0, (4,) + one.strips.length_m.shape[1:]
+                                            + (2,))
+    for new, old in zip(prep.solve(drag), old_solve(one, prep, drag)):
+        close(new, old)
