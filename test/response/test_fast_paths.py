@@ -26,7 +26,7 @@ def close(new, old):
 
 
 def old_solve(asm, prep, drag):
-    """The solve before the strip map: 6x6 strip matrices mapped by T_L, per call."""
+    """Solve as before the strip map: 6x6 strip matrices mapped by T_L, per call."""
     t_l = asm.load_transform[:, :, ACTIVE_DOFS]
     t_lt = np.swapaxes(t_l, 1, 2)
     b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
