@@ -422,10 +422,17 @@ def allowable_batch(prep: system.Prepared, operators: np.ndarray, direct: np.nda
     limited = np.isfinite(limits)
     u = np.zeros(m)
     gov = np.zeros(m, dtype=int)
+    low_rank = None
     for iterations in range(1, settings.max_drag_iterations + 1):
         weights = weights_unit * (f ** 2)[:, None]
         b = system.drag_coefficients(prep.asm, sigma) if drag_on else zero
-        x, _, _ = prep.solve(b)
+        if not drag_on:
+            x, _, _ = prep.solve(b)
+        elif low_rank is None:      # the first, full solve; then rank-4 updates of it
+            low_rank = prep.factor(b)
+            x = low_rank.first[0]
+        else:
+            x = low_rank.solve(b)[0]
         x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
         x12[:, :, ACTIVE_DOFS] = x
         rao = np.einsum('nrj,mnj->mnr', operators[0], x12) + direct[0][None]

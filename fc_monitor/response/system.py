@@ -336,8 +336,13 @@ def solve_system(asm: Assembly, weights: np.ndarray, extra_damping: Optional[np.
         sigma = sigma0 if sigma0 is not None else prep.wave_sigma(weights)
         b = drag_coefficients(asm, sigma)
         converged = False
+        low_rank = None
         for iterations in range(1, max_iterations + 1):
-            x, b11, force = prep.solve(b)
+            if low_rank is None:      # the first, full solve; then rank-4 updates of it
+                low_rank = prep.factor(b)
+                x, b11, force = low_rank.first
+            else:
+                x, b11, force = low_rank.solve(b)
             target = prep.sigma(x, weights)
             scale = np.maximum(target.max(axis=(-2, -1), keepdims=True), 1e-300)
             change = float((np.abs(target - sigma) / scale).max()) if prep.wet else 0.0
@@ -348,7 +353,7 @@ def solve_system(asm: Assembly, weights: np.ndarray, extra_damping: Optional[np.
             sigma = sigma + relaxation * (target - sigma)
             b = drag_coefficients(asm, sigma)
         if not converged:
-            x, b11, force = prep.solve(b)
+            x, b11, force = low_rank.solve(b)
     else:
         b = np.asarray(drag, dtype=float)
         sigma = np.zeros_like(b)
@@ -377,6 +382,11 @@ class Prepared:
         F without the drag on the active coordinates.
     strip_velocity : ndarray, shape (N, n, 2q), complex
         The undisturbed wave's velocity at the strips, in the order of ``strip_map``.
+    load_rows : ndarray, shape (N, 4, 11)
+        H: the rows of T_L for x, alpha_y, y, alpha_x of the load (the drag acts on
+        these four only): ``strip_map`` = P H.
+    strip_rows : ndarray, shape (N, 2q, 4)
+        P: [1, z, 0, 0] for a strip's x, [0, 0, 1, -z] for its y.
 
     """
 
@@ -387,13 +397,24 @@ class Prepared:
     strip_map: Optional[np.ndarray] = None
     wave_force: Optional[np.ndarray] = None
     strip_velocity: Optional[np.ndarray] = None
+    load_rows: Optional[np.ndarray] = None
+    strip_rows: Optional[np.ndarray] = None
 
     def __post_init__(self) -> None:
         if self.strip_map is None:          # built by hand: derive what solve needs
-            g, f, u = _strip_parts(self.asm)
-            object.__setattr__(self, 'strip_map', g)
-            object.__setattr__(self, 'wave_force', f)
-            object.__setattr__(self, 'strip_velocity', u)
+            parts = _strip_parts(self.asm)
+            for name, value in zip(('strip_map', 'wave_force', 'strip_velocity',
+                                    'load_rows', 'strip_rows'), parts):
+                object.__setattr__(self, name, value)
+
+    def factor(self, drag: np.ndarray) -> 'LowRank':
+        """
+        Solve once with ``drag`` (M, q, 2) and keep what re-solves with another drag cheaply.
+
+        The drag changes the system only through the load's four coordinates H (rank
+        4): :class:`LowRank` re-solves by the Woodbury identity on this solution.
+        """
+        return LowRank(self, drag)
 
     def _weighted(self, drag: np.ndarray) -> np.ndarray:
         """Strip length times drag per metre, (M, 2q), in the order of ``strip_map``."""
@@ -405,13 +426,16 @@ class Prepared:
         g = self.strip_map
         return np.swapaxes(g * self._weighted(drag)[:, :, None], 1, 2) @ g
 
-    def solve(self, drag: np.ndarray, damping_in_base: bool = False) -> tuple:
+    def solve(self, drag: np.ndarray, damping_in_base: bool = False,
+              rhs: Optional[np.ndarray] = None) -> tuple:
         """
         Solve with per-metre drag coefficients ``drag`` (M, q, 2), M = N or broadcast to it.
 
         Returns X (M, n, 11), B_v (M, 11, 11) and F (M, n, 11) on the active coordinates.
         ``damping_in_base``: the drag's damping is in :attr:`base` already (a held drag
         passed to :func:`prepare` as extra damping); only its excitation is added.
+        ``rhs`` (N, k, 11): k more right-hand sides, the same at every frequency; X is
+        then (M, n, 11, 1 + k), the force's solution first.
         """
         g = self.strip_map
         dw = self._weighted(drag)                                        # (M, 2q)
@@ -423,8 +447,11 @@ class Prepared:
             z = np.broadcast_to(self.base, np.broadcast_shapes(
                 self.base.shape, (b11.shape[0],) + self.base.shape[1:])).copy()
             z.imag -= self.asm.omega_rad_s[None, :, None, None] * b11[:, None]
-        x = np.linalg.solve(z, force[..., None])[..., 0]
-        return x, b11, force
+        if rhs is None:
+            return np.linalg.solve(z, force[..., None])[..., 0], b11, force
+        columns = np.concatenate((force[..., None], np.broadcast_to(
+            np.swapaxes(rhs, 1, 2)[:, None], force.shape[:2] + rhs.shape[-1:-3:-1])), axis=-1)
+        return np.linalg.solve(z, columns), b11, force
 
     def sigma(self, x: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """
@@ -463,15 +490,81 @@ class Prepared:
 
 
 def _strip_parts(asm: Assembly) -> tuple:
-    """Return the strips' map G (N, 2q, 11), F (N, n, 11) and the wave at the strips (N, n, 2q)."""
+    """
+    Return the strips' G (N, 2q, 11), F (N, n, 11), wave (N, n, 2q), H (N, 4, 11), P (N, 2q, 4).
+
+    G = P H: ``Prepared``'s attributes ``strip_map``, ``wave_force``,
+    ``strip_velocity``, ``load_rows``, ``strip_rows``.
+    """
     t_a = asm.load_transform[:, :, ACTIVE_DOFS]                           # (N, 6, 11)
     z = asm.strips.z_m[:, :, None]                                        # (N, q, 1)
     gx = t_a[:, None, 0, :] + z * t_a[:, None, 4, :]
     gy = t_a[:, None, 1, :] - z * t_a[:, None, 3, :]
     g = np.stack((gx, gy), axis=2).reshape(len(t_a), -1, 11)
     vel = asm.strips.velocity
+    h = t_a[:, [0, 4, 1, 3], :]
+    n_cfg, q = asm.strips.z_m.shape
+    p = np.zeros((n_cfg, q, 2, 4))
+    p[:, :, 0, 0] = 1.0
+    p[:, :, 0, 1] = asm.strips.z_m
+    p[:, :, 1, 2] = 1.0
+    p[:, :, 1, 3] = -asm.strips.z_m
     return (g, np.ascontiguousarray(asm.wave_force[:, :, ACTIVE_DOFS]),
-            vel.reshape(vel.shape[:2] + (-1,)))
+            vel.reshape(vel.shape[:2] + (-1,)), h, p.reshape(n_cfg, 2 * q, 4))
+
+
+class LowRank:
+    """
+    Re-solve a prepared system for a new drag by a rank-4 update of one full solve.
+
+    With D = P^T diag(w b) P (4x4) the drag's damping is H^T D H and its wave force
+    H^T f, f = P^T diag(w b) u. Against the reference solve (drag b_1: Z_1 X_1 = F_1,
+    Z_1 W = H^T), a drag b gives Z = Z_1 + H^T C H, C = -i omega (D - D_1), and
+    F = F_1 + H^T (f - f_1), so (Woodbury) with r = X_1 + W (f - f_1)::
+
+        X = r - W C (I + H W C)^-1 H r
+
+    a 4x4 solve per frequency instead of an 11x11 one. The reference is the drag
+    iteration's first, well damped, step; the result equals the direct solve to
+    round-off (test/response/test_fast_paths.py).
+    """
+
+    def __init__(self, prep: Prepared, drag: np.ndarray) -> None:
+        self.prep = prep
+        d1, f1 = self._drag_parts(drag)
+        x1, b11, force = prep.solve(drag, rhs=prep.load_rows)
+        self.first = (x1[..., 0], b11, force)
+        self.d1, self.f1 = d1, f1
+        self.x1 = self.first[0]                                          # (M, n, 11)
+        self.w = np.ascontiguousarray(x1[..., 1:])                       # (M, n, 11, 4)
+        self.hw = prep.load_rows[:, None] @ self.w                       # (M, n, 4, 4)
+
+    def _drag_parts(self, drag: np.ndarray) -> tuple:
+        prep = self.prep
+        dw = prep._weighted(drag)                                        # (M, 2q)
+        p = prep.strip_rows
+        d = np.swapaxes(p * dw[:, :, None], 1, 2) @ p                    # (M, 4, 4)
+        f = (prep.strip_velocity * dw[:, None, :]) @ p                   # (M, n, 4)
+        return d, f
+
+    def solve(self, drag: np.ndarray) -> tuple:
+        """Return X (M, n, 11), B_v (M, 11, 11) and F (M, n, 11) as :meth:`Prepared.solve`."""
+        prep = self.prep
+        d, f = self._drag_parts(drag)
+        h = prep.load_rows                                               # (N, 4, 11)
+        dd = np.broadcast_to(d - self.d1, (self.x1.shape[0], 4, 4))
+        m, n = self.x1.shape[:2]
+        r = self.x1 + (self.w @ (f - self.f1)[..., None])[..., 0]        # (M, n, 11)
+        iw = (-1j * prep.asm.omega_rad_s)[None, :, None]                 # C = -i w dD
+        k = iw[..., None] * (self.hw.reshape(m, n * 4, 4) @ dd).reshape(m, n, 4, 4)
+        k[..., np.arange(4), np.arange(4)] += 1.0
+        hr = r @ np.swapaxes(h, 1, 2)                                    # (M, n, 4)
+        s = np.linalg.solve(k, hr[..., None])[..., 0]
+        cs = iw * (s @ np.swapaxes(dd, 1, 2))                            # C s
+        x = r - (self.w @ cs[..., None])[..., 0]
+        b11 = np.swapaxes(h, 1, 2) @ d @ h
+        force = prep.wave_force + f @ h
+        return x, b11, force
 
 
 def _spread(weights: np.ndarray) -> np.ndarray:

@@ -87,3 +87,38 @@ def test_one_configuration_broadcast_to_many_seas(systems):
                                             + (2,))
     for new, old in zip(prep.solve(drag), old_solve(one, prep, drag)):
         close(new, old)
+
+
+@pytest.mark.parametrize('scale', [0.0, 0.1, 0.7, 1.0, 3.0, 10.0])
+def test_low_rank_re_solve_equals_the_full_solve(systems, scale):
+    # the drag iteration re-solves by Woodbury on its first solve (system.LowRank)
+    _, asm, weights = systems
+    prep = system.prepare(asm)
+    first = np.full(asm.strips.length_m.shape + (2,), 900.0)
+    low_rank = prep.factor(first)
+    for new, old in zip(low_rank.first, prep.solve(first)):
+        close(new, old)
+    rng = np.random.default_rng(7)
+    drag = scale * first * rng.uniform(0.5, 1.5, first.shape)
+    if scale == 0.0:
+        drag = np.zeros_like(first)
+    new_x, new_b, new_f = low_rank.solve(drag)
+    old_x, old_b, old_f = prep.solve(drag)
+    close(new_x, old_x)
+    close(new_f, old_f)
+    if scale > 0.0:
+        close(new_b, old_b)
+    else:
+        assert not new_b.any()
+
+
+def test_low_rank_for_many_seas_of_one_configuration(systems):
+    model, asm, _ = systems
+    geo = geometry(model, 120.0, 10.0)
+    prep = system.prepare(system.assemble(model, geo, asm.omega_rad_s, 60.0))
+    rng = np.random.default_rng(11)
+    shape = (5,) + prep.asm.strips.length_m.shape[1:] + (2,)
+    low_rank = prep.factor(rng.uniform(200.0, 2000.0, shape))
+    drag = rng.uniform(50.0, 6000.0, shape)
+    for new, old in zip(low_rank.solve(drag), prep.solve(drag)):
+        close(new, old)
