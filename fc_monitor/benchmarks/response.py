@@ -5,6 +5,8 @@ Benchmarks of the frequency-domain response (issue 11), as ratios to baselines i
   drag iterated, responses and statistics: :func:`fc_monitor.response.predict.solve_core`)
   against as many bare ``numpy.linalg.solve`` calls on the same (n, 11, 11) system as
   the response makes (one per drag iteration);
+- worst heading: :func:`fc_monitor.response.predict` without a heading (24 headings,
+  each with its drag iterated, then the allowable Hs), in seconds;
 - advice: :func:`fc_monitor.response.advice.advise_limits` (72 slew sectors, every
   wire length, 24 headings through the current configuration), in seconds.
 """
@@ -67,6 +69,11 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
         base.append((t2 - t1) / calls)
         ratios.append((t1 - t0) / (t2 - t1))
 
+    worst_s = []
+    for _ in range(3 if quick else 7):
+        t0 = time.perf_counter()
+        predict(model, Configuration(SLEW_DEG), sea, None, settings)
+        worst_s.append(time.perf_counter() - t0)
     pred = predict(model, Configuration(SLEW_DEG), sea, HEADING_DEG, settings)
     advice_s = []
     for _ in range(3 if quick else 7):
@@ -81,6 +88,9 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
             'bare_solves_median_s': statistics.median(base),
             'ratio_to_bare_solves': statistics.median(ratios), 'goal_ratio': 2.0,
             'repeats': repeats, 'calls_per_repeat': calls,
+        },
+        'worst_heading': {
+            'headings': 24, 'median_s': statistics.median(worst_s), 'repeats': len(worst_s),
         },
         'advice': {
             'configurations': int(len(advice.sector_slew_deg) + len(advice.wire_lengths_m)
@@ -104,6 +114,8 @@ def format_report(f: Dict[str, Any]) -> str:
         f'{r["bare_solves_median_s"] * 1e3:8.2f} ms',
         f'  ratio {r["ratio_to_bare_solves"]:.2f} (goal <= {r["goal_ratio"]:g}: '
         f'{verdict[r["ratio_to_bare_solves"] <= r["goal_ratio"]]} it)',
+        f'worst heading (24 headings, each iterated, and the allowable Hs): '
+        f'{f["worst_heading"]["median_s"]:.3f} s',
         f'advice on limits ({a["configurations"]} configurations and headings): '
         f'{a["median_s"]:.3f} s (goal <= {a["goal_s"]:g} s: '
         f'{verdict[a["median_s"] <= a["goal_s"]]} it)',
