@@ -440,7 +440,10 @@ class Prepared:
         g = self.strip_map
         dw = self._weighted(drag)                                        # (M, 2q)
         b11 = np.swapaxes(g * dw[:, :, None], 1, 2) @ g
-        force = self.wave_force + (self.strip_velocity * dw[:, None, :]) @ g
+        # einsum, not matmul: a stacked complex-by-real matmul goes to threaded BLAS,
+        # seconds instead of milliseconds for a line of the advice on a busy machine
+        force = self.wave_force + np.einsum('cnk,ckj->cnj',
+                                            self.strip_velocity * dw[:, None, :], g)
         if damping_in_base:
             z = self.base
         else:       # -i omega B_v: only the imaginary part changes (real arithmetic)
