@@ -36,6 +36,10 @@ import numpy as np
 
 #: Points of the advice's common frequency grid (geometric over the grid's range).
 ADVICE_POINTS = 300
+#: Configurations solved together in one batch of a line: bounds the memory (a batch
+#: holds about 1.2 MB per configuration at 300 frequencies) and keeps it in cache; the
+#: results do not depend on it.
+ADVICE_CHUNK = 16
 #: Slew sectors every 5 deg, headings every 15 deg.
 SECTOR_STEP_DEG = 5.0
 HEADING_STEP_DEG = 15.0
@@ -186,7 +190,18 @@ def _utilisation(model, slews, lengths, heading, omega, weights, drag_depth, dra
     index = index[stable]
     if index.size == 0:
         return out
-    geo = geometry(model, slews[index], lengths[index])
+    for start in range(0, index.size, ADVICE_CHUNK):
+        part = index[start:start + ADVICE_CHUNK]
+        out[part] = _chunk_utilisation(model, slews[part], lengths[part], heading, omega,
+                                       weights, drag_depth, drag_value, settings,
+                                       require_barge_excitation)
+    return out
+
+
+def _chunk_utilisation(model, slews, lengths, heading, omega, weights, drag_depth, drag_value,
+                       settings, require_barge_excitation) -> np.ndarray:
+    """Largest utilisation of accepted configurations, solved together: (N,)."""
+    geo = geometry(model, slews, lengths)
     asm = system.assemble(model, geo, omega, heading, settings.formulation,
                           require_barge_excitation)
     depth = -asm.strips.z_m - (-geo.immersion_m[:, None] + model.load_length_m / 2.0)
@@ -210,8 +225,7 @@ def _utilisation(model, slews, lengths, heading, omega, weights, drag_depth, dra
     static = -(geo.G_L[:, 2] + geo.F_LB0[:, 2])
     limits = limit_values(settings, static)
     util = np.where(np.isfinite(limits), mpm / np.where(np.isfinite(limits), limits, 1.0), 0.0)
-    out[index] = util.max(axis=1)
-    return out
+    return util.max(axis=1)
 
 
 def _stable(model, geo, formulation) -> np.ndarray:

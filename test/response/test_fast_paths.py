@@ -122,3 +122,21 @@ def test_low_rank_for_many_seas_of_one_configuration(systems):
     drag = rng.uniform(50.0, 6000.0, shape)
     for new, old in zip(low_rank.solve(drag), prep.solve(drag)):
         close(new, old)
+
+
+def test_advice_in_chunks_equals_one_batch(synthetic_model, monkeypatch):
+    # the lines of the advice are solved in chunks of ADVICE_CHUNK configurations
+    from fc_monitor.model import Configuration
+    from fc_monitor.response import advice, predict
+    sea = jonswap(1.5, 11.0)
+    pred = predict(synthetic_model, Configuration(150.0, 12.837), sea, 30.0, allowable=False)
+    chunked = advice.advise_limits(synthetic_model, pred, sea)
+    assert chunked.sector_slew_deg.size > 4 * advice.ADVICE_CHUNK
+    monkeypatch.setattr(advice, 'ADVICE_CHUNK', 10 ** 6)
+    whole = advice.advise_limits(synthetic_model, pred, sea)
+    for name in ('sector_utilisation', 'wire_utilisation', 'heading_utilisation'):
+        a, b = getattr(chunked, name), getattr(whole, name)
+        assert np.array_equal(np.isnan(a), np.isnan(b))
+        assert np.isfinite(b).sum() > 10
+        close(a[np.isfinite(a)], b[np.isfinite(b)])
+    assert chunked.sentence == whole.sentence
