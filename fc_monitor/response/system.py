@@ -336,8 +336,13 @@ def solve_system(asm: Assembly, weights: np.ndarray, extra_damping: Optional[np.
         sigma = sigma0 if sigma0 is not None else prep.wave_sigma(weights)
         b = drag_coefficients(asm, sigma)
         converged = False
+        low_rank = None
         for iterations in range(1, max_iterations + 1):
-            x, b11, force = prep.solve(b)
+            if low_rank is None:      # the first, full solve; then rank-4 updates of it
+                low_rank = prep.factor(b)
+                x, b11, force = low_rank.first
+            else:
+                x, b11, force = low_rank.solve(b)
             target = prep.sigma(x, weights)
             scale = np.maximum(target.max(axis=(-2, -1), keepdims=True), 1e-300)
             change = float((np.abs(target - sigma) / scale).max()) if prep.wet else 0.0
@@ -348,7 +353,7 @@ def solve_system(asm: Assembly, weights: np.ndarray, extra_damping: Optional[np.
             sigma = sigma + relaxation * (target - sigma)
             b = drag_coefficients(asm, sigma)
         if not converged:
-            x, b11, force = prep.solve(b)
+            x, b11, force = low_rank.solve(b)
     else:
         b = np.asarray(drag, dtype=float)
         sigma = np.zeros_like(b)
@@ -369,6 +374,19 @@ class Prepared:
     extra_damping : ndarray, shape (N, 12, 12) or None
     wet : bool
         Some configuration's load is in the water (else the drag is zero).
+    strip_map : ndarray, shape (N, 2q, 11)
+        Row 2 s + d: the horizontal displacement (d = x, y) of strip s per unit of each
+        active coordinate (T_L's rows x + z alpha_y and y - z alpha_x). The drag's
+        damping is G^T diag(w b) G, its wave force (w b u) G, the strips' motion X G^T.
+    wave_force : ndarray, shape (N, n, 11), complex
+        F without the drag on the active coordinates.
+    strip_velocity : ndarray, shape (N, n, 2q), complex
+        The undisturbed wave's velocity at the strips, in the order of ``strip_map``.
+    load_rows : ndarray, shape (N, 4, 11)
+        H: the rows of T_L for x, alpha_y, y, alpha_x of the load (the drag acts on
+        these four only): ``strip_map`` = P H.
+    strip_rows : ndarray, shape (N, 2q, 4)
+        P: [1, z, 0, 0] for a strip's x, [0, 0, 1, -z] for its y.
 
     """
 
@@ -376,29 +394,67 @@ class Prepared:
     base: np.ndarray
     extra_damping: Optional[np.ndarray]
     wet: bool
+    strip_map: Optional[np.ndarray] = None
+    wave_force: Optional[np.ndarray] = None
+    strip_velocity: Optional[np.ndarray] = None
+    load_rows: Optional[np.ndarray] = None
+    strip_rows: Optional[np.ndarray] = None
 
-    def solve(self, drag: np.ndarray, damping_in_base: bool = False) -> tuple:
+    def __post_init__(self) -> None:
+        if self.strip_map is None:          # built by hand: derive what solve needs
+            parts = _strip_parts(self.asm)
+            for name, value in zip(('strip_map', 'wave_force', 'strip_velocity',
+                                    'load_rows', 'strip_rows'), parts):
+                object.__setattr__(self, name, value)
+
+    def factor(self, drag: np.ndarray) -> 'LowRank':
+        """
+        Solve once with ``drag`` (M, q, 2) and keep what re-solves with another drag cheaply.
+
+        The drag changes the system only through the load's four coordinates H (rank
+        4): :class:`LowRank` re-solves by the Woodbury identity on this solution.
+        """
+        return LowRank(self, drag)
+
+    def _weighted(self, drag: np.ndarray) -> np.ndarray:
+        """Strip length times drag per metre, (M, 2q), in the order of ``strip_map``."""
+        lw = self.asm.strips.length_m[:, :, None] * np.asarray(drag, dtype=float)
+        return lw.reshape(lw.shape[0], -1)
+
+    def drag_damping(self, drag: np.ndarray) -> np.ndarray:
+        """B_v on the active coordinates, (M, 11, 11), from per-metre drag (M, q, 2)."""
+        g = self.strip_map
+        return np.swapaxes(g * self._weighted(drag)[:, :, None], 1, 2) @ g
+
+    def solve(self, drag: np.ndarray, damping_in_base: bool = False,
+              rhs: Optional[np.ndarray] = None) -> tuple:
         """
         Solve with per-metre drag coefficients ``drag`` (M, q, 2), M = N or broadcast to it.
 
         Returns X (M, n, 11), B_v (M, 11, 11) and F (M, n, 11) on the active coordinates.
         ``damping_in_base``: the drag's damping is in :attr:`base` already (a held drag
         passed to :func:`prepare` as extra damping); only its excitation is added.
+        ``rhs`` (N, k, 11): k more right-hand sides, the same at every frequency; X is
+        then (M, n, 11, 1 + k), the force's solution first.
         """
-        asm = self.asm
-        t_l = asm.load_transform[:, :, ACTIVE_DOFS]
-        t_lt = np.swapaxes(t_l, 1, 2)
-        b11 = t_lt @ waves.strip_drag_matrices(asm.strips, drag) @ t_l
-        force = asm.wave_force[:, :, ACTIVE_DOFS] + \
-            waves.strip_drag_excitation(asm.strips, drag) @ t_l
+        g = self.strip_map
+        dw = self._weighted(drag)                                        # (M, 2q)
+        b11 = np.swapaxes(g * dw[:, :, None], 1, 2) @ g
+        # einsum, not matmul: a stacked complex-by-real matmul goes to threaded BLAS,
+        # seconds instead of milliseconds for a line of the advice on a busy machine
+        force = self.wave_force + np.einsum('cnk,ckj->cnj',
+                                            self.strip_velocity * dw[:, None, :], g)
         if damping_in_base:
             z = self.base
         else:       # -i omega B_v: only the imaginary part changes (real arithmetic)
             z = np.broadcast_to(self.base, np.broadcast_shapes(
                 self.base.shape, (b11.shape[0],) + self.base.shape[1:])).copy()
-            z.imag -= asm.omega_rad_s[None, :, None, None] * b11[:, None]
-        x = np.linalg.solve(z, force[..., None])[..., 0]
-        return x, b11, force
+            z.imag -= self.asm.omega_rad_s[None, :, None, None] * b11[:, None]
+        if rhs is None:
+            return np.linalg.solve(z, force[..., None])[..., 0], b11, force
+        columns = np.concatenate((force[..., None], np.broadcast_to(
+            np.swapaxes(rhs, 1, 2)[:, None], force.shape[:2] + rhs.shape[-1:-3:-1])), axis=-1)
+        return np.linalg.solve(z, columns), b11, force
 
     def sigma(self, x: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """
@@ -406,11 +462,13 @@ class Prepared:
 
         ``x`` (M, n, 11); ``weights`` (n,) or (M, n), S d omega in m^2.
         """
-        asm = self.asm
-        q_load = x @ np.swapaxes(asm.load_transform[:, :, ACTIVE_DOFS], 1, 2)
-        rel = asm.strips.velocity - waves.strip_body_velocity(asm.strips, q_load,
-                                                              asm.omega_rad_s)
-        return np.sqrt((np.abs(rel) ** 2 * _spread(weights)).sum(axis=1))
+        body = (x @ np.swapaxes(self.strip_map, 1, 2)) * \
+            (-1j * self.asm.omega_rad_s)[None, :, None]                  # (M, n, 2q)
+        rel = self.strip_velocity - body
+        w = np.asarray(weights)
+        w = w[None, :, None] if w.ndim == 1 else w[:, :, None]
+        power = ((rel.real ** 2 + rel.imag ** 2) * w).sum(axis=1)        # (M, 2q)
+        return np.sqrt(power).reshape(power.shape[0], -1, 2)
 
     def wave_sigma(self, weights: np.ndarray) -> np.ndarray:
         """Std of the undisturbed wave velocity at each strip, m/s: the iteration's start."""
@@ -420,17 +478,96 @@ class Prepared:
                  change=0.0) -> 'Solution':
         """Wrap one solve (:meth:`solve`'s output) as a :class:`Solution`."""
         asm = self.asm
-        damping = asm.radiation_damping[None, :, _ROWS, ACTIVE_DOFS] + b11[:, None]
+        damping = _active(asm.radiation_damping)[None] + b11[:, None]
         if self.extra_damping is not None:
-            damping = damping + self.extra_damping[:, None, _ROWS, ACTIVE_DOFS]
+            damping = damping + _active(self.extra_damping)[:, None]
         x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
         x12[:, :, ACTIVE_DOFS] = x
-        return Solution(omega_rad_s=asm.omega_rad_s, mass=asm.own_mass[:, _ROWS, ACTIVE_DOFS],
-                        added_mass=asm.added_mass[:, :, _ROWS, ACTIVE_DOFS],
-                        damping=damping, stiffness=asm.stiffness[:, _ROWS, ACTIVE_DOFS],
+        return Solution(omega_rad_s=asm.omega_rad_s, mass=_active(asm.own_mass),
+                        added_mass=_active(asm.added_mass_load)[:, None]
+                        + _active(asm.added_mass_barge)[None],
+                        damping=damping, stiffness=_active(asm.stiffness),
                         force=force, dof_rao=x12, drag_per_metre=drag, sigma_u=sigma,
                         drag_iterations=iterations, drag_converged=converged,
                         drag_change=change)
+
+
+def _strip_parts(asm: Assembly) -> tuple:
+    """
+    Return the strips' G (N, 2q, 11), F (N, n, 11), wave (N, n, 2q), H (N, 4, 11), P (N, 2q, 4).
+
+    G = P H: ``Prepared``'s attributes ``strip_map``, ``wave_force``,
+    ``strip_velocity``, ``load_rows``, ``strip_rows``.
+    """
+    t_a = asm.load_transform[:, :, ACTIVE_DOFS]                           # (N, 6, 11)
+    z = asm.strips.z_m[:, :, None]                                        # (N, q, 1)
+    gx = t_a[:, None, 0, :] + z * t_a[:, None, 4, :]
+    gy = t_a[:, None, 1, :] - z * t_a[:, None, 3, :]
+    g = np.stack((gx, gy), axis=2).reshape(len(t_a), -1, 11)
+    vel = asm.strips.velocity
+    h = t_a[:, [0, 4, 1, 3], :]
+    n_cfg, q = asm.strips.z_m.shape
+    p = np.zeros((n_cfg, q, 2, 4))
+    p[:, :, 0, 0] = 1.0
+    p[:, :, 0, 1] = asm.strips.z_m
+    p[:, :, 1, 2] = 1.0
+    p[:, :, 1, 3] = -asm.strips.z_m
+    return (g, np.ascontiguousarray(asm.wave_force[:, :, ACTIVE_DOFS]),
+            vel.reshape(vel.shape[:2] + (-1,)), h, p.reshape(n_cfg, 2 * q, 4))
+
+
+class LowRank:
+    """
+    Re-solve a prepared system for a new drag by a rank-4 update of one full solve.
+
+    With D = P^T diag(w b) P (4x4) the drag's damping is H^T D H and its wave force
+    H^T f, f = P^T diag(w b) u. Against the reference solve (drag b_1: Z_1 X_1 = F_1,
+    Z_1 W = H^T), a drag b gives Z = Z_1 + H^T C H, C = -i omega (D - D_1), and
+    F = F_1 + H^T (f - f_1), so (Woodbury) with r = X_1 + W (f - f_1)::
+
+        X = r - W C (I + H W C)^-1 H r
+
+    a 4x4 solve per frequency instead of an 11x11 one. The reference is the drag
+    iteration's first, well damped, step; the result equals the direct solve to
+    round-off (test/response/test_fast_paths.py).
+    """
+
+    def __init__(self, prep: Prepared, drag: np.ndarray) -> None:
+        self.prep = prep
+        d1, f1 = self._drag_parts(drag)
+        x1, b11, force = prep.solve(drag, rhs=prep.load_rows)
+        self.first = (x1[..., 0], b11, force)
+        self.d1, self.f1 = d1, f1
+        self.x1 = self.first[0]                                          # (M, n, 11)
+        self.w = np.ascontiguousarray(x1[..., 1:])                       # (M, n, 11, 4)
+        self.hw = prep.load_rows[:, None] @ self.w                       # (M, n, 4, 4)
+
+    def _drag_parts(self, drag: np.ndarray) -> tuple:
+        prep = self.prep
+        dw = prep._weighted(drag)                                        # (M, 2q)
+        p = prep.strip_rows
+        d = np.swapaxes(p * dw[:, :, None], 1, 2) @ p                    # (M, 4, 4)
+        f = (prep.strip_velocity * dw[:, None, :]) @ p                   # (M, n, 4)
+        return d, f
+
+    def solve(self, drag: np.ndarray) -> tuple:
+        """Return X (M, n, 11), B_v (M, 11, 11) and F (M, n, 11) as :meth:`Prepared.solve`."""
+        prep = self.prep
+        d, f = self._drag_parts(drag)
+        h = prep.load_rows                                               # (N, 4, 11)
+        dd = np.broadcast_to(d - self.d1, (self.x1.shape[0], 4, 4))
+        m, n = self.x1.shape[:2]
+        r = self.x1 + (self.w @ (f - self.f1)[..., None])[..., 0]        # (M, n, 11)
+        iw = (-1j * prep.asm.omega_rad_s)[None, :, None]                 # C = -i w dD
+        k = iw[..., None] * (self.hw.reshape(m, n * 4, 4) @ dd).reshape(m, n, 4, 4)
+        k[..., np.arange(4), np.arange(4)] += 1.0
+        hr = r @ np.swapaxes(h, 1, 2)                                    # (M, n, 4)
+        s = np.linalg.solve(k, hr[..., None])[..., 0]
+        cs = iw * (s @ np.swapaxes(dd, 1, 2))                            # C s
+        x = r - (self.w @ cs[..., None])[..., 0]
+        b11 = np.swapaxes(h, 1, 2) @ d @ h
+        force = prep.wave_force + f @ h
+        return x, b11, force
 
 
 def _spread(weights: np.ndarray) -> np.ndarray:
@@ -441,7 +578,7 @@ def _spread(weights: np.ndarray) -> np.ndarray:
 
 def _active(x: np.ndarray) -> np.ndarray:
     """Return the 11 active rows and columns of (..., 12, 12) matrices."""
-    return x.take(ACTIVE_DOFS, axis=-2).take(ACTIVE_DOFS, axis=-1)
+    return x[..., _ROWS, ACTIVE_DOFS]
 
 
 def prepare(asm: Assembly, extra_damping: Optional[np.ndarray] = None) -> Prepared:
