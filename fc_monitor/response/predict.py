@@ -587,6 +587,20 @@ def format_value(value: float, unit: str) -> str:
     return f'{value:.3g} {unit}'
 
 
+#: The load tilt up to which the linear model's pendulum frequencies hold within 1 %,
+#: deg: the smallest MuJoCo measured (5.4 deg, 25.7 m of wire; docs/verification.md).
+LINEAR_RANGE_LOAD_TILT_DEG = 5.0
+
+
+def beyond_linear_range(pred: ResponsePrediction) -> str:
+    """Return the clause for a predicted load tilt beyond the linear model's range, or ''."""
+    tilt = max(pred.response('load_tilt_x').mpm, pred.response('load_tilt_y').mpm)
+    if not tilt > LINEAR_RANGE_LOAD_TILT_DEG:
+        return ''
+    return (f'the predicted load tilt {tilt:.3g} deg is beyond the linear model\'s range '
+            f'(about {LINEAR_RANGE_LOAD_TILT_DEG:g} deg), so the figures are indicative')
+
+
 def sentence(pred: ResponsePrediction, advice: str = '') -> str:
     """
     Return the operator's sentence: predicted figure, limit, mode, advice, allowable Hs.
@@ -606,6 +620,9 @@ def sentence(pred: ResponsePrediction, advice: str = '') -> str:
                  'with the sea')
     else:
         head += ': driven by the waves, no natural mode resonates'
+    beyond = beyond_linear_range(pred)
+    if beyond:
+        head += f'; {beyond}'
     if advice:
         head += f'; {advice}'
     hs = 'no limit' if not math.isfinite(pred.allowable_hs_m) else \

@@ -162,3 +162,18 @@ def test_assess_shows_the_predicted_utilisation(fc_monitor, consistent_model):
     paper = json.loads(fc_monitor('assess', '--config', PAPER, '--hs', '1', '--tp', '26',
                                   '--json').stdout)
     assert 'response' not in paper          # no excitation data: the resonance metrics only
+
+
+@pytest.mark.timeout(60)
+def test_a_load_tilt_beyond_the_linear_models_range_is_said(fc_monitor):
+    # without drag the pendulum in a 26 s swell tilts 8 deg: past the 5 deg up to which
+    # the MuJoCo free decays keep the linear frequency within 1 % (docs/verification.md)
+    wild = _response(fc_monitor, '--slew', '180', '--heading', '0', '--hs', '1', '--tp', '26',
+                     '--drag-coefficient', '0')
+    tilt = max(r['mpm'] for r in wild['responses'] if r['name'].startswith('load_tilt'))
+    assert tilt > 5.0
+    assert f"the predicted load tilt {tilt:.3g} deg is beyond the linear model's range " \
+           '(about 5 deg)' in wild['message']
+    calm = _response(fc_monitor, '--slew', '180', '--heading', '0', '--hs', '1', '--tp', '10')
+    assert max(r['mpm'] for r in calm['responses'] if r['name'].startswith('load_tilt')) < 5.0
+    assert 'beyond the linear model' not in calm['message']
