@@ -26,7 +26,9 @@ def _string(data: bytes, pos: int, end: int) -> Tuple[str, int]:
     pos += 4
     if length < 1 or pos + length > end or data[pos + length - 1] != 0:
         raise ValueError('string')
-    return data[pos:pos + length - 1].decode('utf-8'), pos + length
+    # a NUL inside ends the text, as it does for rclpy (a C string)
+    text = data[pos:pos + length - 1].split(b'\x00', 1)[0]
+    return text.decode('utf-8'), pos + length
 
 
 def _doubles(data: bytes, pos: int, end: int) -> Tuple[Tuple[float, ...], int]:

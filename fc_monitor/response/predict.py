@@ -597,7 +597,7 @@ def beyond_linear_range(pred: ResponsePrediction) -> str:
     tilt = max(pred.response('load_tilt_x').mpm, pred.response('load_tilt_y').mpm)
     if not tilt > LINEAR_RANGE_LOAD_TILT_DEG:
         return ''
-    return (f'the predicted load tilt {tilt:.3g} deg is beyond the linear model\'s range '
+    return (f"the predicted load tilt {tilt:.3g} deg is beyond the linear model's range "
             f'(about {LINEAR_RANGE_LOAD_TILT_DEG:g} deg), so the figures are indicative')
 
 

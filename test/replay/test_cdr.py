@@ -61,3 +61,12 @@ def test_every_joint_state_of_the_shipped_bags_reads_as_rclpy_reads_it():
             checked += 1
     assert checked > 1000
     assert joint_state_fields(b'\x00\x00' + bytes(40)) is None       # big-endian: rclpy's
+
+
+def test_a_nul_inside_a_name_ends_it_as_rclpy_reads_it():
+    # found by the property test above: rclpy reads a name as a C string
+    data = bytearray(serialize_message(JointState(name=['slew', 'hoist'], position=[1.5, 12.8])))
+    data[bytes(data).find(b'hoist') + 2] = 0
+    back = deserialize_message(bytes(data), JointState)
+    assert list(back.name) == ['slew', 'ho']
+    assert joint_state_fields(bytes(data)) == (list(back.name), tuple(back.position))
