@@ -103,7 +103,8 @@ class MonitorNode(Node):
                          for key, out in OUTPUTS.items()}
         self.transport = Transport(self, self.get_parameter('joint_state_expected_hz').value)
         self._handlers = {'joint_states': self._on_joint_state,
-                          'wave_spectrum': self._on_spectrum}
+                          'wave_spectrum': self._on_spectrum,
+                          'wave_direction': self._on_wave_direction}
         for key, handler in self._handlers.items():
             topic = INPUTS[key]
             self.create_subscription(
@@ -191,6 +192,9 @@ class MonitorNode(Node):
     def _on_spectrum(self, msg: Float64MultiArray, t) -> None:
         self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
                      'wave_spectrum')
+
+    def _on_wave_direction(self, msg, t) -> None:
+        self._handle(self.monitor.on_wave_direction(t[0], msg.data), t, 'wave_direction')
 
     def _on_timer(self) -> None:
         t = self._now()
@@ -300,7 +304,9 @@ class MonitorNode(Node):
             formulation=value('formulation'),
             joint_state_topic=self.resolve_topic_name('crane/joint_states'),
             spectrum_topic=self.resolve_topic_name('wave_spectrum'),
-            thresholds=thresholds)
+            wave_direction_topic=self.resolve_topic_name('wave_direction'),
+            thresholds=thresholds,
+            **{name: float(value(name)) for name in parameters.RESPONSE_PARAMETERS})
 
     def _on_set_parameters(self, changes: List[rclpy.parameter.Parameter]
                            ) -> SetParametersResult:
