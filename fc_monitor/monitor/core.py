@@ -228,6 +228,9 @@ class Monitor:
         self._allowable_key: Optional[tuple] = None
         self._scanned_sea: Optional[int] = None
         self._resonance_alarm: Optional[AlarmState] = None
+        #: advice on limits for a prediction (computed by the adapter, off its executor)
+        self._limit_advice: Tuple[Optional[tuple], str] = (None, '')
+        self._advice_asked: Optional[tuple] = None
 
     # -- inputs ---------------------------------------------------------------------
 
@@ -471,6 +474,43 @@ class Monitor:
                 alert = self.alert(time_s)
         return Update(time_s, modes=modes, decision=decision, alert=alert, response=predicted)
 
+    def _limit_advice_key(self) -> Optional[tuple]:
+        d, pred = self.decision, self.prediction
+        if (not self.response_enabled or d is None or pred is None
+                or d.level not in (Level.WARN, Level.ERROR) or is_clearing(d)):
+            return None
+        return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                pred.heading_deg, d.level)
+
+    def _limit_advice_key_of(self, d: Decision, pred: ResponsePrediction) -> tuple:
+        return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                pred.heading_deg, d.level)
+
+    def advice_request(self) -> Optional[tuple]:
+        """
+        Return (key, prediction, spectrum, settings) when advice on limits is wanted.
+
+        The adapter works it out (:func:`fc_monitor.response.advice.advise_limits`, about
+        0.8 s) where it likes, and hands it back with :meth:`apply_limit_advice`; asked
+        once per key (5 deg sector, metre of wire, sea, heading, level).
+        """
+        key = self._limit_advice_key()
+        if key is None or key == self._advice_asked or key == self._limit_advice[0]:
+            return None
+        self._advice_asked = key
+        return key, self.prediction, self.spectrum, self.settings.response_settings()
+
+    def apply_limit_advice(self, time_s: float, key: tuple, advice: str) -> Update:
+        """Take the advice for ``key``; the alert says it if the key is still current."""
+        self._see_time(time_s)
+        self._limit_advice = (key, advice)
+        if key != self._limit_advice_key():
+            return Update(time_s)
+        self._alert_key = None                 # the sentence changed: publish it
+        return self._assess(time_s)
+
     def heading(self) -> Tuple[Optional[float], str]:
         """Return the heading the prediction uses [deg] (None: worst) and where it is from."""
         if self._heading_msg is not None:
@@ -574,7 +614,9 @@ class Monitor:
                     f'{decision.level.name} held until it has stayed low for '
                     f'{decision.off_delay_s:g} s.{where}')
         if decision.level in (Level.WARN, Level.ERROR):
-            return sentence(pred) + where
+            key, advice = self._limit_advice
+            current = key is not None and key == self._limit_advice_key_of(decision, pred)
+            return sentence(pred, advice if current else '') + where
         hs = '' if not math.isfinite(pred.allowable_hs_m) else \
             f'; allowable Hs {pred.allowable_hs_m:.2f} m'
         return (f'Within limits: {figure} within {pred.duration_s / 3600.0:g} h, '

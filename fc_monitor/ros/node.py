@@ -14,6 +14,8 @@ input (frequencies, then the alert) are published in its callback; the
 serialized and written by a thread of its own (:mod:`fc_monitor.ros.log_writer`).
 """
 
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 import datetime
 import os
 from pathlib import Path
@@ -117,6 +119,12 @@ class MonitorNode(Node):
         self._diagnostics_due = False
         # /diagnostics of a change goes out after the callback that made it
         self._diagnostics_guard = self.create_guard_condition(self._publish_diagnostics_if_due)
+        # advice on limits (about 0.8 s) on a worker thread; its result is applied on
+        # the executor when it arrives, so that joint states keep their latency
+        self._advice_pool = ThreadPoolExecutor(max_workers=1,
+                                               thread_name_prefix='fc_monitor_advice')
+        self._advice_done: deque = deque()
+        self._advice_guard = self.create_guard_condition(self._apply_advice)
         self.log = self._open_log()
         # the timer runs on the steady clock: a ROS clock that steps back (NTP, /clock)
         # does not stop /diagnostics and the staleness check
@@ -220,6 +228,36 @@ class MonitorNode(Node):
             self._diagnostics_soon()
         if update.alert is not None:
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
+        request = self.monitor.advice_request()
+        if request is not None:
+            from fc_monitor.response.advice import advise_limits
+            key, prediction, spectrum, settings = request
+            future = self._advice_pool.submit(advise_limits, self._model, prediction,
+                                              spectrum, settings)
+            future.add_done_callback(lambda f, k=key: self._advice_arrived(k, f))
+
+    def _advice_arrived(self, key, future) -> None:
+        """Run on the worker thread: queue the result for the executor."""
+        self._advice_done.append((key, future))
+        self._advice_guard.trigger()
+
+    def _apply_advice(self) -> None:
+        while self._advice_done:
+            key, future = self._advice_done.popleft()
+            if future.cancelled():
+                continue
+            try:
+                advice = future.result().sentence
+            except Exception as err:  # noqa: B902 - the advice is extra: never stop the node
+                self.get_logger().warning(f'advice on limits failed: {err}')
+                continue
+            t = self._now()
+            self._handle(self.monitor.apply_limit_advice(t[0], key, advice), t, None)
+
+    def destroy_node(self) -> None:
+        """Stop the advice worker (a computation under way is not waited for)."""
+        self._advice_pool.shutdown(wait=False, cancel_futures=True)
+        super().destroy_node()
 
     def _diagnostics_soon(self) -> None:
         """Publish /diagnostics once the current callback has returned."""

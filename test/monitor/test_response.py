@@ -182,3 +182,20 @@ def test_the_live_prediction_reuses_the_drag_state_and_matches_predict(consisten
                                45.0, settings,
                                state, allowable_from=0.35)
     assert small.max_utilisation < 0.35 and math.isnan(small.allowable_hs_m)
+
+
+def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
+    from fc_monitor.response.advice import advise_limits
+    monitor = monitor_of(consistent, wave_heading_deg=0.0)
+    monitor.on_joint_state(0.0, *joints(0.0, 30.0))
+    monitor.on_spectrum(0.5, *spectrum_fields(SWELL))
+    key, pred, sea, settings = monitor.advice_request()
+    assert monitor.advice_request() is None                 # asked once per key
+    advice = advise_limits(consistent, pred, sea, settings).sentence
+    update = monitor.apply_limit_advice(1.0, key, advice)
+    ref = predict(consistent, Configuration(0.0, 30.0), SWELL, 0.0)
+    assert update.alert.message.startswith(ref.message.split('; allowable Hs')[0])
+    assert f'; {advice}; allowable Hs' in update.alert.message
+    # advice of a configuration that has moved on is kept, not said
+    monitor.on_joint_state(2.0, *joints(30.0, 30.0))
+    assert advice not in monitor.alert(2.0).message
