@@ -228,6 +228,7 @@ class Monitor:
         self._allowable_key: Optional[tuple] = None
         self._scanned_sea: Optional[int] = None
         self._resonance_alarm: Optional[AlarmState] = None
+        self._deferred = False            # a joint state's assessment left to settle()
         #: advice on limits for a prediction (computed by the adapter, off its executor)
         self._limit_advice: Tuple[Optional[tuple], str] = (None, '')
         self._advice_asked: Optional[tuple] = None
@@ -235,9 +236,14 @@ class Monitor:
     # -- inputs ---------------------------------------------------------------------
 
     def on_joint_state(self, time_s: float, names: Sequence[str],
-                       positions: Sequence[float], stamp_s: Optional[float] = None) -> Update:
+                       positions: Sequence[float], stamp_s: Optional[float] = None,
+                       defer: bool = False) -> Update:
         """
         Take a joint-state message received at ``time_s`` [s].
+
+        ``defer``: when the modes were recomputed, return them at once and leave the
+        assessment (with the predicted response, ~10 ms) to :meth:`settle`, which the
+        caller calls after publishing the frequencies; the decisions are the same.
 
         ``stamp_s`` is its header stamp [s] (same clock), if known: a message
         stamped more than :data:`FUTURE_STAMP_TOLERANCE_S` after it was received is
@@ -263,7 +269,17 @@ class Monitor:
         stale = self.decision is not None and self.decision.level == Level.STALE
         if modes is None and not stale:
             return Update(time_s)          # nothing moved: the last assessment stands
+        if defer and modes is not None:
+            self._deferred = True
+            return Update(time_s, modes=modes)
         return self._assess(time_s, modes=modes)
+
+    def settle(self, time_s: float) -> Update:
+        """Make the assessment a deferred joint state left (an empty update if none)."""
+        if not self._deferred:
+            return Update(time_s)
+        self._deferred = False
+        return self._assess(time_s)
 
     def on_spectrum(self, time_s: float, dims: Sequence[Tuple[str, int, int]],
                     data: Sequence[float]) -> Update:

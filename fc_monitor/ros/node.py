@@ -194,8 +194,10 @@ class MonitorNode(Node):
     def _on_joint_state(self, msg: JointState, t) -> None:
         stamp = msg.header.stamp
         stamp_s = (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None
-        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position, stamp_s), t,
-                     'joint_states')
+        # the frequencies go out before the assessment and the predicted response
+        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position, stamp_s,
+                                                 defer=True), t, 'joint_states')
+        self._handle(self.monitor.settle(t[0]), t, 'joint_states')
 
     def _on_spectrum(self, msg: Float64MultiArray, t) -> None:
         self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
