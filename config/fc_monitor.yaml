@@ -24,3 +24,10 @@ fc_monitor:
     error_band_energy: 0.25
     band_energy_deadband: 0.02
     off_delay_s: 60.0              # metrics must stay low this long before the level falls
+    # The predicted response (a model file with wave excitation; docs/ros.md):
+    # wave_heading_deg: 0.0        # a fixed wave heading, deg (waves from, relative to the bow,
+                                   # counter-clockwise); unset (NaN): none, the worst heading
+    warn_utilisation: 0.7          # predicted most probable maximum / limit that warns
+    error_utilisation: 1.0         # ... that is an error
+    utilisation_deadband: 0.05     # utilisation must fall this far below a threshold
+    duration_s: 10800.0            # operation duration of the most probable maximum, s (3 h)

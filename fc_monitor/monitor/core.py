@@ -15,12 +15,16 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import (AlarmState, AlarmThresholds, assess, Decision, Level,
                                    WaveSpectrum, with_advice)
-from fc_monitor.assessment.alarm import seconds_text
-from fc_monitor.assessment.decision import assessment_metrics, is_clearing
+from fc_monitor.assessment.alarm import seconds_text, update_alarm
+from fc_monitor.assessment.decision import assessment_metrics, is_clearing, key_values
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
 from fc_monitor.model.checks import load_mass_warning
-from fc_monitor.monitor.inputs import read_joint_state, read_spectrum
+from fc_monitor.monitor.inputs import read_joint_state, read_spectrum, read_wave_direction
+from fc_monitor.monitor.response import live_prediction, LiveState
+from fc_monitor.response import (DEFAULT_DURATION_S, has_excitation, ResponsePrediction,
+                                 ResponseSettings)
+from fc_monitor.response.predict import _WHAT, format_value, sentence
 
 #: Diagnostic status names; the common prefix groups them in diagnostic_aggregator.
 STATUS_RESONANCE = 'fc_monitor: resonance'
@@ -53,6 +57,13 @@ ADVICE_MAX_AGE_S = 30.0
 #: ... but not more often than this [s] of input time while the level stays the same: a
 #: crane slewing fast through sectors would otherwise spend its time on advice
 ADVICE_MIN_INTERVAL_S = 2.0
+#: The allowable Hs (about 10 ms with the drag iteration) is computed only from this
+#: share of the WARN utilisation (below it the alert does not show it), and again only
+#: per ADVICE_SECTOR_DEG of slew and ADVICE_WIRE_STEP_M of wire in one sea and heading.
+ALLOWABLE_FROM_SHARE = 0.5
+#: What the alert is driven by (key ``alert_basis`` of the alert and the model status).
+BASIS_UTILISATION = 'predicted response utilisation'
+BASIS_RESONANCE = 'resonance metrics (the model file has no wave excitation data)'
 
 
 @dataclass(frozen=True)
@@ -68,6 +79,42 @@ class MonitorSettings:
     spectrum_topic: str = 'wave_spectrum'
     thresholds: AlarmThresholds = field(default_factory=lambda: AlarmThresholds(
         spectrum_max_age_s=300.0, configuration_max_age_s=2.0))
+    wave_direction_topic: str = 'wave_direction'
+    #: fixed heading, deg (waves from, relative to the bow, counter-clockwise); NaN: none
+    #: (a ``wave_direction`` message, or else the worst heading)
+    wave_heading_deg: float = math.nan
+    warn_utilisation: float = 0.7         # predicted MPM / limit that warns
+    error_utilisation: float = 1.0        # ... that errs (the limit itself)
+    utilisation_deadband: float = 0.05    # a level falls below its threshold minus this
+    duration_s: float = DEFAULT_DURATION_S   # operation duration of the MPM, s
+
+    def __post_init__(self) -> None:
+        for name in ('warn_utilisation', 'error_utilisation', 'duration_s'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise ConfigurationError(f'parameter {name} must be a finite number > 0, '
+                                         f'got {value!r}')
+        if self.warn_utilisation > self.error_utilisation:
+            raise ConfigurationError(
+                f'parameter warn_utilisation = {self.warn_utilisation!r} is above '
+                f'error_utilisation = {self.error_utilisation!r}')
+        band = self.utilisation_deadband
+        if not (isinstance(band, (int, float)) and math.isfinite(band)
+                and 0.0 <= band < self.warn_utilisation):
+            raise ConfigurationError(
+                f'parameter utilisation_deadband must be >= 0 and below warn_utilisation = '
+                f'{self.warn_utilisation!r}, got {band!r}')
+        heading = self.wave_heading_deg
+        if not isinstance(heading, (int, float)) or math.isinf(heading):
+            raise ConfigurationError(
+                f'parameter wave_heading_deg must be a finite heading in deg (waves from, '
+                f'relative to the bow, counter-clockwise) or NaN for none, got {heading!r}')
+
+    def response_settings(self) -> ResponseSettings:
+        """Return the prediction's settings (duration, WARN utilisation, formulation)."""
+        return ResponseSettings(duration_s=float(self.duration_s),
+                                warn_utilisation=float(self.warn_utilisation),
+                                formulation=self.formulation)
 
 
 @dataclass(frozen=True)
@@ -91,11 +138,12 @@ class Update:
     alert: Optional[Status] = None        # the operator alert changed: publish it
     rejected: Optional[str] = None        # the input was refused, and why
     log_rejection: bool = False           # first time this reason in the last minute
+    response: Optional[ResponsePrediction] = None   # predicted anew: publish ~/response
 
     @property
     def statuses_changed(self) -> bool:
         """Whether /diagnostics should be published now, not only at its period."""
-        return bool(self.modes or self.alert or self.rejected)
+        return bool(self.modes or self.alert or self.rejected or self.response)
 
 
 @dataclass
@@ -168,13 +216,34 @@ class Monitor:
         #: (what never reaches the core: QoS, graph, rates); see :meth:`set_transport`
         self._transport: Tuple[Level, Tuple[str, ...], Tuple[Tuple[str, str], ...]] = (
             Level.OK, (), ())
+        #: the predicted response drives the alert when the model has wave excitation
+        self.response_enabled = has_excitation(model)
+        self.prediction: Optional[ResponsePrediction] = None
+        self.response_error = ''          # why the latest prediction failed
+        self.heading_scans = 0
+        self._directions = _InputStats()
+        self._heading_msg: Optional[float] = None
+        self._live = LiveState()
+        self._prediction_key: Optional[tuple] = None
+        self._allowable_key: Optional[tuple] = None
+        self._scanned_sea: Optional[int] = None
+        self._resonance_alarm: Optional[AlarmState] = None
+        self._deferred = False            # a joint state's assessment left to settle()
+        #: advice on limits for a prediction (computed by the adapter, off its executor)
+        self._limit_advice: Tuple[Optional[tuple], str] = (None, '')
+        self._advice_asked: Optional[tuple] = None
 
     # -- inputs ---------------------------------------------------------------------
 
     def on_joint_state(self, time_s: float, names: Sequence[str],
-                       positions: Sequence[float], stamp_s: Optional[float] = None) -> Update:
+                       positions: Sequence[float], stamp_s: Optional[float] = None,
+                       defer: bool = False) -> Update:
         """
         Take a joint-state message received at ``time_s`` [s].
+
+        ``defer``: when the modes were recomputed, return them at once and leave the
+        assessment (with the predicted response, ~10 ms) to :meth:`settle`, which the
+        caller calls after publishing the frequencies; the decisions are the same.
 
         ``stamp_s`` is its header stamp [s] (same clock), if known: a message
         stamped more than :data:`FUTURE_STAMP_TOLERANCE_S` after it was received is
@@ -200,7 +269,17 @@ class Monitor:
         stale = self.decision is not None and self.decision.level == Level.STALE
         if modes is None and not stale:
             return Update(time_s)          # nothing moved: the last assessment stands
+        if defer and modes is not None:
+            self._deferred = True
+            return Update(time_s, modes=modes)
         return self._assess(time_s, modes=modes)
+
+    def settle(self, time_s: float) -> Update:
+        """Make the assessment a deferred joint state left (an empty update if none)."""
+        if not self._deferred:
+            return Update(time_s)
+        self._deferred = False
+        return self._assess(time_s)
 
     def on_spectrum(self, time_s: float, dims: Sequence[Tuple[str, int, int]],
                     data: Sequence[float]) -> Update:
@@ -215,6 +294,24 @@ class Monitor:
         self.spectrum = spectrum
         return self._assess(time_s)
 
+    def on_wave_direction(self, time_s: float, value_deg: float) -> Update:
+        """
+        Take a wave direction [deg] received at ``time_s``: waves coming FROM it.
+
+        Degrees relative to the bow, counter-clockwise (0 head seas, 90 from port). It
+        overrides the ``wave_heading_deg`` parameter; refused (last good kept) when not
+        finite or beyond a few turns.
+        """
+        self._see_time(time_s)
+        try:
+            heading = read_wave_direction(value_deg, self.settings.wave_direction_topic)
+        except InputError as err:
+            return self._reject(self._directions, time_s, str(err))
+        self._directions.received += 1
+        self._directions.last_time_s = time_s
+        self._heading_msg = heading
+        return self._assess(time_s)
+
     def tick(self, time_s: float) -> Update:
         """Reassess at ``time_s`` with no new input: staleness and off-delays move on."""
         self._see_time(time_s)
@@ -227,7 +324,7 @@ class Monitor:
         Parameters
         ----------
         source : str
-            ``'joint_states'`` or ``'wave_spectrum'``.
+            ``'joint_states'``, ``'wave_spectrum'`` or ``'wave_direction'``.
         time_s : float
             When it was received, s.
         reason : str
@@ -235,8 +332,9 @@ class Monitor:
 
         """
         self._see_time(time_s)
-        return self._reject(self._joints if source == 'joint_states' else self._spectra,
-                            time_s, reason)
+        stats = {'joint_states': self._joints, 'wave_direction': self._directions}.get(
+            source, self._spectra)
+        return self._reject(stats, time_s, reason)
 
     def set_transport(self, level: Level, problems: Sequence[str],
                       values: Sequence[Tuple[str, str]]) -> None:
@@ -282,7 +380,7 @@ class Monitor:
         if latest is not None and time_s < latest:
             self.clock_jumps += 1
             self._last_jump = (time_s, latest - time_s)
-            for stats in (self._joints, self._spectra):
+            for stats in (self._joints, self._spectra, self._directions):
                 for name in ('last_time_s', 'last_rejection_time_s', 'last_ahead_time_s'):
                     value = getattr(stats, name)
                     if value is not None and value > time_s:
@@ -292,11 +390,13 @@ class Monitor:
             self._advice_time_s = min(self._advice_time_s, time_s)
             if self._alert_time_s is not None:
                 self._alert_time_s = min(self._alert_time_s, time_s)
-            if self._alarm is not None:
-                since = self._alarm.clearing_since_s
-                self._alarm = replace(
-                    self._alarm, time_s=time_s,
-                    clearing_since_s=None if since is None else min(since, time_s))
+            for attr in ('_alarm', '_resonance_alarm'):
+                alarm = getattr(self, attr)
+                if alarm is not None:
+                    since = alarm.clearing_since_s
+                    setattr(self, attr, replace(
+                        alarm, time_s=time_s,
+                        clearing_since_s=None if since is None else min(since, time_s)))
         self._latest_s = time_s
 
     def _reject(self, stats: _InputStats, time_s: float, reason: str) -> Update:
@@ -345,16 +445,28 @@ class Monitor:
                 self._metrics = assessment_metrics(omega, zeta, labels, self.spectrum)
                 self._metrics_key = key
             decision, alarm = assess(
-                omega, zeta, labels, self.spectrum, t, self._alarm, time_s,
+                omega, zeta, labels, self.spectrum, t,
+                self._resonance_alarm if self.response_enabled else self._alarm, time_s,
                 slew_deg=m.slew_deg, wire_length_m=m.wire_length_m,
                 spectrum_time_s=self._spectra.last_time_s,
                 configuration_time_s=self._joints.last_time_s, metrics=self._metrics)
         except FcMonitorError as err:           # e.g. a time that is not finite
             self.model_error = f'assessment failed: {err}'
             return Update(time_s, modes=modes)
-        if (decision.level in (Level.WARN, Level.ERROR) and self.advisor is not None
+        predicted = None
+        if self.response_enabled:
+            self._resonance_alarm = alarm
+            predicted = self._predict(m)
+            if self.prediction is not None:
+                decision, alarm = self._utilisation_decision(decision, time_s)
+        elif (decision.level in (Level.WARN, Level.ERROR) and self.advisor is not None
                 and not is_clearing(decision)):
             decision = with_advice(decision, self._advise(m, decision.level, time_s), t)
+        if self.prediction is None:              # no excitation data, or no prediction yet
+            basis = BASIS_RESONANCE if not self.response_enabled else \
+                f'resonance metrics ({self.response_error or "no prediction yet"})'
+            decision = replace(decision, key_values=decision.key_values + (
+                ('alert_basis', basis),))
         self._alarm = alarm
         self.decision = decision
         critical = decision.critical_mode
@@ -376,7 +488,155 @@ class Monitor:
                 self._alert_time_s = time_s
                 self._alert_pending = False
                 alert = self.alert(time_s)
-        return Update(time_s, modes=modes, decision=decision, alert=alert)
+        return Update(time_s, modes=modes, decision=decision, alert=alert, response=predicted)
+
+    def _limit_advice_key(self) -> Optional[tuple]:
+        d, pred = self.decision, self.prediction
+        if (not self.response_enabled or d is None or pred is None
+                or d.level not in (Level.WARN, Level.ERROR) or is_clearing(d)):
+            return None
+        return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                pred.heading_deg, d.level)
+
+    def _limit_advice_key_of(self, d: Decision, pred: ResponsePrediction) -> tuple:
+        return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                pred.heading_deg, d.level)
+
+    def advice_request(self) -> Optional[tuple]:
+        """
+        Return (key, prediction, spectrum, settings) when advice on limits is wanted.
+
+        The adapter works it out (:func:`fc_monitor.response.advice.advise_limits`, about
+        0.8 s) where it likes, and hands it back with :meth:`apply_limit_advice`; asked
+        once per key (5 deg sector, metre of wire, sea, heading, level).
+        """
+        key = self._limit_advice_key()
+        if key is None or key == self._advice_asked or key == self._limit_advice[0]:
+            return None
+        self._advice_asked = key
+        return key, self.prediction, self.spectrum, self.settings.response_settings()
+
+    def apply_limit_advice(self, time_s: float, key: tuple, advice: str) -> Update:
+        """Take the advice for ``key``; the alert says it if the key is still current."""
+        self._see_time(time_s)
+        self._limit_advice = (key, advice)
+        if key != self._limit_advice_key():
+            return Update(time_s)
+        self._alert_key = None                 # the sentence changed: publish it
+        return self._assess(time_s)
+
+    def heading(self) -> Tuple[Optional[float], str]:
+        """Return the heading the prediction uses [deg] (None: worst) and where it is from."""
+        if self._heading_msg is not None:
+            return self._heading_msg, self.settings.wave_direction_topic
+        if math.isfinite(self.settings.wave_heading_deg):
+            return float(self.settings.wave_heading_deg) % 360.0, 'parameter wave_heading_deg'
+        return None, 'worst heading'
+
+    def _predict(self, m: ModalResult) -> Optional[ResponsePrediction]:
+        """Predict anew when the configuration, sea or heading changed; return it if so."""
+        heading, _ = self.heading()
+        settings = self.settings.response_settings()
+        key = (self.recomputes, self._spectra.received, heading, settings)
+        if key == self._prediction_key:
+            return None
+        full = heading is None and self._scanned_sea != self._spectra.received
+        # the allowable Hs (10 ms) per 5 deg sector and metre of wire in one sea
+        allow_key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+                     round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                     heading, settings)
+        allowable = None
+        if (allow_key == self._allowable_key and self.prediction is not None
+                and math.isfinite(self.prediction.allowable_hs_m)):
+            allowable = self.prediction.allowable_hs_m
+        try:
+            pred, live = live_prediction(
+                self.model, Configuration(slew_deg=m.slew_deg, wire_length_m=m.wire_length_m),
+                self.spectrum, heading, settings, self._live, full_scan=full,
+                allowable_from=ALLOWABLE_FROM_SHARE * settings.warn_utilisation,
+                allowable_hs_m=allowable)
+        except FcMonitorError as err:
+            self.response_error = f'response prediction failed: {err}'
+            self._prediction_key = key
+            return None
+        self.response_error = ''
+        if live.scans != self._live.scans:
+            self._scanned_sea = self._spectra.received
+            self.heading_scans = live.scans
+        self._live = live
+        self._allowable_key = allow_key
+        self._prediction_key = key
+        self.prediction = pred
+        return pred
+
+    def _utilisation_decision(self, resonance: Decision, time_s: float) -> tuple:
+        """Return the decision and alarm state driven by the governing utilisation."""
+        s, t, pred = self.settings, self.settings.thresholds, self.prediction
+        u = pred.max_utilisation
+
+        def level_of(value: float) -> int:
+            if value >= s.error_utilisation:
+                return int(Level.ERROR)
+            return int(Level.WARN) if value >= s.warn_utilisation else int(Level.OK)
+
+        rising, holding = level_of(u), level_of(u + s.utilisation_deadband)
+        alarm = update_alarm(self._alarm if self._alarm is not None else AlarmState(),
+                             rising, holding, time_s, t, stale=bool(resonance.stale_inputs))
+        level = alarm.level
+        critical = None
+        if level in (Level.WARN, Level.ERROR) and pred.resonant_mode is not None:
+            labels = [mode.label for mode in resonance.modes]
+            if pred.resonant_mode in labels:
+                critical = labels.index(pred.resonant_mode)
+        decision = replace(resonance, level=level, critical_mode=critical,
+                           holding_level=Level(holding), advice=None)
+        decision = replace(decision, message=self._utilisation_message(decision, pred))
+        heading, source = self.heading()
+        gov = pred.governing or ''
+        extra = [('alert_basis', BASIS_UTILISATION),
+                 ('heading_deg', f'{pred.heading_deg:.6g}'),
+                 ('heading_source', source),
+                 ('governing_response', gov),
+                 ('max_utilisation', f'{u:.6g}'),
+                 ('warn_utilisation', f'{s.warn_utilisation:g}'),
+                 ('error_utilisation', f'{s.error_utilisation:g}'),
+                 ('allowable_hs_m', f'{pred.allowable_hs_m:.6g}'),
+                 ('duration_s', f'{pred.duration_s:g}'),
+                 ('resonant_mode', pred.resonant_mode or ''),
+                 ('resonant_period_s', '' if pred.resonant_period_s is None
+                  else f'{pred.resonant_period_s:.6g}')]
+        for r in pred.responses:
+            extra += [(f'response_{r.name}_mpm', f'{r.mpm:.6g}'),
+                      (f'response_{r.name}_utilisation',
+                       'none' if r.utilisation is None else f'{r.utilisation:.6g}')]
+        return replace(decision, key_values=key_values(decision) + tuple(extra)), alarm
+
+    def _utilisation_message(self, decision: Decision, pred: ResponsePrediction) -> str:
+        if decision.level == Level.STALE:
+            return f'Assessment stale: {"; ".join(decision.stale_inputs)}.'
+        if pred.governing is None:
+            return 'No predicted response has a limit.'
+        r = pred.response(pred.governing)
+        figure = (f'predicted {_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
+                  f'{format_value(r.limit, r.unit)})')
+        where = (f' Waves assumed from {pred.heading_deg:.0f} deg, the worst heading (no '
+                 f'wave direction known).' if pred.worst_heading else '')
+        if is_clearing(decision):
+            to = '' if decision.holding_level == Level.OK else \
+                f' to {decision.holding_level.name}'
+            return (f'Clearing{to}: {figure}, utilisation {pred.max_utilisation:.2f}; '
+                    f'{decision.level.name} held until it has stayed low for '
+                    f'{decision.off_delay_s:g} s.{where}')
+        if decision.level in (Level.WARN, Level.ERROR):
+            key, advice = self._limit_advice
+            current = key is not None and key == self._limit_advice_key_of(decision, pred)
+            return sentence(pred, advice if current else '') + where
+        hs = '' if not math.isfinite(pred.allowable_hs_m) else \
+            f'; allowable Hs {pred.allowable_hs_m:.2f} m'
+        return (f'Within limits: {figure} within {pred.duration_s / 3600.0:g} h, '
+                f'utilisation {pred.max_utilisation:.2f}{hs}.{where}')
 
     def _advise(self, m: ModalResult, level: Level, time_s: float) -> Optional[str]:
         key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
@@ -412,16 +672,21 @@ class Monitor:
         values = []
         problems = []
         level = Level.OK
-        for name, stats, limit_s in (
-                ('joint_states', self._joints, t.configuration_max_age_s),
-                ('wave_spectrum', self._spectra, t.spectrum_max_age_s)):
+        inputs = [('joint_states', self._joints, t.configuration_max_age_s),
+                  ('wave_spectrum', self._spectra, t.spectrum_max_age_s)]
+        if self.response_enabled:                # optional, no age limit (held)
+            inputs.append(('wave_direction', self._directions, None))
+            heading, source = self.heading()
+            values += [('heading_deg', 'worst' if heading is None else f'{heading:.6g}'),
+                       ('heading_source', source)]
+        for name, stats, limit_s in inputs:
             age = None if stats.last_time_s is None else time_s - stats.last_time_s
             values += [(f'{name}_received', str(stats.received)),
                        (f'{name}_rejected', str(stats.rejected)),
                        (f'{name}_age_s', 'none' if age is None else f'{age:.3g}'),
-                       (f'{name}_max_age_s', f'{limit_s:g}'),
+                       (f'{name}_max_age_s', 'none' if limit_s is None else f'{limit_s:g}'),
                        (f'{name}_last_rejection', stats.last_rejection)]
-            if age is not None and age > limit_s:
+            if age is not None and limit_s is not None and age > limit_s:
                 level = Level.STALE
                 problems.append(f'{name.replace("_", " ")} {seconds_text(age)} old (limit '
                                 f'{seconds_text(limit_s)})')
@@ -458,8 +723,11 @@ class Monitor:
 
     def _model_status(self) -> Status:
         model = self.model
+        basis = BASIS_UTILISATION if self.response_enabled else BASIS_RESONANCE
         values = [('model', model.name), ('model_file', model.source),
-                  ('formulation', self.settings.formulation),
+                  ('formulation', self.settings.formulation), ('alert_basis', basis),
+                  ('response_error', self.response_error),
+                  ('heading_scans', str(self.heading_scans)),
                   ('recomputes', str(self.recomputes)), ('log_error', self.log_error),
                   ('configuration_error', self.model_error)]
         m = self.modes
@@ -471,7 +739,7 @@ class Monitor:
                        ('immersion_m', f'{m.immersion_m:.6g}'),
                        ('natural_frequencies_rad_s',
                         ' '.join(f'{x.omega_rad_s:.6g}' for x in m.modes))]
-        errors = [e for e in (self.model_error, self.log_error) if e]
+        errors = [e for e in (self.model_error, self.log_error, self.response_error) if e]
         if errors:
             message = '; '.join(errors)
             if m is not None:
@@ -487,7 +755,8 @@ class Monitor:
                           '; '.join(warnings + [f'{model.name}: no configuration yet.']),
                           model.hardware_id, tuple(values))
         text = (f'{model.name}: {len(m.modes)} modes at slew {m.slew_deg:.1f} deg, '
-                f'wire {m.wire_length_m:.2f} m.' + (f' {warning}.' if warning else ''))
+                f'wire {m.wire_length_m:.2f} m; alerts on {basis}.'
+                + (f' {warning}.' if warning else ''))
         return Status(Level.WARN if warnings or warning else Level.OK, STATUS_MODEL,
                       '; '.join(warnings + [text]), model.hardware_id, tuple(values))
 

@@ -1,5 +1,5 @@
 """
-Checking and reading the monitor's two inputs, independent of how they arrive.
+Checking and reading the monitor's inputs, independent of how they arrive.
 
 The ROS node and bag replay both hand over the fields of a message
 (``sensor_msgs/JointState``: names and positions; ``std_msgs/Float64MultiArray``:
@@ -177,3 +177,43 @@ def read_spectrum(dims: Sequence[Tuple[str, int, int]], data: Sequence[float],
         return WaveSpectrum.from_layout(label, values[:bins], values[bins:], source)
     except SpectrumError as err:
         raise InputError(str(err)) from err
+
+
+#: A wave direction beyond this many turns either way is not a direction (refused).
+MAX_DIRECTION_TURNS = 4
+
+
+def read_wave_direction(value_deg: float, topic: str = 'wave_direction') -> float:
+    """
+    Read a wave direction (``std_msgs/Float64`` data): the heading the waves come FROM.
+
+    Parameters
+    ----------
+    value_deg : float
+        Degrees relative to the bow, counter-clockwise (0 head seas, 90 from port).
+    topic : str
+        Named in the reason of a refusal.
+
+    Returns
+    -------
+    float
+        The heading wrapped to [0, 360) deg.
+
+    Raises
+    ------
+    InputError
+        A value that is not a finite number, or beyond :data:`MAX_DIRECTION_TURNS` turns.
+
+    """
+    try:
+        value = float(value_deg)
+    except (TypeError, ValueError) as err:
+        raise InputError(f'{topic}: {quoted(value_deg)} is not a number of degrees') from err
+    if not math.isfinite(value):
+        raise InputError(f'{topic}: wave direction {value} deg is not a finite number; give '
+                         f'the direction the waves come from, deg relative to the bow, '
+                         f'counter-clockwise (0 head seas, 90 from port)')
+    if abs(value) > MAX_DIRECTION_TURNS * 360.0:
+        raise InputError(f'{topic}: wave direction {value:.6g} deg is more than '
+                         f'{MAX_DIRECTION_TURNS} turns; expected a direction in deg')
+    return value % 360.0

@@ -1,8 +1,8 @@
 """
 Bag replay: recorded inputs through the live node's decisions, with the bag's clock.
 
-:func:`replay` feeds the joint-state and wave-spectrum messages of a bag, in log-time
-order, to the same :class:`~fc_monitor.monitor.core.Monitor` the live node runs,
+:func:`replay` feeds the joint-state, wave-spectrum and wave-direction messages of a
+bag, in log-time order, to the same :class:`~fc_monitor.monitor.core.Monitor` the live node runs,
 with each message's log time as the time it was received, and ticks the monitor
 every ``tick_period_s`` of bag time as the node's timer does.  What the node would
 have published (:func:`fc_monitor.ros.outputs.update_messages`) goes into a
@@ -29,7 +29,7 @@ from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64, Float64MultiArray
 import yaml
 
 #: the node's timer period (parameter diagnostics_period_s), s
@@ -38,8 +38,13 @@ TICK_PERIOD_S = 1.0
 ROLES = {
     'joint_states': (INPUTS['joint_states'].name, INPUTS['joint_states'].type_name),
     'wave_spectrum': (INPUTS['wave_spectrum'].name, INPUTS['wave_spectrum'].type_name),
+    'wave_direction': (INPUTS['wave_direction'].name, INPUTS['wave_direction'].type_name),
 }
-_CLASSES = {'joint_states': JointState, 'wave_spectrum': Float64MultiArray}
+_CLASSES = {'joint_states': JointState, 'wave_spectrum': Float64MultiArray,
+            'wave_direction': Float64}
+#: the option of ``fc-monitor replay`` that chooses a role's topic (the wave direction
+#: has none: its topic is the one ending in wave_direction, or the replay's argument)
+_OPTION = {'joint_states': 'slew-topic', 'wave_spectrum': 'spectrum-topic'}
 _ALERTING = (Level.WARN, Level.ERROR)
 _NS = 1_000_000_000
 
@@ -150,8 +155,11 @@ def settings_from_parameters(values: Mapping[str, Any],
     if formulation not in FORMULATIONS:
         raise BagError(f'parameter formulation {formulation!r} is not one of '
                        f'{", ".join(FORMULATIONS)}')
+    response = {name: _number(values, name) for name in
+                ('wave_heading_deg', 'warn_utilisation', 'error_utilisation',
+                 'utilisation_deadband', 'duration_s') if name in values}
     return replace(
-        base, thresholds=thresholds, formulation=formulation,
+        base, thresholds=thresholds, formulation=formulation, **response,
         slew_joint=str(values.get('slew_joint', base.slew_joint)),
         hoist_joint=str(values.get('hoist_joint', base.hoist_joint)),
         slew_deadband_deg=_number(values, 'slew_deadband_deg', base.slew_deadband_deg),
@@ -200,7 +208,8 @@ def _matches_default(topic: str, default: str) -> bool:
 
 def choose_topics(topics: Mapping[str, TopicRecord], conflicts: Mapping[str, str] = {}, *,
                   joint_state_topic: Optional[str] = None,
-                  spectrum_topic: Optional[str] = None
+                  spectrum_topic: Optional[str] = None,
+                  direction_topic: Optional[str] = None
                   ) -> Tuple[Dict[str, str], List[SkippedTopic]]:
     """
     Pick the monitor's two inputs among a bag's topics; say why each other one is skipped.
@@ -211,18 +220,19 @@ def choose_topics(topics: Mapping[str, TopicRecord], conflicts: Mapping[str, str
         The bag's topics by name.
     conflicts
         Topics whose records disagree between files (skipped), with the reason.
-    joint_state_topic, spectrum_topic
+    joint_state_topic, spectrum_topic, direction_topic
         The topics to use; default: the one whose name ends in ``crane/joint_states``
-        (``wave_spectrum``), of the node's type.
+        (``wave_spectrum``, ``wave_direction``), of the node's type.
 
     Returns
     -------
     used : dict
-        Role (``joint_states``, ``wave_spectrum``) -> topic.
+        Role (``joint_states``, ``wave_spectrum``, ``wave_direction``) -> topic.
     skipped : list of SkippedTopic
 
     """
-    wanted = {'joint_states': joint_state_topic, 'wave_spectrum': spectrum_topic}
+    wanted = {'joint_states': joint_state_topic, 'wave_spectrum': spectrum_topic,
+              'wave_direction': direction_topic}
     wanted = {role: None if t is None else _absolute(t) for role, t in wanted.items()}
     used: Dict[str, str] = {}
     skipped: List[SkippedTopic] = []
@@ -250,8 +260,8 @@ def _reason_to_skip(record: TopicRecord, conflict: Optional[str], used: Dict[str
         if record.message_encoding != 'cdr':
             return f'message encoding {record.message_encoding!r} is not cdr'
         if role in used:
-            return f'a second {role.replace("_", " ")} topic (using {used[role]}; choose ' \
-                   f'with --{"slew" if role == "joint_states" else "spectrum"}-topic)'
+            choose = f'; choose with --{_OPTION[role]}' if role in _OPTION else ''
+            return f'a second {role.replace("_", " ")} topic (using {used[role]}{choose})'
         return (role,)
     if name.endswith('/_service_event') or '/srv/' in type_name:
         return 'service events are not an input of the monitor (not decoded)'
@@ -260,9 +270,8 @@ def _reason_to_skip(record: TopicRecord, conflict: Optional[str], used: Dict[str
     if name == OUTPUTS['diagnostics'].name or '/fc_monitor/' in name:
         return 'an output of the monitor (the replay decides anew)'
     for role, (default, role_type) in ROLES.items():
-        if type_name == role_type and wanted[role] is None:
-            option = 'slew' if role == 'joint_states' else 'spectrum'
-            return f'a {type_name} topic, not {default} (use it with --{option}-topic)'
+        if type_name == role_type and wanted[role] is None and role in _OPTION:
+            return f'a {type_name} topic, not {default} (use it with --{_OPTION[role]})'
     return 'not an input of the monitor'
 
 
@@ -399,7 +408,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
            settings: MonitorSettings = MonitorSettings(),
            out: Union[str, Path, None] = None, *,
            joint_state_topic: Optional[str] = None, spectrum_topic: Optional[str] = None,
-           namespace: Optional[str] = None, tick_period_s: float = TICK_PERIOD_S,
+           direction_topic: Optional[str] = None, namespace: Optional[str] = None,
+           tick_period_s: float = TICK_PERIOD_S,
            advisor: Any = 'default') -> ReplaySummary:
     """
     Replay recorded inputs through the monitor; optionally write the decision log.
@@ -415,7 +425,7 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     out
         Decision log to write: ``*.mcap`` one file, otherwise a bag directory;
         None: decide only.
-    joint_state_topic, spectrum_topic
+    joint_state_topic, spectrum_topic, direction_topic
         Input topics; default: the ones the node subscribes to, in any namespace.
     namespace
         Node namespace of the outputs; default: the inputs' (``/`` if none).
@@ -439,13 +449,15 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     bag = bags if isinstance(bags, Bag) else Bag(bags)
     used, skipped = choose_topics(bag.topics, bag.conflicts,
                                   joint_state_topic=joint_state_topic,
-                                  spectrum_topic=spectrum_topic)
+                                  spectrum_topic=spectrum_topic,
+                                  direction_topic=direction_topic)
     ns = namespace if namespace is not None else output_namespace(used)
     ns = '/' + ns.strip('/') + '/' if ns.strip('/') else '/'
     names = {role: used.get(role, _absolute(ns + default))
              for role, (default, _) in ROLES.items()}
     settings = replace(settings, joint_state_topic=names['joint_states'],
-                       spectrum_topic=names['wave_spectrum'])
+                       spectrum_topic=names['wave_spectrum'],
+                       wave_direction_topic=names['wave_direction'])
     if advisor == 'default':
         advisor = advise_sentence
     monitor = Monitor(model, settings, advisor=advisor)
@@ -522,6 +534,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             t = m.log_time_ns * 1e-9
             if role == 'joint_states':
                 update = monitor.on_joint_state(t, fields[0], fields[1], header_stamp_s(m.data))
+            elif role == 'wave_direction':
+                update = monitor.on_wave_direction(t, msg.data)
             else:
                 update = monitor.on_spectrum(t, messages.layout_dims(msg), msg.data)
             if update.rejected:

@@ -175,8 +175,11 @@ class Peer:
         self.frequencies: List[list] = []
         self.shapes: List[Any] = []
         self.diagnostics: List[Any] = []
+        self.responses: List[Any] = []
         self.joints = self.node.create_publisher(JointState, 'crane/joint_states', 10)
         self.spectra = self.node.create_publisher(Float64MultiArray, 'wave_spectrum', 10)
+        from std_msgs.msg import Float64
+        self.directions = self.node.create_publisher(Float64, 'wave_direction', 10)
         if subscribe:
             self.subscribe()
 
@@ -193,6 +196,8 @@ class Peer:
                               lambda m: self.frequencies.append(list(m.data)), LATCHED)
         n.create_subscription(Float64MultiArray, 'fc_monitor/mode_shapes',
                               self.shapes.append, LATCHED)
+        n.create_subscription(Float64MultiArray, 'fc_monitor/response',
+                              self.responses.append, LATCHED)
         n.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append,
                               QoSProfile(depth=50))
 
@@ -237,6 +242,11 @@ class Peer:
         if stamp_ns is not None:
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), 10**9)
         self.joints.publish(msg)
+
+    def wave_direction(self, heading_deg: float) -> None:
+        """Publish a wave direction, deg (waves from, relative to the bow, counter-clockwise)."""
+        from std_msgs.msg import Float64
+        self.directions.publish(Float64(data=float(heading_deg)))
 
     def raw_joint_state(self, names: Sequence[str], positions: Sequence[float]) -> None:
         """Publish a joint-state message as given (for bad input)."""

@@ -6,12 +6,16 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fc_monitor.assessment.spectrum import LAYOUT_OMEGA
 from fc_monitor.model import ModalResult
 from fc_monitor.monitor.core import Status
+from fc_monitor.monitor.response import response_rows
+from fc_monitor.response import RESPONSE_NAMES, ResponsePrediction
 import numpy as np
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 #: layout labels of the outputs, for other ship systems
 FREQUENCIES_LABEL = 'mode (omega_rad_s, ascending)'
 SHAPES_LABELS = ('mode', 'dof (x^C, alpha^C, alpha^W, alpha^L)')
+#: ``~/response``: one row per response (its name in the first label), four columns
+RESPONSE_LABELS = (f'response ({",".join(RESPONSE_NAMES)})', 'stat (std,mpm,limit,utilisation)')
 
 
 def float64_array(data: np.ndarray, labels: Sequence[str]) -> Float64MultiArray:
@@ -34,6 +38,17 @@ def frequencies_message(modes: ModalResult) -> Float64MultiArray:
 def shapes_message(modes: ModalResult) -> Float64MultiArray:
     """Return ``~/mode_shapes``: n_modes x 12, DOF order [x^C, alpha^C, alpha^W, alpha^L]."""
     return float64_array(np.array([m.shape for m in modes.modes]), SHAPES_LABELS)
+
+
+def response_message(pred: ResponsePrediction) -> Float64MultiArray:
+    """
+    Return ``~/response``: 11 x 4, per response std, mpm, limit, utilisation.
+
+    Rows in the order of the first dim's label (``RESPONSE_NAMES``), units those of
+    ``RESPONSE_UNITS`` (m, deg, m/s^2, kN); limit inf, utilisation 0 for a response
+    without a limit.
+    """
+    return float64_array(response_rows(pred), RESPONSE_LABELS)
 
 
 def status_message(status: Status) -> DiagnosticStatus:

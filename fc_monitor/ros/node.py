@@ -14,6 +14,8 @@ input (frequencies, then the alert) are published in its callback; the
 serialized and written by a thread of its own (:mod:`fc_monitor.ros.log_writer`).
 """
 
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 import datetime
 import os
 from pathlib import Path
@@ -103,7 +105,8 @@ class MonitorNode(Node):
                          for key, out in OUTPUTS.items()}
         self.transport = Transport(self, self.get_parameter('joint_state_expected_hz').value)
         self._handlers = {'joint_states': self._on_joint_state,
-                          'wave_spectrum': self._on_spectrum}
+                          'wave_spectrum': self._on_spectrum,
+                          'wave_direction': self._on_wave_direction}
         for key, handler in self._handlers.items():
             topic = INPUTS[key]
             self.create_subscription(
@@ -116,6 +119,12 @@ class MonitorNode(Node):
         self._diagnostics_due = False
         # /diagnostics of a change goes out after the callback that made it
         self._diagnostics_guard = self.create_guard_condition(self._publish_diagnostics_if_due)
+        # advice on limits (about 0.8 s) on a worker thread; its result is applied on
+        # the executor when it arrives, so that joint states keep their latency
+        self._advice_pool = ThreadPoolExecutor(max_workers=1,
+                                               thread_name_prefix='fc_monitor_advice')
+        self._advice_done: deque = deque()
+        self._advice_guard = self.create_guard_condition(self._apply_advice)
         self.log = self._open_log()
         # the timer runs on the steady clock: a ROS clock that steps back (NTP, /clock)
         # does not stop /diagnostics and the staleness check
@@ -185,12 +194,17 @@ class MonitorNode(Node):
     def _on_joint_state(self, msg: JointState, t) -> None:
         stamp = msg.header.stamp
         stamp_s = (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None
-        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position, stamp_s), t,
-                     'joint_states')
+        # the frequencies go out before the assessment and the predicted response
+        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position, stamp_s,
+                                                 defer=True), t, 'joint_states')
+        self._handle(self.monitor.settle(t[0]), t, 'joint_states')
 
     def _on_spectrum(self, msg: Float64MultiArray, t) -> None:
         self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
                      'wave_spectrum')
+
+    def _on_wave_direction(self, msg, t) -> None:
+        self._handle(self.monitor.on_wave_direction(t[0], msg.data), t, 'wave_direction')
 
     def _on_timer(self) -> None:
         t = self._now()
@@ -216,6 +230,36 @@ class MonitorNode(Node):
             self._diagnostics_soon()
         if update.alert is not None:
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
+        request = self.monitor.advice_request()
+        if request is not None:
+            from fc_monitor.response.advice import advise_limits
+            key, prediction, spectrum, settings = request
+            future = self._advice_pool.submit(advise_limits, self._model, prediction,
+                                              spectrum, settings)
+            future.add_done_callback(lambda f, k=key: self._advice_arrived(k, f))
+
+    def _advice_arrived(self, key, future) -> None:
+        """Run on the worker thread: queue the result for the executor."""
+        self._advice_done.append((key, future))
+        self._advice_guard.trigger()
+
+    def _apply_advice(self) -> None:
+        while self._advice_done:
+            key, future = self._advice_done.popleft()
+            if future.cancelled():
+                continue
+            try:
+                advice = future.result().sentence
+            except Exception as err:  # noqa: B902 - the advice is extra: never stop the node
+                self.get_logger().warning(f'advice on limits failed: {err}')
+                continue
+            t = self._now()
+            self._handle(self.monitor.apply_limit_advice(t[0], key, advice), t, None)
+
+    def destroy_node(self) -> None:
+        """Stop the advice worker (a computation under way is not waited for)."""
+        self._advice_pool.shutdown(wait=False, cancel_futures=True)
+        super().destroy_node()
 
     def _diagnostics_soon(self) -> None:
         """Publish /diagnostics once the current callback has returned."""
@@ -300,7 +344,9 @@ class MonitorNode(Node):
             formulation=value('formulation'),
             joint_state_topic=self.resolve_topic_name('crane/joint_states'),
             spectrum_topic=self.resolve_topic_name('wave_spectrum'),
-            thresholds=thresholds)
+            wave_direction_topic=self.resolve_topic_name('wave_direction'),
+            thresholds=thresholds,
+            **{name: float(value(name)) for name in parameters.RESPONSE_PARAMETERS})
 
     def _on_set_parameters(self, changes: List[rclpy.parameter.Parameter]
                            ) -> SetParametersResult:

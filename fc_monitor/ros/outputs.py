@@ -15,7 +15,7 @@ from fc_monitor.ros import messages
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64, Float64MultiArray
 
 #: outputs other systems read at any time: the latest value, also for late joiners
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -41,6 +41,8 @@ OUTPUTS = {
                          LATCHED),
     'resonance_alert': Topic('~/resonance_alert', DiagnosticStatus,
                              'diagnostic_msgs/msg/DiagnosticStatus', LATCHED),
+    'response': Topic('~/response', Float64MultiArray, 'std_msgs/msg/Float64MultiArray',
+                      LATCHED),
     'diagnostics': Topic('/diagnostics', DiagnosticArray, 'diagnostic_msgs/msg/DiagnosticArray',
                          DIAGNOSTICS_QOS),
 }
@@ -52,6 +54,10 @@ INPUTS = {
                            QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                                       reliability=ReliabilityPolicy.RELIABLE,
                                       durability=DurabilityPolicy.VOLATILE)),
+    'wave_direction': Topic('wave_direction', Float64, 'std_msgs/msg/Float64',
+                            QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                                       reliability=ReliabilityPolicy.RELIABLE,
+                                       durability=DurabilityPolicy.VOLATILE)),
 }
 
 
@@ -82,6 +88,8 @@ def update_messages(monitor: Monitor, update: Update, stamp,
         yield 'resonance_alert', messages.status_message(update.alert)
     if update.modes is not None:
         yield 'mode_shapes', messages.shapes_message(update.modes)
+    if update.response is not None:
+        yield 'response', messages.response_message(update.response)
     if with_diagnostics and update.statuses_changed:
         yield 'diagnostics', diagnostics(monitor, update.time_s, stamp)
 

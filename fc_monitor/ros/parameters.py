@@ -44,6 +44,20 @@ _THRESHOLD_HELP = {
     'joint_state_max_age_s': ('joint states older than this make the assessment STALE, s',
                               0.05, 3600.0),
 }
+#: MonitorSettings fields of the predicted response, changeable at run time:
+#: (description, low, high); wave_heading_deg has no range (NaN: none)
+RESPONSE_PARAMETERS = {
+    'wave_heading_deg': ('fixed wave heading, deg: waves coming from, relative to the bow, '
+                         'counter-clockwise (0 head seas, 90 from port); a wave_direction '
+                         'message overrides it; NaN: none (the worst heading)', None, None),
+    'warn_utilisation': ('predicted most probable maximum / limit that warns', 0.01, 100.0),
+    'error_utilisation': ('predicted most probable maximum / limit that is an error',
+                          0.01, 100.0),
+    'utilisation_deadband': ('the utilisation must fall this far below a threshold before '
+                             'the level falls', 0.0, 10.0),
+    'duration_s': ('duration of the operation for the most probable maximum, s',
+                   1.0, 30.0 * 86400.0),
+}
 #: parameters every rclpy node declares itself (never "unknown")
 ROS_OWN = frozenset(('use_sim_time', 'start_type_description_service'))
 
@@ -102,6 +116,11 @@ def declarations() -> List[Tuple[str, Any, ParameterDescriptor]]:
         ('log_queue_size', 1000, _integer(
             'messages waiting for the log writer; more are dropped and counted', 10, 1000000)),
     ]
+    for name, (description, low, high) in RESPONSE_PARAMETERS.items():
+        descriptor = ParameterDescriptor(type=ParameterType.PARAMETER_DOUBLE,
+                                         description=description) if low is None else \
+            _double(description, low, high)
+        out.append((name, float(getattr(defaults, name)), descriptor))
     thresholds = defaults.thresholds
     for name, attribute in THRESHOLD_PARAMETERS.items():
         description, low, high = _THRESHOLD_HELP[name]

@@ -82,7 +82,7 @@ class Transport:
             window = min(RATE_WINDOW_S, max(time_s - self._first_s.get(key, time_s), 0.0))
             rate = len(times) / window if window > 0 else 0.0
             values.append((f'{key}_rate_hz', f'{rate:.3g}'))
-            expected = self._expected[key]
+            expected = self._expected.get(key, 0.0)
             if expected > 0:
                 values.append((f'{key}_expected_hz', f'{expected:g}'))
                 if window >= RATE_WINDOW_S and rate < RATE_WARN_FRACTION * expected:

@@ -34,6 +34,7 @@ def test_the_log_has_the_live_topics_and_rosbag2_readers_read_it(model, tmp_path
         '/wave_spectrum': 'std_msgs/msg/Float64MultiArray',
         '/fc_monitor/natural_frequencies': 'std_msgs/msg/Float64MultiArray',
         '/fc_monitor/mode_shapes': 'std_msgs/msg/Float64MultiArray',
+        '/fc_monitor/response': 'std_msgs/msg/Float64MultiArray',
         '/fc_monitor/resonance_alert': 'diagnostic_msgs/msg/DiagnosticStatus',
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
     with open(out, 'rb') as f:

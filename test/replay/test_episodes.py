@@ -8,6 +8,8 @@ from fc_monitor.replay import replay
 from fc_monitor.replay.episodes import (COLUMNS, DecisionPoint, episodes, summary_csv,
                                         summary_rows, utc)
 
+import pytest
+
 from .conftest import BAGS
 
 T0 = 1_700_000_000 * 10**9
@@ -57,25 +59,30 @@ def test_no_alert_no_episode_and_the_csv_has_its_header():
     assert summary_csv([]) == ','.join(COLUMNS) + '\n'
 
 
-def test_a_replay_gives_the_episodes_its_alert_timeline_shows(model):
+def test_a_replay_gives_the_episodes_its_alert_timeline_shows(model, paper_model):
+    # the consistent model: the predicted response's utilisation drives the alert, at the
+    # worst heading (the bag has no wave direction); the swell bag alerts to its end
     summary = replay(BAGS / 'swell_on_pendulum.mcap', model)
     levels = [(a.time_ns, a.level) for a in summary.alerts]
     starts = [t for (t, level), (_, before) in zip(levels[1:], levels)
               if level in (Level.WARN, Level.ERROR) and before not in (Level.WARN, Level.ERROR)]
-    ends = [t for (t, level), (_, before) in zip(levels[1:], levels)
-            if level not in (Level.WARN, Level.ERROR) and before in (Level.WARN, Level.ERROR)]
+    assert levels[-1][1] == Level.ERROR
     assert len(summary.episodes) == len(starts) == 1
     (episode,) = summary.episodes
-    # the bag ends in WARN (the counter-swing in the wind sea at 25 m of wire): the
-    # episode is still open at its end
-    assert ends == [] and levels[-1][1] == Level.WARN
     assert (episode.start_ns, episode.end_ns) == (starts[0], None)
-    assert episode.peak.level == Level.ERROR
-    assert 'pendulum' in episode.peak.mode and 25.0 < episode.peak.tp_s < 28.0
+    assert episode.duration_s == pytest.approx((summary.end_ns - starts[0]) * 1e-9)
+    assert episode.peak.level == Level.ERROR and episode.peak.heading_deg in (90.0, 270.0)
+    assert episode.peak.utilisation > 1.0
     rows = summary_rows([summary.as_dict()])
     back = list(csv.DictReader(io.StringIO(summary_csv(rows))))
     assert back[0]['bag'] == str(BAGS / 'swell_on_pendulum.mcap')
-    assert back[0]['peak_level'] == 'ERROR' and back[0]['utilisation'] == ''
+    assert back[0]['peak_level'] == 'ERROR' and back[0]['end_utc'] == ''
+    assert float(back[0]['utilisation']) == round(episode.peak.utilisation, 3)
     assert float(back[0]['slew_deg']) == round(episode.peak.slew_deg, 2)
-    # a bag whose alert never rises has none
-    assert replay(BAGS / 'sensor_dropout.mcap', model).episodes == ()
+    # the paper's model (no wave excitation): the resonance alert, whose rise and fall
+    # the episode follows; a bag whose alert never rises has none
+    summary = replay(BAGS / 'swell_on_pendulum.mcap', paper_model)
+    (episode,) = summary.episodes
+    assert 'pendulum' in episode.peak.mode and 25.0 < episode.peak.tp_s < 28.0
+    assert episode.peak.utilisation is None and episode.end_ns is not None
+    assert replay(BAGS / 'sensor_dropout.mcap', paper_model).episodes == ()

@@ -149,11 +149,12 @@ def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
     out = fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', BAGS / 'sensor_dropout.mcap',
                      '--jobs', '1', '--config', consistent, '--summary', tmp_path / 'f.csv')
     assert out.returncode == 0, out.stderr
-    assert '1 alert episodes in 1 bags:' in out.stdout
-    # the bag ends in WARN (the counter-swing in the wind sea at 25 m of wire): open
-    assert ('to the end  ERROR  load pendulum, longitudinal  Hs 2.002 m, Tp 26.6 s; '
-            'slew 90.01 deg, wire 12.837 m') in out.stdout
-    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 2
+    # the predicted response drives the alert, at the worst heading (no wave direction in
+    # the bags): the swell bag alerts to its end, the dropout bag before and after its gap
+    assert '3 alert episodes in 2 bags:' in out.stdout
+    assert ('to the end  ERROR  barge roll  Hs 2.002 m, Tp 26.6 s, heading 90 deg, '
+            'utilisation 10.52; slew 90.0 deg, wire 24.999 m') in out.stdout
+    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 4
     # one recording (no --jobs): its episodes, in --json too
     doc = json.loads(fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', '--config',
                                 consistent, '--json').stdout)

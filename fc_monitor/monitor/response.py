@@ -1,0 +1,152 @@
+"""
+The predicted response in the live monitor: fast enough for a joint-state callback.
+
+:func:`live_prediction` predicts every response of the current configuration in the
+current sea (:mod:`fc_monitor.response`) at a given heading, or at the worst one, and
+keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md):
+
+- the drag linearization starts from the last solution's ``sigma_u`` (a neighbouring
+  configuration or sea): one or two iterations instead of five;
+- the worst heading is found by a full scan of every 15 deg only when the sea changes
+  (a new spectrum) or at the first prediction, each heading solved with the drag held
+  at the last solution; a joint-state recompute re-solves only the worst heading found
+  and one neighbour (held drag), the one 15 deg to port and to starboard in turn, and
+  moves to the neighbour when it became worse;
+- only the governing heading's drag is iterated to convergence, and only its
+  allowable Hs is computed (about 10 ms: the caller may pass the one of a neighbouring
+  configuration instead; the monitor works it out again per 5 deg of slew, 1 m of
+  wire, new sea or heading, and not below half the WARN utilisation).
+
+Pure: no clock, no threads, no I/O.
+"""
+
+from dataclasses import dataclass, replace
+import math
+from typing import Optional
+
+from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
+from fc_monitor.model.configuration import Configuration, geometry
+from fc_monitor.model.modelfile import CraneModel
+from fc_monitor.model.modes import solve_batch
+from fc_monitor.response import check_heading, ResponsePrediction, ResponseSettings, system
+from fc_monitor.response.predict import (_prediction, allowable_hs, max_utilisation,
+                                         solve_core, WORST_HEADING_STEP_DEG)
+import numpy as np
+
+#: The headings of the worst-heading scan, deg (waves from): those of ``predict``.
+SCAN_HEADINGS_DEG = tuple(float(h) for h in np.arange(0.0, 360.0, WORST_HEADING_STEP_DEG))
+
+
+@dataclass(frozen=True)
+class LiveState:
+    """What the next prediction reuses: the last drag state and worst heading."""
+
+    sigma_u: Optional[np.ndarray] = None      # (1, q, 2) converged drag state, m/s
+    worst_heading_deg: Optional[float] = None
+    scans: int = 0                            # full worst-heading scans so far
+    side: float = 1.0                         # the neighbour checked next: +-1 step
+
+
+def live_prediction(model: CraneModel, configuration: Configuration, spectrum: WaveSpectrum,
+                    heading_deg: Optional[float], settings: ResponseSettings,
+                    state: LiveState = LiveState(), full_scan: bool = False,
+                    allowable_from: float = 0.0,
+                    allowable_hs_m: Optional[float] = None) -> tuple:
+    """
+    Predict the responses of one configuration, reusing the last solution.
+
+    Parameters
+    ----------
+    model : CraneModel
+        With the barge's wave excitation.
+    configuration : Configuration
+        Slew [deg] and wire length [m].
+    spectrum : WaveSpectrum
+        The sea, long-crested.
+    heading_deg : float or None
+        Waves from, deg relative to the bow, counter-clockwise; None: the worst heading.
+    settings : ResponseSettings
+        Duration, limits, drag, WARN utilisation.
+    state : LiveState
+        From the previous call (``LiveState()`` at start).
+    full_scan : bool
+        Scan every heading for the worst one (a new sea); otherwise only the last worst
+        heading and one neighbour are re-solved.
+    allowable_from : float
+        The allowable Hs (about 10 ms with the drag iteration) is computed only when the
+        largest utilisation is at least this; NaN below it.
+    allowable_hs_m : float, optional
+        Use this allowable Hs (the caller's of a neighbouring configuration in the same
+        sea) instead of working it out.
+
+    Returns
+    -------
+    prediction : ResponsePrediction
+        As :func:`fc_monitor.response.predict` gives it (worst_heading True when the
+        heading was not given).
+    state : LiveState
+
+    Raises
+    ------
+    ConfigurationError
+        A heading that is not finite, a configuration the model refuses.
+
+    """
+    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
+                   configuration.immersion_m)
+    modes = solve_batch(model, geo, settings.formulation)
+    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    sigma0 = state.sigma_u                # a fixed number of strips: always the shape
+    worst = heading_deg is None
+    scans, side = state.scans, state.side
+    if worst:
+        candidates = SCAN_HEADINGS_DEG
+        if not full_scan and state.worst_heading_deg is not None and sigma0 is not None:
+            h = state.worst_heading_deg
+            candidates = (h, (h + side * WORST_HEADING_STEP_DEG) % 360.0)
+            side = -side
+        else:
+            scans += 1
+        if len(candidates) > 1 and sigma0 is None:
+            # no drag state yet: converge it once at the first candidate
+            sigma0 = solve_core(model, geo, modes, omega, candidates[0], spectrum, settings,
+                                True).sol.sigma_u
+        held = replace(settings, max_drag_iterations=1)
+        utils = [max_utilisation(solve_core(model, geo, modes, omega, h, spectrum, held,
+                                            True, sigma0=sigma0).utilisation)
+                 for h in candidates]
+        heading = float(candidates[int(np.argmax(utils))])
+    else:
+        heading = check_heading(heading_deg, 'wave heading')
+    core = solve_core(model, geo, modes, omega, heading, spectrum, settings, True,
+                      sigma0=sigma0)
+    summary = summarize(spectrum)
+    umax = max_utilisation(core.utilisation)
+    hs_allow = math.nan
+    if umax <= 0.0:
+        hs_allow = math.inf
+    elif allowable_hs_m is not None:
+        hs_allow = float(allowable_hs_m)
+    elif umax >= allowable_from:
+        hs_allow = allowable_hs(core, spectrum, settings)
+    inside = float(core.weights.sum()) / summary.m0
+    pred = _prediction(model, configuration, core, summary, worst, settings, hs_allow, inside)
+    return pred, LiveState(sigma_u=core.sol.sigma_u,
+                           worst_heading_deg=heading if worst else state.worst_heading_deg,
+                           scans=scans, side=side)
+
+
+def response_rows(pred: ResponsePrediction) -> np.ndarray:
+    """
+    Return the ``~/response`` rows: (std, mpm, limit, utilisation) per response.
+
+    Returns
+    -------
+    ndarray, shape (11, 4)
+        In ``RESPONSE_NAMES`` order and units; a response without a limit has limit
+        inf and utilisation 0 (MPM / inf: never NaN, so that equal messages compare equal).
+
+    """
+    return np.array([[r.std, r.mpm, math.inf if r.limit is None else r.limit,
+                      0.0 if r.utilisation is None else r.utilisation]
+                     for r in pred.responses])

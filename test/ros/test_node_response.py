@@ -1,0 +1,110 @@
+"""The live node with the consistent model: the predicted response drives the alert."""
+
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from fc_monitor.assessment import jonswap
+from fc_monitor.model import Configuration, load_model
+from fc_monitor.response import predict, RESPONSE_NAMES
+import numpy as np
+import pytest
+
+CONSISTENT_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_consistent.yaml'
+SWELL = jonswap(1.0, 26.0, 3.3)
+
+pytestmark = pytest.mark.timeout(120)
+
+
+@pytest.fixture(scope='module')
+def consistent():
+    """Load the consistent model, as the node does."""
+    return load_model(CONSISTENT_FILE)
+
+
+def test_the_alert_is_the_predicted_response_and_response_is_published(graph, consistent):
+    # integers for double parameters, as a params file writes them
+    _, peer = graph(model_file=str(CONSISTENT_FILE), wave_heading_deg=0, error_utilisation=1,
+                    off_delay_s=2)
+
+    def publish():
+        peer.joint_state(0.0, 30.0)
+        peer.spectrum(SWELL)
+
+    assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR
+                           and peer.responses, 30.0, publish=publish)
+    ref = predict(consistent, Configuration(0.0, 30.0), SWELL, 0.0)
+    alert = peer.alerts[-1]
+    assert alert.message == ref.message
+    values = {kv.key: kv.value for kv in alert.values}
+    assert values['alert_basis'] == 'predicted response utilisation'
+    assert values['heading_source'] == 'parameter wave_heading_deg'
+    assert values['critical_mode_label'] == ref.resonant_mode
+    msg = peer.responses[-1]
+    assert [d.label for d in msg.layout.dim] == [
+        f'response ({",".join(RESPONSE_NAMES)})', 'stat (std,mpm,limit,utilisation)']
+    assert [d.size for d in msg.layout.dim] == [11, 4]
+    rows = np.array(msg.data).reshape(11, 4)
+    np.testing.assert_allclose(rows[:, 0], [r.std for r in ref.responses], rtol=1e-6)
+    np.testing.assert_allclose(rows[:, 1], [r.mpm for r in ref.responses], rtol=1e-6)
+    assert rows[0, 2] == np.inf and rows[0, 3] == 0.0              # barge heave: no limit
+    assert rows[6, 2] == 1.0 and rows[6, 3] == pytest.approx(ref.max_utilisation, rel=1e-6)
+    count = len(peer.responses)
+    peer.subscribe()                                           # latched: a late joiner
+    assert peer.spin_until(lambda: len(peer.responses) > count, 10.0)
+    assert peer.spin_until(lambda: peer.values('fc_monitor: model').get('alert_basis')
+                           == 'predicted response utilisation', 10.0)
+    # the advice on limits, worked out off the executor, is said when it arrives
+    from fc_monitor.response.advice import advise_limits
+    advice = advise_limits(consistent, ref, SWELL).sentence
+    # (one sea: every spectrum message is a new sea, whose advice is asked anew)
+    assert peer.spin_until(lambda: f'; {advice}; allowable Hs' in peer.alerts[-1].message,
+                           20.0, publish=lambda: peer.joint_state(0.0, 30.0))
+    assert peer.alerts[-1].message.startswith(ref.message.split('; allowable Hs')[0])
+
+
+def test_a_wave_direction_is_taken_and_a_bad_one_refused_with_its_reason(graph, consistent):
+    _, peer = graph(model_file=str(CONSISTENT_FILE))
+
+    def publish():
+        peer.joint_state(0.0, 20.0)
+        peer.spectrum(SWELL)
+
+    assert peer.spin_until(lambda: peer.responses, 30.0, publish=publish)
+    # no heading given: the worst, and the alert says so
+    assert peer.alerts[-1].message.endswith('the worst heading (no wave direction known).')
+    peer.spin_until(lambda: peer.values('fc_monitor: inputs').get('heading_source')
+                    == 'worst heading', 10.0)
+    assert peer.spin_until(
+        lambda: 'not a finite number' in peer.values('fc_monitor: inputs').get(
+            'wave_direction_last_rejection', ''), 20.0,
+        publish=lambda: peer.wave_direction(float('nan')))
+    inputs = peer.status('fc_monitor: inputs')
+    assert inputs.level == DiagnosticStatus.WARN
+    assert 'wave direction nan deg is not a finite number' in inputs.message
+    assert peer.values('fc_monitor: inputs')['heading_source'] == 'worst heading'  # kept
+    assert peer.spin_until(
+        lambda: peer.values('fc_monitor: inputs').get('heading_deg') == '0', 20.0,
+        publish=lambda: peer.wave_direction(360.0))
+    assert peer.spin_until(lambda: {kv.key: kv.value for kv in peer.alerts[-1].values}.get(
+        'heading_source', '').endswith('wave_direction'), 20.0)
+    ref = predict(consistent, Configuration(0.0, 20.0), SWELL, 0.0)
+    rows = np.array(peer.responses[-1].data).reshape(11, 4)
+    np.testing.assert_allclose(rows[:, 1], [r.mpm for r in ref.responses], rtol=1e-5)
+
+
+def test_the_response_parameters_are_checked_at_run_time(graph):
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    _, peer = graph(model_file=str(CONSISTENT_FILE))
+    client = AsyncParameterClient(peer.node, 'fc_monitor')
+    assert client.wait_for_services(10.0)
+    for values, why in (({'warn_utilisation': 1.5}, 'is above error_utilisation'),
+                        ({'wave_heading_deg': float('inf')}, 'wave_heading_deg must be'),
+                        ({'utilisation_deadband': 0.8}, 'below warn_utilisation')):
+        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+        assert peer.spin_until(future.done, 10.0)
+        result, = future.result().results
+        assert not result.successful and why in result.reason
+    future = client.set_parameters([Parameter('warn_utilisation', value=1)])   # an integer
+    assert peer.spin_until(future.done, 10.0)
+    assert future.result().results[0].successful
