@@ -25,7 +25,7 @@ from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.response import (check_heading, DOF_ORDER, predict, require_excitation,
                                  ResponsePrediction, ResponseSettings)
 from fc_monitor.response.advice import advise_limits
-from fc_monitor.response.predict import sentence
+from fc_monitor.response.predict import DEFAULT_ROLL_DAMPING_RATIO, sentence
 import numpy as np
 
 #: The physically consistent model (own + added mass of the pile, Capytaine data of the
@@ -78,6 +78,11 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument('--zeta', type=float, default=0.0, metavar='Z',
                    help='modal damping ratio added on top of radiation and drag damping '
                         '(default 0)')
+    p.add_argument('--roll-damping', type=float, default=DEFAULT_ROLL_DAMPING_RATIO,
+                   metavar='RATIO',
+                   help="the barge's viscous roll damping added to radiation damping, fraction "
+                        f'of its critical roll damping (default {DEFAULT_ROLL_DAMPING_RATIO:g}; '
+                        '0: radiation only)')
     p.add_argument('--drag-coefficient', type=float, metavar='CD',
                    help="the load's Morison drag coefficient (default: the model's, 1.0); 0 "
                         'switches the drag off')
@@ -108,6 +113,7 @@ def add_parser(sub: Any) -> None:
 def settings_from(args: argparse.Namespace) -> ResponseSettings:
     """Build the prediction's settings from the options."""
     return ResponseSettings(duration_s=args.duration_s, extra_zeta=args.zeta,
+                            roll_damping_ratio=args.roll_damping,
                             formulation=args.formulation)
 
 
@@ -170,6 +176,7 @@ def prediction_to_dict(pred: ResponsePrediction, model_name: str,
                 'fraction_of_m0_in_grid': pred.spectrum_fraction},
         'damping': {'radiation': True, 'drag': pred.settings.drag,
                     'extra_zeta': pred.settings.extra_zeta,
+                    'roll_damping_ratio': pred.settings.roll_damping_ratio,
                     'drag_iterations': sol.drag_iterations,
                     'drag_converged': sol.drag_converged},
         'static_tension_n': pred.static_tension_n,
@@ -205,7 +212,9 @@ def format_report(pred: ResponsePrediction, model_name: str, spectrum_source: st
     sol = pred.solution
     drag = (f'load drag linearized ({sol.drag_iterations} iterations'
             + ('' if sol.drag_converged else ', NOT converged') + ')')
-    extra = f', modal zeta {pred.settings.extra_zeta:g}' if pred.settings.extra_zeta else ''
+    extra = (f', barge roll {100.0 * pred.settings.roll_damping_ratio:g} % of critical'
+             if pred.settings.roll_damping_ratio else '')
+    extra += f', modal zeta {pred.settings.extra_zeta:g}' if pred.settings.extra_zeta else ''
     lines = [
         f'model: {model_name}',
         f'configuration: slew {pred.slew_deg:g} deg ({boom_direction(pred.slew_deg)}), '

@@ -209,6 +209,9 @@ def _chunk_utilisation(model, slews, lengths, heading, omega, weights, drag_dept
     b = np.stack([np.interp(depth, drag_depth, drag_value[:, j]) for j in range(2)], axis=-1)
     t_l = asm.load_transform
     extra = np.swapaxes(t_l, 1, 2) @ waves.strip_drag_matrices(asm.strips, b) @ t_l
+    roll = system.roll_damping(model, len(geo), settings.roll_damping_ratio)
+    if roll is not None:
+        extra = extra + roll
     if settings.extra_zeta > 0.0:       # one configuration at a time: the number of
         for c in range(len(geo)):          # rigid-body modes may differ along a line
             one = _subset(geo, c, c + 1)

@@ -96,8 +96,8 @@ def limit_diagram(model: CraneModel, configuration: Configuration,
     weights = np.array([system.spectrum_weights(omega, sea) for sea in seas])   # (t, n)
     static = -(geo.G_L[0, 2] + geo.F_LB0[0, 2])
     limits = limit_values(settings, np.array(static))
-    extra = system.modal_damping(model, geo, modes, settings.extra_zeta) \
-        if settings.extra_zeta > 0.0 else None
+    extra = system.extra_damping(model, geo, modes, settings.extra_zeta,
+                                 settings.roll_damping_ratio)
     for i, h in enumerate(heads):
         asm = system.assemble(model, geo, omega, h, settings.formulation,
                               require_barge_excitation)

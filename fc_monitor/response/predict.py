@@ -39,6 +39,12 @@ _G = 9.80665
 #: stationary (DNV-RP-C205 3.5.1: 3 to 6 h) and the reference period of weather-
 #: restricted marine operations' statistics; a longer operation spans several sea states.
 DEFAULT_DURATION_S = 3.0 * 3600.0
+#: The barge's viscous roll damping added to radiation damping, fraction of its critical
+#: roll damping: potential flow alone under-predicts a barge's roll damping (Chakrabarti,
+#: Ocean Eng. 28, 2001), and frequency-domain tools add a linear term to a target share
+#: of critical; 5 % is a low (conservative) choice for a box barge. Set it from a roll
+#: decay test. Without it, Hs 1 m at Tp 10 s in beam seas rolls this barge 10 deg.
+DEFAULT_ROLL_DAMPING_RATIO = 0.05
 #: WARN from this utilisation (the issue's default); ERROR at 1.
 WARN_UTILISATION = 0.7
 #: Headings scanned for the worst one, deg (waves from).
@@ -66,8 +72,8 @@ DEFAULT_LIMITS = (
           '0.1 g vertical is a dynamic factor of 1.1 on the hook load, the value DNV-ST-N001 '
           'assumes for a lift in air of this size; set it from the crane certificate'),
     Limit('hook_x', 1.0, 'm',
-          'hook excursion: 1 m is the positioning tolerance assumed for guiding the pile '
-          'into its frame; set it from the lift procedure'),
+          'hook swing under the boom tip: 1 m is the positioning tolerance assumed for '
+          'guiding the pile into its frame; set it from the lift procedure'),
     Limit('hook_y', 1.0, 'm', 'as hook_x'),
     Limit('load_tilt_x', 2.0, 'deg',
           'load tilt from vertical: 2 deg assumed for the pile to pass its guide; set it '
@@ -89,7 +95,9 @@ class ResponseSettings:
     duration_s : float
         Duration of the operation for the most probable maximum, s (3 h).
     extra_zeta : float
-        Modal damping ratio added on the undamped modes (0: only radiation and drag).
+        Modal damping ratio added on the undamped modes (0: only radiation, drag and roll).
+    roll_damping_ratio : float
+        The barge's viscous roll damping, fraction of its critical roll damping (0.05).
     limits : tuple of Limit
     drag : bool
         Linearized Morison drag of the load (True).
@@ -101,6 +109,7 @@ class ResponseSettings:
 
     duration_s: float = DEFAULT_DURATION_S
     extra_zeta: float = 0.0
+    roll_damping_ratio: float = DEFAULT_ROLL_DAMPING_RATIO
     limits: Tuple[Limit, ...] = DEFAULT_LIMITS
     drag: bool = True
     drag_tolerance: float = system.DRAG_TOLERANCE
@@ -115,6 +124,9 @@ class ResponseSettings:
         if not (math.isfinite(self.extra_zeta) and 0.0 <= self.extra_zeta < 1.0):
             raise ConfigurationError(f'modal damping ratio {self.extra_zeta!r} is outside '
                                      f'0 to 1 (fraction of critical)')
+        if not (math.isfinite(self.roll_damping_ratio) and 0.0 <= self.roll_damping_ratio < 1.0):
+            raise ConfigurationError(f'roll damping ratio {self.roll_damping_ratio!r} is outside '
+                                     f"0 to 1 (fraction of the barge's critical roll damping)")
 
 
 @dataclass(frozen=True)
@@ -189,8 +201,8 @@ def response_operators(model: CraneModel, geo: Geometry, asm: system.Assembly) -
     tip[:, :, 0:3] = np.eye(3)
     tip[:, :, 3:6] = -skew(geo.p_C)
     rows[:, 3:6] = tip
-    hook = tip.copy()
-    hook[:, :, 6:9] = -skew(geo.p_W)
+    hook = np.zeros((n_cfg, 3, 12))        # the hook's swing under the boom tip: the
+    hook[:, :, 6:9] = -skew(geo.p_W)       # wire's rotation (absolute) times the wire
     rows[:, 6:8] = hook[:, 0:2]
     rows[:, 8, 9] = _DEG
     rows[:, 9, 10] = _DEG
@@ -282,8 +294,8 @@ def solve_core(model: CraneModel, geo: Geometry, modes: ModeBatch, omega: np.nda
         asm = system.assemble(model, geo, omega, heading, settings.formulation,
                               require_barge_excitation)
     weights = system.spectrum_weights(omega, spectrum)
-    extra = system.modal_damping(model, geo, modes, settings.extra_zeta) \
-        if settings.extra_zeta > 0.0 else None
+    extra = system.extra_damping(model, geo, modes, settings.extra_zeta,
+                                 settings.roll_damping_ratio)
     drag = None if settings.drag else np.zeros(asm.strips.length_m.shape + (2,))
     sol = system.solve_system(asm, weights, extra, drag, settings.drag_tolerance,
                               settings.max_drag_iterations, sigma0=sigma0)
@@ -576,8 +588,8 @@ def _resonant_mode(core: Core, governing: Optional[str]):
 _WHAT = {
     'barge_heave': 'barge heave', 'barge_roll': 'barge roll', 'barge_pitch': 'barge pitch',
     'tip_x': 'boom tip acceleration (x)', 'tip_y': 'boom tip acceleration (y)',
-    'tip_z': 'boom tip acceleration (z)', 'hook_x': 'hook excursion (x)',
-    'hook_y': 'hook excursion (y)', 'load_tilt_x': 'load tilt about x',
+    'tip_z': 'boom tip acceleration (z)', 'hook_x': 'hook swing (x)',
+    'hook_y': 'hook swing (y)', 'load_tilt_x': 'load tilt about x',
     'load_tilt_y': 'load tilt about y', 'wire_tension': 'dynamic wire tension',
 }
 

@@ -15,6 +15,8 @@ For each wave frequency omega, with Capytaine's convention x(t) = Re{X exp(-i om
 - B_v: the load's Morison drag, linearized on the response (Borgman): per metre
   sqrt(8/pi) sigma_u (1/2) rho C_D D, sigma_u the standard deviation of the relative
   velocity at the strip, found by fixed-point iteration (as NREL RAFT does).
+- B_roll: the barge's viscous roll damping, a fraction of its critical roll damping
+  (default 5 %: potential flow alone under-predicts a barge's roll damping).
 - B_zeta: an optional modal damping ratio on top, projected on the undamped modes.
 - C: the paper's stiffness (:func:`fc_monitor.model.matrices.stiffness_matrix`).
 - F: barge excitation from the table (mapped with T_C^T), load inertia and drag
@@ -234,6 +236,39 @@ def modal_damping(model: CraneModel, geo: Geometry, modes: ModeBatch,
     gen = (phi * m_phi).sum(axis=2)                                      # (N, k)
     coef = 2.0 * zeta * modes.omega_rad_s / gen
     return np.einsum('ck,cki,ckj->cij', coef, m_phi, m_phi)
+
+
+def roll_damping(model: CraneModel, n_cfg: int, ratio: float) -> Optional[np.ndarray]:
+    """
+    Return the barge's viscous roll damping, a share of its critical roll damping: (N, 12, 12).
+
+    B_44 = 2 ``ratio`` sqrt(M_44 C_44) on the barge roll coordinate, with M_44 the barge's
+    roll inertia with its infinite-frequency added mass (``barge.mass_matrix``) and C_44
+    its hydrostatic roll stiffness (``barge.stiffness_matrix``): the linear damping that
+    frequency-domain tools add to radiation damping in roll, which potential flow under-
+    predicts for barges (eddies at the bilges, friction). None for ``ratio`` 0.
+    """
+    if ratio == 0.0:
+        return None
+    out = np.zeros((n_cfg, 12, 12))
+    m44 = float(model.barge_mass_matrix[3, 3])
+    c44 = max(float(model.barge_stiffness_matrix[3, 3]), 0.0)
+    out[:, 3, 3] = 2.0 * ratio * np.sqrt(m44 * c44)
+    return out
+
+
+def extra_damping(model: CraneModel, geo: Geometry, modes: Optional[ModeBatch], zeta: float,
+                  roll_ratio: float) -> Optional[np.ndarray]:
+    """
+    Return the damping on top of radiation and drag: modal zeta plus barge roll, (N, 12, 12).
+
+    ``modes`` (of ``geo``) is needed only for ``zeta`` > 0. None when both are 0.
+    """
+    parts = [d for d in (modal_damping(model, geo, modes, zeta) if zeta > 0.0 else None,
+                         roll_damping(model, len(geo), roll_ratio)) if d is not None]
+    if not parts:
+        return None
+    return sum(parts[1:], parts[0])
 
 
 def spectrum_weights(omega_rad_s: np.ndarray, spectrum) -> np.ndarray:

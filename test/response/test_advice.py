@@ -2,36 +2,47 @@
 
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.model import Configuration
-from fc_monitor.response import predict
+from fc_monitor.response import predict, ResponseSettings
 from fc_monitor.response.advice import advise_limits
+from fc_monitor.response.predict import DEFAULT_LIMITS
 import numpy as np
 import pytest
 
 
-def _sea_at(model, cfg, heading, target, tp=9.0):
+#: The limits on what hangs from the crane only: the boom tip's accelerations are the
+#: barge's and no wire length changes them, so the wire advice is tested without them.
+LOAD_LIMITS = ResponseSettings(limits=tuple(lim for lim in DEFAULT_LIMITS
+                                            if not lim.name.startswith('tip_')))
+
+
+def _sea_at(model, cfg, heading, target, tp=9.0, settings=ResponseSettings()):
     """Return a JONSWAP sea in which the configuration's utilisation is about ``target``."""
-    first = predict(model, cfg, jonswap(1.0, tp), heading)
+    first = predict(model, cfg, jonswap(1.0, tp), heading, settings)
     return jonswap(first.allowable_hs_m * target, tp)
 
 
 @pytest.mark.timeout(60)
 def test_advice_agrees_with_predictions_and_names_what_clears(synthetic_model):
-    cfg, heading = Configuration(150.0), 30.0
-    sea = _sea_at(synthetic_model, cfg, heading, 1.1)
-    pred = predict(synthetic_model, cfg, sea, heading)
+    # a swell on the load's pendulum, from ahead: the load tilt governs, and the pendulum
+    # moves with the wire length
+    cfg, heading, tp = Configuration(150.0), 0.0, 26.0
+    sea = _sea_at(synthetic_model, cfg, heading, 1.1, tp, LOAD_LIMITS)
+    pred = predict(synthetic_model, cfg, sea, heading, LOAD_LIMITS)
+    assert pred.governing.startswith('load_tilt')
     advice = advise_limits(synthetic_model, pred, sea)
     assert advice.utilisation == pytest.approx(pred.max_utilisation, rel=0.02)
     assert advice.utilisation > 1.0 and advice.sentence.endswith('brings it within limits')
     # spot checks against full predictions (own grid, drag iterated per configuration)
     for slew in advice.sector_slew_deg[::18]:
-        full = predict(synthetic_model, Configuration(slew), sea, heading, allowable=False)
+        full = predict(synthetic_model, Configuration(slew), sea, heading, LOAD_LIMITS,
+                       allowable=False)
         i = int(np.flatnonzero(advice.sector_slew_deg == slew)[0])
         assert advice.sector_utilisation[i] == pytest.approx(full.max_utilisation, rel=0.05)
     clear = np.flatnonzero(advice.wire_utilisation < 0.95)
     assert clear.size, 'the test sea should let some wire lengths clear'
     for i in clear[:: max(1, clear.size // 3)]:
         full = predict(synthetic_model, Configuration(150.0, advice.wire_lengths_m[i]), sea,
-                       heading, allowable=False)
+                       heading, LOAD_LIMITS, allowable=False)
         assert full.max_utilisation < 1.0
     assert 'wire' in advice.sentence
 

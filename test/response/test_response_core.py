@@ -123,6 +123,43 @@ def test_modal_damping_on_top_lowers_the_resonant_response(synthetic_model):
     assert damped.response('load_tilt_y').std < 0.9 * bare.response('load_tilt_y').std
 
 
+def test_barge_roll_damping_is_its_share_of_critical_and_lowers_resonant_roll(
+        consistent_model):
+    # beam seas at the barge's roll period (9.9 s at slew 90, docs/response.md)
+    cfg, sea = Configuration(90.0), jonswap(1.0, 9.9)
+    bare = predict(consistent_model, cfg, sea, 90.0, ResponseSettings(roll_damping_ratio=0.0),
+                   allowable=False)
+    damped = predict(consistent_model, cfg, sea, 90.0, allowable=False)
+    assert damped.settings.roll_damping_ratio == 0.05
+    assert damped.response('barge_roll').std < 0.8 * bare.response('barge_roll').std
+    # with the drag off (the drag, re-linearized on a smaller response, would move too) it
+    # is exactly 2 x 5 % x sqrt(M44 C44) on the roll coordinate, at every frequency
+    m, c = consistent_model.barge_mass_matrix, consistent_model.barge_stiffness_matrix
+    b44 = 2.0 * 0.05 * np.sqrt(m[3, 3] * c[3, 3])
+    radiation, both = (predict(consistent_model, cfg, sea, 90.0,
+                               ResponseSettings(drag=False, roll_damping_ratio=r),
+                               allowable=False).solution.damping[0] for r in (0.0, 0.05))
+    added = np.zeros((11, 11))
+    added[3, 3] = b44
+    np.testing.assert_allclose(both - radiation, np.broadcast_to(added, both.shape),
+                               rtol=0.0, atol=1e-9 * b44)
+
+
+def test_hook_swing_is_the_wire_under_the_tip_not_the_barge(consistent_model):
+    pred = predict(consistent_model, Configuration(150.0), jonswap(1.0, 12.0), 30.0,
+                   allowable=False)
+    geo = geometry(consistent_model, 150.0, pred.wire_length_m)
+    x = pred.solution.dof_rao[0]                                  # (n, 12)
+    swing = np.cross(x[:, 6:9], geo.p_W[0])            # wire rotation x wire (tip -> hook)
+    np.testing.assert_allclose(pred.response('hook_x').rao, swing[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(pred.response('hook_y').rao, swing[:, 1], rtol=1e-12)
+    # in the longest waves the barge rides the water (surge about the wave amplitude) and
+    # the load hangs straight under the tip: no swing
+    surge = abs(x[0, 0])
+    assert surge > 0.5
+    assert abs(pred.response('hook_x').rao[0]) < 0.05 * surge
+
+
 def test_worst_heading_is_the_largest_utilisation(synthetic_model):
     cfg, sea = Configuration(150.0), jonswap(1.0, 9.0)
     worst = predict(synthetic_model, cfg, sea, None, allowable=False)

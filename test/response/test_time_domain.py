@@ -115,7 +115,7 @@ def _responses(model, geo, asm, x11, a11, f_lz):
     a[:, ACTIVE_DOFS] = a11
     p_c, p_w = geo.p_C[0], geo.p_W[0]
     tip_a = a[:, 0:3] - a[:, 3:6] @ skew(p_c).T
-    hook = x[:, 0:3] - x[:, 3:6] @ skew(p_c).T - x[:, 6:9] @ skew(p_w).T
+    hook = -x[:, 6:9] @ skew(p_w).T            # the hook's swing under the boom tip
     t_l = load_transform(geo)[0]
     q_l, qdd_l = x @ t_l.T, a @ t_l.T
     m_l = asm.load_own_mass[0] + asm.load_added_mass[0]
