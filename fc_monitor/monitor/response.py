@@ -9,9 +9,10 @@ keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md)
   configuration or sea): one or two iterations instead of five;
 - the worst heading is found by a full scan of every 15 deg only when the sea changes
   (a new spectrum) or at the first prediction, each heading solved with the drag held
-  at the last solution; a joint-state recompute re-solves only the worst heading found
-  and one neighbour (held drag), the one 15 deg to port and to starboard in turn, and
-  moves to the neighbour when it became worse;
+  at the last solution; a joint-state recompute re-solves only the worst heading found,
+  one neighbour (held drag), the one 15 deg to port and to starboard in turn, and its
+  mirror about the barge's centreline (360 deg - heading), and moves to whichever became
+  worse;
 - only the governing heading's drag is iterated to convergence, and only its
   allowable Hs is computed (about 10 ms: the caller may pass the one of a neighbouring
   configuration instead; the monitor works it out again per 5 deg of slew, 1 m of
@@ -104,7 +105,10 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
         if not full_scan and state.worst_heading_deg is not None and sigma0 is not None:
             h = state.worst_heading_deg
             candidates = (h, (h + side * WORST_HEADING_STEP_DEG) % 360.0)
-            side = -side
+            mirror = (360.0 - h) % 360.0       # the same sea on the other side of the
+            if mirror not in candidates:       # centreline: the rival once the boom
+                candidates += (mirror,)        # crosses it (beam seas from port or
+            side = -side                       # starboard tie at slew 0 and 180)
         else:
             scans += 1
         if len(candidates) > 1 and sigma0 is None:

@@ -54,7 +54,7 @@ def test_a_fixed_heading_alerts_on_the_utilisation_predict_gives(consistent):
     assert ref.max_utilisation > 1.0 and ref.governing == 'hook_x'
     assert update.alert.level == Level.ERROR
     assert update.alert.message == ref.message         # the operator's sentence of predict
-    assert ref.message.startswith('Predicted hook excursion (x) 2.59 m (limit 1 m) within 3 h:'
+    assert ref.message.startswith('Predicted hook swing (x) 2.26 m (limit 1 m) within 3 h:'
                                   ' wire-load counter-swing, longitudinal (period 7.97 s)')
     kv = values(update.alert)
     assert kv['alert_basis'] == BASIS_UTILISATION
@@ -129,7 +129,7 @@ def test_the_utilisation_alarm_has_its_deadband_and_off_delay(consistent):
     calm = monitor.on_spectrum(1.0, *spectrum_fields(CALM))
     assert monitor.prediction.max_utilisation < 0.7 - 0.05
     assert calm.alert.level == Level.ERROR and calm.alert.message.startswith(
-        'Clearing: predicted hook excursion (x)')
+        'Clearing: predicted hook swing (x)')
     assert 'ERROR held until it has stayed low for 5 s.' in calm.alert.message
     assert monitor.on_joint_state(5.0, *joints(0.0, 30.0)).alert is None
     monitor.on_joint_state(6.4, *joints(0.0, 30.0))
@@ -141,9 +141,9 @@ def test_the_utilisation_alarm_has_its_deadband_and_off_delay(consistent):
 def test_the_thresholds_are_parameters_and_checked(consistent):
     monitor = monitor_of(consistent, wave_heading_deg=0.0, warn_utilisation=0.95,
                          error_utilisation=3)
-    monitor.on_joint_state(0.0, *joints(0.0, 20.0))                  # utilisation 0.91
+    monitor.on_joint_state(0.0, *joints(0.0, 20.0))                  # utilisation 0.44
     assert monitor.on_spectrum(0.5, *spectrum_fields(SWELL)).alert.level == Level.OK
-    monitor.on_joint_state(1.0, *joints(0.0, 30.0))                  # utilisation 2.59
+    monitor.on_joint_state(1.0, *joints(0.0, 30.0))                  # utilisation 2.26
     assert monitor.alert(1.0).level == Level.WARN
     for bad, why in (({'warn_utilisation': 1.2}, 'is above error_utilisation'),
                      ({'warn_utilisation': math.nan}, 'warn_utilisation must be a finite'),

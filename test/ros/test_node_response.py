@@ -89,7 +89,9 @@ def test_a_wave_direction_is_taken_and_a_bad_one_refused_with_its_reason(graph, 
         'heading_source', '').endswith('wave_direction'), 20.0)
     ref = predict(consistent, Configuration(0.0, 20.0), SWELL, 0.0)
     rows = np.array(peer.responses[-1].data).reshape(11, 4)
-    np.testing.assert_allclose(rows[:, 1], [r.mpm for r in ref.responses], rtol=1e-5)
+    # (roll, sway and their kin in head seas on the centreline are round-off, 1e-17)
+    np.testing.assert_allclose(rows[:, 1], [r.mpm for r in ref.responses], rtol=1e-5,
+                               atol=1e-12)
 
 
 def test_the_response_parameters_are_checked_at_run_time(graph):
