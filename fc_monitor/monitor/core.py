@@ -24,7 +24,7 @@ from fc_monitor.monitor.inputs import read_joint_state, read_spectrum, read_wave
 from fc_monitor.monitor.response import live_prediction, LiveState
 from fc_monitor.response import (DEFAULT_DURATION_S, has_excitation, ResponsePrediction,
                                  ResponseSettings)
-from fc_monitor.response.predict import _WHAT, format_value, sentence
+from fc_monitor.response.predict import format_value, RESPONSE_WHAT, sentence
 
 #: Diagnostic status names; the common prefix groups them in diagnostic_aggregator.
 STATUS_RESONANCE = 'fc_monitor: resonance'
@@ -619,7 +619,7 @@ class Monitor:
         if pred.governing is None:
             return 'No predicted response has a limit.'
         r = pred.response(pred.governing)
-        figure = (f'predicted {_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
+        figure = (f'predicted {RESPONSE_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
                   f'{format_value(r.limit, r.unit)})')
         where = (f' Waves assumed from {pred.heading_deg:.0f} deg, the worst heading (no '
                  f'wave direction known).' if pred.worst_heading else '')

@@ -30,7 +30,7 @@ from fc_monitor.model.configuration import Configuration, geometry
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import solve_batch
 from fc_monitor.response import check_heading, ResponsePrediction, ResponseSettings, system
-from fc_monitor.response.predict import (_prediction, allowable_hs, max_utilisation,
+from fc_monitor.response.predict import (allowable_hs, max_utilisation, prediction_from_core,
                                          solve_core, WORST_HEADING_STEP_DEG)
 import numpy as np
 
@@ -134,7 +134,8 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
     elif umax >= allowable_from:
         hs_allow = allowable_hs(core, spectrum, settings)
     inside = float(core.weights.sum()) / summary.m0
-    pred = _prediction(model, configuration, core, summary, worst, settings, hs_allow, inside)
+    pred = prediction_from_core(model, configuration, core, summary, worst, settings, hs_allow,
+                                inside)
     return pred, LiveState(sigma_u=core.sol.sigma_u,
                            worst_heading_deg=heading if worst else state.worst_heading_deg,
                            scans=scans, side=side)

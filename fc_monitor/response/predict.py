@@ -365,7 +365,8 @@ def predict(model: CraneModel, configuration: Configuration, spectrum: WaveSpect
     if allowable and umax > 0.0:
         hs_allow = allowable_hs(core, spectrum, settings)
     inside = float(core.weights.sum()) / summary.m0
-    return _prediction(model, configuration, core, summary, worst, settings, hs_allow, inside)
+    return prediction_from_core(model, configuration, core, summary, worst, settings, hs_allow,
+                                inside)
 
 
 def max_utilisation(util: np.ndarray) -> float:
@@ -490,9 +491,38 @@ def allowable_hs(core: Core, spectrum: WaveSpectrum, settings: ResponseSettings)
     return float(hs0 * factor[0])
 
 
-def _prediction(model: CraneModel, configuration: Configuration, core: Core, summary,
-                worst: bool, settings: ResponseSettings, hs_allow: float,
-                inside: float) -> ResponsePrediction:
+def prediction_from_core(model: CraneModel, configuration: Configuration, core: Core,
+                         summary, worst: bool, settings: ResponseSettings, hs_allow: float,
+                         inside: float) -> ResponsePrediction:
+    """
+    Return the prediction of one solved configuration: statistics, level, mode, sentence.
+
+    Parameters
+    ----------
+    model : CraneModel
+        The model solved (for its notes).
+    configuration : Configuration
+        The configuration asked for.
+    core : Core
+        :func:`solve_core` of that configuration at the heading taken.
+    summary : SpectrumSummary
+        :func:`fc_monitor.assessment.spectrum.summarize` of the sea (Hs [m], Tp [s]).
+    worst : bool
+        True when the heading was not given and the worst was taken.
+    settings : ResponseSettings
+        Duration, limits, WARN utilisation.
+    hs_allow : float
+        Allowable Hs of the sea's shape, m (inf: no limited response responds; NaN: not
+        worked out).
+    inside : float
+        Share of the sea's m0 inside the response grid.
+
+    Returns
+    -------
+    ResponsePrediction
+        With the operator's sentence (:func:`sentence`) as its message.
+
+    """
     responses = []
     for j, name in enumerate(RESPONSE_NAMES):
         lim = core.limits[j]
@@ -585,7 +615,8 @@ def _resonant_mode(core: Core, governing: Optional[str]):
     return LABELS[int(core.modes.label_codes[0, j])], float(2.0 * np.pi / omegas[j])
 
 
-_WHAT = {
+#: What each response is called in the operator's sentence.
+RESPONSE_WHAT = {
     'barge_heave': 'barge heave', 'barge_roll': 'barge roll', 'barge_pitch': 'barge pitch',
     'tip_x': 'boom tip acceleration (x)', 'tip_y': 'boom tip acceleration (y)',
     'tip_z': 'boom tip acceleration (z)', 'hook_x': 'hook swing (x)',
@@ -625,7 +656,7 @@ def sentence(pred: ResponsePrediction, advice: str = '') -> str:
     r = pred.response(pred.governing)
     hours = pred.duration_s / 3600.0
     within = f'{hours:g} h' if hours >= 1.0 else f'{pred.duration_s:g} s'
-    head = (f'Predicted {_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
+    head = (f'Predicted {RESPONSE_WHAT[r.name]} {format_value(r.mpm, r.unit)} (limit '
             f'{format_value(r.limit, r.unit)}) within {within}')
     if pred.resonant_mode is not None:
         head += (f': {pred.resonant_mode} (period {pred.resonant_period_s:.3g} s) resonates '
