@@ -18,12 +18,19 @@ import numpy as np
 
 @dataclass(frozen=True)
 class SeaState:
-    """A JONSWAP sea from ``start_s`` on (until the next sea state)."""
+    """
+    A JONSWAP sea from ``start_s`` on (until the next sea state).
+
+    ``heading_deg``: where the waves come FROM, deg relative to the bow, counter-clockwise
+    (0 head seas, 90 from port); with it a ``wave_direction`` message goes with each
+    spectrum, without it none (the monitor takes its parameter or the worst heading).
+    """
 
     start_s: float
     hs_m: float
     tp_s: float
     gamma: float = 3.3
+    heading_deg: Optional[float] = None
 
 
 @dataclass(frozen=True)
@@ -48,10 +55,15 @@ class TimedMessage(NamedTuple):
     """One message of a scenario: when, on which input, and its fields."""
 
     time_s: float
-    kind: str                    # 'joint_state' or 'wave_spectrum'
+    kind: str                    # 'joint_state', 'wave_spectrum' or 'wave_direction'
     names: Tuple[str, ...]       # joint names (joint_state)
-    values: Tuple[float, ...]    # joint positions, or N frequencies then N densities
-    bins: int = 0                # N (wave_spectrum)
+    values: Tuple[float, ...]    # joint positions, N frequencies then N densities, or
+    bins: int = 0                # the heading in deg (wave_direction); N (wave_spectrum)
+
+
+#: The order of messages at the same time: the wave direction before its spectrum (the
+#: monitor then predicts the new sea at its heading at once), both before joint states.
+_KIND_ORDER = {'wave_direction': 0, 'wave_spectrum': 1, 'joint_state': 2}
 
 
 def _profile(keyframes: Sequence[Tuple[float, float]], t: np.ndarray) -> np.ndarray:
@@ -69,7 +81,12 @@ def sea_at(scenario: Scenario, time_s: float) -> Optional[SeaState]:
 
 
 def scenario_messages(scenario: Scenario) -> Iterator[TimedMessage]:
-    """Yield the scenario's messages in time order (spectra first at equal times)."""
+    """
+    Yield the scenario's messages in time order.
+
+    At equal times a wave direction (when the sea has a heading) comes first, then its
+    spectrum, then the joint state.
+    """
     rng = np.random.default_rng(scenario.seed)
     n_joint = int(math.floor(scenario.duration_s * scenario.joint_state_rate_hz)) + 1
     t_joint = np.arange(n_joint) / scenario.joint_state_rate_hz
@@ -85,6 +102,9 @@ def scenario_messages(scenario: Scenario) -> Iterator[TimedMessage]:
     for t in t_spec:
         sea = sea_at(scenario, float(t))
         if sea is not None:
+            if sea.heading_deg is not None:
+                spectra.append(TimedMessage(float(t), 'wave_direction', (),
+                                            (float(sea.heading_deg),)))
             s = jonswap(sea.hs_m, sea.tp_s, sea.gamma)
             spectra.append(TimedMessage(float(t), 'wave_spectrum', (),
                                         tuple(s.omega_rad_s) + tuple(s.s_m2s_rad),
@@ -92,7 +112,7 @@ def scenario_messages(scenario: Scenario) -> Iterator[TimedMessage]:
     joints = [TimedMessage(float(t), 'joint_state', ('slew', 'hoist'),
                            (math.radians(a), float(w)))
               for t, a, w in zip(t_joint, slew, wire)]
-    yield from sorted(spectra + joints, key=lambda m: (m.time_s, m.kind != 'wave_spectrum'))
+    yield from sorted(spectra + joints, key=lambda m: (m.time_s, _KIND_ORDER[m.kind]))
 
 
 #: The demo of ``make run``: the crane slews from port over the stern to starboard;

@@ -80,7 +80,7 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     from fc_monitor.scenario import scenario_messages
     import rclpy
     from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64MultiArray
+    from std_msgs.msg import Float64, Float64MultiArray
 
     rclpy.init()
     peer = rclpy.create_node('fc_monitor_demo')
@@ -100,11 +100,13 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
                              LATCHED)
     joints = peer.create_publisher(JointState, INPUTS['joint_states'].name, 10)
     spectra = peer.create_publisher(Float64MultiArray, INPUTS['wave_spectrum'].name, 10)
+    directions = peer.create_publisher(Float64, INPUTS['wave_direction'].name,
+                                       INPUTS['wave_direction'].qos)
     try:
         deadline = time.monotonic() + 30.0
         # start once the node listens and its first (latched) alert has arrived here
-        while (peer.count_subscribers(INPUTS['joint_states'].name) == 0
-               or peer.count_subscribers(INPUTS['wave_spectrum'].name) == 0 or not seen):
+        while (any(peer.count_subscribers(INPUTS[k].name) == 0 for k in INPUTS)
+               or not seen):
             if node.poll() is not None or time.monotonic() > deadline:
                 raise FcMonitorError('the fc_monitor node did not start within 30 s')
             rclpy.spin_once(peer, timeout_sec=0.1)
@@ -119,6 +121,8 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
                 state['slew'] = math.degrees(message.values[0])
                 joints.publish(JointState(name=list(message.names),
                                           position=list(message.values)))
+            elif message.kind == 'wave_direction':
+                directions.publish(Float64(data=float(message.values[0])))
             else:
                 n = message.bins
                 spectra.publish(spectrum_message(message.values[:n], message.values[n:]))

@@ -15,9 +15,10 @@ A file says what the crane and the sea do and how the sensors report it::
     slew_deg: [[0, 90], [300, 90]]             # (time s, value) keyframes, linear between
     wire_length_m: [[0, 12.837], [300, 12.837]]
     seas:                                      # JONSWAP sea states, each until the next
-      - {start_s: 0, hs_m: 1.5, tp_s: 5.0, gamma: 3.3}
+      - {start_s: 0, hs_m: 1.5, tp_s: 5.0, gamma: 3.3, heading_deg: 0}
     joint_state_gaps: [[100, 110]]             # (from s, to s): the crane sends nothing
-    topics: {joint_states: /crane/joint_states, wave_spectrum: /wave_spectrum}
+    topics: {joint_states: /crane/joint_states, wave_spectrum: /wave_spectrum,
+             wave_direction: /wave_direction}  # (the last only when seas have a heading)
 
 Every error names the file, the key, the value and what was expected.
 """
@@ -35,11 +36,17 @@ import yaml
 #: default log time of t = 0 of a simulated bag
 DEFAULT_START_UTC = '2024-06-01T08:00:00Z'
 DEFAULT_TOPICS = {'joint_states': '/crane/joint_states', 'wave_spectrum': '/wave_spectrum'}
+#: the topics a file may name (wave_direction: recorded when the seas have a heading)
+TOPIC_KEYS = ('joint_states', 'wave_spectrum', 'wave_direction')
+DEFAULT_DIRECTION_TOPIC = '/wave_direction'
 
 _REQUIRED = ('name', 'duration_s', 'slew_deg', 'wire_length_m', 'seas')
 _OPTIONAL = ('description', 'start_time_utc', 'joint_state_rate_hz', 'spectrum_period_s',
              'slew_noise_deg', 'wire_noise_m', 'seed', 'joint_state_gaps', 'topics')
-_SEA_KEYS = ('start_s', 'hs_m', 'tp_s', 'gamma')
+_SEA_KEYS = ('start_s', 'hs_m', 'tp_s', 'gamma', 'heading_deg')
+#: A sea's heading (waves from, deg relative to the bow, counter-clockwise) lies within
+#: one turn either way.
+MAX_HEADING_DEG = 360.0
 
 
 class ScenarioError(FcMonitorError, ValueError):
@@ -137,16 +144,31 @@ def scenario_from_dict(data: Any, source: str = 'scenario') -> Scenario:
         gamma = float(_number(f'{where}.gamma', sea.get('gamma', 3.3)))
         if not 1.0 <= gamma <= 7.0:
             raise ScenarioError(f'{where}.gamma is {gamma:g}; expected 1 to 7')
+        heading = sea.get('heading_deg')
+        if heading is not None:
+            heading = float(_number(f'{where}.heading_deg', heading))
+            if abs(heading) > MAX_HEADING_DEG:
+                raise ScenarioError(f'{where}.heading_deg is {heading:g}; expected -360 to '
+                                    '360 deg (waves from, relative to the bow, '
+                                    'counter-clockwise: 0 head seas, 90 from port)')
         state = SeaState(
             start_s=float(_number(f'{where}.start_s', sea['start_s'], 0.0)),
             hs_m=float(_number(f'{where}.hs_m', sea['hs_m'], positive=True)),
-            tp_s=float(_number(f'{where}.tp_s', sea['tp_s'], positive=True)), gamma=gamma)
+            tp_s=float(_number(f'{where}.tp_s', sea['tp_s'], positive=True)), gamma=gamma,
+            heading_deg=heading)
         try:
             check_sea_state(state.hs_m, state.tp_s, state.gamma,
                             (f'{where}.hs_m', f'{where}.tp_s', f'{where}.gamma'))
         except SpectrumError as err:
             raise ScenarioError(str(err)) from err
         sea_states.append(state)
+    with_heading = [s.heading_deg is not None for s in sea_states]
+    if any(with_heading) and not all(with_heading):
+        i = with_heading.index(False)
+        j = with_heading.index(True)
+        raise ScenarioError(f'{source}: seas[{i}] has no heading_deg while seas[{j}] has one; '
+                            'give every sea state a heading or none (the monitor keeps the '
+                            'last wave direction it received)')
     gaps = []
     for i, gap in enumerate(data.get('joint_state_gaps') or []):
         if not isinstance(gap, list) or len(gap) != 2:
@@ -160,14 +182,18 @@ def scenario_from_dict(data: Any, source: str = 'scenario') -> Scenario:
         gaps.append((a, b))
     topics = dict(DEFAULT_TOPICS)
     given = data.get('topics') or {}
-    if not isinstance(given, dict) or set(given) - set(DEFAULT_TOPICS):
+    if not isinstance(given, dict) or set(given) - set(TOPIC_KEYS):
         raise ScenarioError(f'{source}: topics is {given!r}; expected a mapping with '
-                            f'joint_states and/or wave_spectrum')
+                            f'joint_states, wave_spectrum and/or wave_direction')
     for key, topic in given.items():
         if not isinstance(topic, str) or not topic.startswith('/') or ' ' in topic:
             raise ScenarioError(f'{source}: topics.{key} is {topic!r}; expected an absolute '
                                 'topic name')
         topics[key] = topic
+    if any(with_heading):
+        topics.setdefault('wave_direction', DEFAULT_DIRECTION_TOPIC)
+    else:
+        topics.pop('wave_direction', None)      # nothing is published on it
     start = data.get('start_time_utc', DEFAULT_START_UTC)
     try:
         when = datetime.datetime.fromisoformat(str(start).replace('Z', '+00:00'))

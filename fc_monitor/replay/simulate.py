@@ -3,10 +3,11 @@ Simulated input bags: a scenario's sensor messages written as a rosbag2 MCAP rec
 
 The bag holds what ``ros2 bag record`` would have recorded from the crane and the
 wave radar: ``sensor_msgs/JointState`` (joints ``slew`` in rad and ``hoist`` in m,
-header stamped with the sample time) and ``std_msgs/Float64MultiArray`` spectra in
-the documented layout, log time = publish time = the scenario time after
-``start_time_utc``.  Written by the decision log's writer, so it is a rosbag2 file
-in every respect (schemas, QoS, type hashes, metadata record).
+header stamped with the sample time), ``std_msgs/Float64MultiArray`` spectra in
+the documented layout and, when the seas have a heading, ``std_msgs/Float64`` on
+``/wave_direction`` with each spectrum (deg, waves from); log time = publish time =
+the scenario time after ``start_time_utc``.  Written by the decision log's writer,
+so it is a rosbag2 file in every respect (schemas, QoS, type hashes, metadata record).
 """
 
 from dataclasses import dataclass
@@ -16,13 +17,14 @@ from typing import Dict, Iterator, Union
 from builtin_interfaces.msg import Time
 from fc_monitor.errors import LogError
 from fc_monitor.replay.driver import open_output
-from fc_monitor.replay.scenario_file import DEFAULT_START_UTC, scenario_from_dict
+from fc_monitor.replay.scenario_file import (DEFAULT_DIRECTION_TOPIC, DEFAULT_START_UTC,
+                                             scenario_from_dict)
 from fc_monitor.ros import messages
 from fc_monitor.ros.outputs import INPUTS
 from fc_monitor.scenario import Scenario, scenario_messages, TimedMessage
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64, Float64MultiArray
 
 #: what a crane driver's publisher offers: rclpy's default (reliable, keep last 10)
 JOINT_STATE_QOS = QoSProfile(depth=10)
@@ -70,6 +72,8 @@ def bag_messages(scenario: Scenario) -> Iterator[tuple]:
         if m.kind == 'joint_state':
             if not _in_gap(scenario, m.time_s):
                 yield t_ns, 'joint_states', joint_state_message(m, t_ns)
+        elif m.kind == 'wave_direction':
+            yield t_ns, 'wave_direction', Float64(data=float(m.values[0]))
         else:
             yield t_ns, 'wave_spectrum', spectrum_message(m)
 
@@ -108,6 +112,9 @@ def write_scenario_bag(scenario: Scenario, out: Union[str, Path], *,
     counts: Dict[str, int] = {}
     first = last = None
     try:
+        if any(sea.heading_deg is not None for sea in scenario.seas):
+            topics = {**topics, 'wave_direction': topics.get('wave_direction',
+                                                             DEFAULT_DIRECTION_TOPIC)}
         for key, topic in topics.items():
             qos = JOINT_STATE_QOS if key == 'joint_states' else INPUTS[key].qos
             log.add_topic(topic, INPUTS[key].type_name, qos)

@@ -44,6 +44,15 @@ def test_defaults_and_gaps_reach_the_messages():
     ({'start_time_utc': 'noon'}, 'start_time_utc is'),
     ({'joint_state_gaps': [[5, 4]]}, 'ends (4 s) before it starts'),
     ({'topics': {'joint_states': 'relative'}}, 'expected an absolute topic name'),
+    ({'seas': [{'start_s': 0, 'hs_m': 1.0, 'tp_s': 8, 'heading_deg': 'beam'}]},
+     "seas[0].heading_deg is 'beam'; expected a number"),
+    ({'seas': [{'start_s': 0, 'hs_m': 1.0, 'tp_s': 8, 'heading_deg': float('nan')}]},
+     'seas[0].heading_deg is nan; expected a finite number'),
+    ({'seas': [{'start_s': 0, 'hs_m': 1.0, 'tp_s': 8, 'heading_deg': 400}]},
+     'seas[0].heading_deg is 400; expected -360 to 360 deg (waves from'),
+    ({'seas': [{'start_s': 0, 'hs_m': 1.0, 'tp_s': 8, 'heading_deg': 90},
+               {'start_s': 5, 'hs_m': 1.0, 'tp_s': 8}]},
+     'seas[1] has no heading_deg while seas[0] has one'),
 ])
 def test_bad_values_are_refused_naming_the_key(change, words):
     data = copy.deepcopy(GOOD)
@@ -65,3 +74,19 @@ def test_a_missing_key_and_bad_yaml_are_refused(tmp_path):
         load_scenario(bad)
     with pytest.raises(ScenarioError, match='cannot read'):
         load_scenario(tmp_path / 'none.yaml')
+
+
+def test_a_sea_with_a_heading_sends_its_wave_direction_before_each_spectrum():
+    data = dict(GOOD, seas=[{'start_s': 0, 'hs_m': 1.0, 'tp_s': 8.0, 'heading_deg': 0},
+                            {'start_s': 5, 'hs_m': 2.0, 'tp_s': 26.5, 'heading_deg': -90}])
+    s = scenario_from_dict(data)
+    assert [sea.heading_deg for sea in s.seas] == [0.0, -90.0]
+    assert s.extra['topics']['wave_direction'] == '/wave_direction'
+    msgs = [(t, key, msg) for t, key, msg in bag_messages(s) if key != 'joint_states']
+    assert [key for _, key, _ in msgs] == ['wave_direction', 'wave_spectrum'] * 6
+    assert [m.data for _, key, m in msgs if key == 'wave_direction'] == [0.0] * 3 + [-90.0] * 3
+    assert all(a[0] == b[0] for a, b in zip(msgs[::2], msgs[1::2]))   # same log time
+    # without headings: no wave direction, no topic for it
+    plain = scenario_from_dict(dict(GOOD, topics={'wave_direction': '/radar/direction'}))
+    assert 'wave_direction' not in plain.extra['topics']
+    assert not any(key == 'wave_direction' for _, key, _ in bag_messages(plain))
