@@ -115,17 +115,18 @@ def scenario_messages(scenario: Scenario) -> Iterator[TimedMessage]:
     yield from sorted(spectra + joints, key=lambda m: (m.time_s, _KIND_ORDER[m.kind]))
 
 
-#: The demo of ``make run``: the crane slews from port over the stern to starboard;
-#: a long swell arrives during the slew and goes again.
+#: The demo of ``make run``: the crane slews from port over the stern to starboard, the
+#: barge head to sea; a long swell arrives during the slew and goes again.
 DEMO = Scenario(
     name='swell during a slew',
     duration_s=40.0,
     slew_deg=[(0.0, 90.0), (40.0, 270.0)],
     wire_length_m=[(0.0, 12.837), (40.0, 12.837)],
-    seas=[SeaState(0.0, 0.6, 3.0), SeaState(10.0, 2.0, 26.5), SeaState(18.0, 0.6, 3.0)],
+    seas=[SeaState(0.0, 0.4, 3.0, heading_deg=0.0), SeaState(10.0, 2.5, 26.5, heading_deg=0.0),
+          SeaState(18.0, 0.4, 3.0, heading_deg=0.0)],
     joint_state_rate_hz=10.0,
     spectrum_period_s=2.0,
-    description='boom over port to over starboard in 40 s, wire 12.8 m; a 3 s wind chop '
-                '(Hs 0.6 m), from 10 s to 18 s a swell of Tp 26.5 s (Hs 2 m) on the slow '
-                'pendulum modes, then the wind chop again',
+    description='boom over port to over starboard in 40 s, wire 12.8 m, head seas; a 3 s '
+                'wind chop (Hs 0.4 m), from 10 s to 18 s a swell of Tp 26.5 s (Hs 2.5 m) on '
+                'the slow pendulum modes, then the wind chop again',
 )

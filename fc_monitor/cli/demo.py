@@ -52,9 +52,14 @@ def run(args: argparse.Namespace) -> int:
          f'holds an alert {off_delay_s:.3g} s of wall time.')
     print(f'Alerts clear {DEMO_OFF_DELAY_S:g} s after the metrics fall (off_delay_s; 60 s on '
           f'board).{played} DDS on loopback, ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}.\n')
+    # the barge's heading to the sea is known before the first spectrum (the demo's
+    # wave_direction messages follow it; DDS does not order messages across topics)
+    heading = next((sea.heading_deg for sea in DEMO.seas if sea.heading_deg is not None),
+                   None)
+    fixed = [] if heading is None else ['-p', f'wave_heading_deg:={float(heading)!r}']
     node = subprocess.Popen(
         [sys.executable, '-m', 'fc_monitor.ros.node', '--ros-args',
-         '-p', f'off_delay_s:={off_delay_s!r}', '-p', f'log_dir:={log_dir}',
+         '-p', f'off_delay_s:={off_delay_s!r}', '-p', f'log_dir:={log_dir}', *fixed,
          '--log-level', 'warn'])
     try:
         _play(DEMO, args.rate, node)

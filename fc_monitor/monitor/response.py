@@ -78,7 +78,8 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
         largest utilisation is at least this; NaN below it.
     allowable_hs_m : float, optional
         Use this allowable Hs (the caller's of a neighbouring configuration in the same
-        sea) instead of working it out.
+        sea) instead of working it out, unless it contradicts this configuration's
+        utilisation (at or above 1 with the sea's Hs below it, or the reverse).
 
     Returns
     -------
@@ -129,8 +130,8 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
     hs_allow = math.nan
     if umax <= 0.0:
         hs_allow = math.inf
-    elif allowable_hs_m is not None:
-        hs_allow = float(allowable_hs_m)
+    elif allowable_hs_m is not None and (umax >= 1.0) == (summary.hs_m >= allowable_hs_m):
+        hs_allow = float(allowable_hs_m)      # (not one that contradicts this utilisation)
     elif umax >= allowable_from:
         hs_allow = allowable_hs(core, spectrum, settings)
     inside = float(core.weights.sum()) / summary.m0

@@ -13,8 +13,11 @@ def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path, rate)
     assert levels[0] == 'STALE'                          # waiting for the crane and the sea
     assert 'ERROR' in levels
     assert levels[-1] == 'OK'                            # the swell went, the alert cleared
+    # the alert is the predicted response: the swell tilts the pile on its pendulum
     error = next(line for line in lines if ' ERROR ' in line)
-    assert 'load pendulum' in error and 'wave peak period 26.6 s' in error
+    assert 'Predicted load tilt about y' in error and '(limit 2 deg) within 3 h' in error
+    assert 'load pendulum, longitudinal' in error and 'allowable Hs 2.' in error
+    assert 'worst heading' not in out.stdout                 # head seas, as the barge lies
     clearing = next(line for line in lines if 'Clearing' in line)
     # the printed times are the scenario's at any --rate: cleared 5 s after it began clearing
     assert 'Alerts clear 5 s after the metrics fall' in out.stdout

@@ -8,6 +8,8 @@ import subprocess
 import sys
 import time
 
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
@@ -22,8 +24,10 @@ def test_replay_json_has_the_documented_keys_and_the_golden_timeline(fc_monitor,
     doc = json.loads(out.stdout)
     for key in ('messages_read', 'topics_used', 'topics_skipped', 'decisions', 'alerts'):
         assert key in doc, key
-    assert doc['messages_read'] == {'/crane/joint_states': 851, '/wave_spectrum': 11}
-    assert doc['topics_used'] == ['/crane/joint_states', '/wave_spectrum']
+    assert doc['messages_read'] == {'/crane/joint_states': 1251, '/wave_direction': 15,
+                                    '/wave_spectrum': 15}
+    assert sorted(doc['topics_used']) == ['/crane/joint_states', '/wave_direction',
+                                          '/wave_spectrum']
     assert doc['topics_skipped'] == [] and doc['decisions'] > 0
     golden = json.loads((BAGS / 'sensor_dropout.expected.json').read_text(encoding='utf-8'))
     assert doc['alerts'] == golden['alerts']
@@ -65,7 +69,7 @@ def test_jobs_replays_each_bag_to_its_own_output(fc_monitor, tmp_path):
                      '--out', tmp_path / 'fleet', '--json')
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    assert [len(r['alerts']) for r in doc['replays']] == [4, 0]
+    assert [len(r['alerts']) for r in doc['replays']] == [11, 0]
     assert (tmp_path / 'fleet' / 'sensor_dropout.mcap').is_file()
     assert not (tmp_path / 'fleet' / 'talker.mcap').exists()   # nothing decided there
 
@@ -75,7 +79,20 @@ def test_simulate_writes_a_bag_and_refuses_a_bad_scenario(fc_monitor, tmp_path):
                      '--json')
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    assert doc['messages'] == {'/crane/joint_states': 851, '/wave_spectrum': 11}
+    assert doc['messages'] == {'/crane/joint_states': 1251, '/wave_direction': 15,
+                               '/wave_spectrum': 15}
+    # the sea's heading as std_msgs/Float64 with each spectrum, as an independent reader
+    # decodes it
+    with open(tmp_path / 's.mcap', 'rb') as f:
+        decoded = [(c.topic, s.name, m.log_time, d) for s, c, m, d in make_reader(
+            f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=['/wave_direction', '/wave_spectrum'])]
+    directions = [(t, d.data) for topic, _, t, d in decoded if topic == '/wave_direction']
+    assert {name for topic, name, _, _ in decoded if topic == '/wave_direction'} == {
+        'std_msgs/msg/Float64'}
+    assert [d for _, d in directions] == [0.0] * 15                    # head seas
+    assert [t for t, _ in directions] == [t for topic, _, t, _ in decoded
+                                          if topic == '/wave_spectrum']
     bad = tmp_path / 'bad.yaml'
     bad.write_text('name: x\nduration_s: 10\n', encoding='utf-8')
     out = fc_monitor('simulate', bad, '--out', tmp_path / 'b.mcap')

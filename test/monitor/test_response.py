@@ -182,6 +182,14 @@ def test_the_live_prediction_reuses_the_drag_state_and_matches_predict(consisten
                                45.0, settings,
                                state, allowable_from=0.35)
     assert small.max_utilisation < 0.35 and math.isnan(small.allowable_hs_m)
+    # a neighbour's allowable Hs is taken, unless it contradicts this utilisation
+    kept, _ = live_prediction(consistent, Configuration(41.0, 25.0), SWELL, 45.0, settings,
+                              state, allowable_hs_m=ref.allowable_hs_m * 1.01)
+    assert kept.allowable_hs_m == ref.allowable_hs_m * 1.01
+    assert ref.max_utilisation > 1.0 and ref.allowable_hs_m < 1.0      # Hs 1 m is beyond it
+    again, _ = live_prediction(consistent, Configuration(41.0, 25.0), SWELL, 45.0, settings,
+                               state, allowable_hs_m=1.2)
+    assert again.allowable_hs_m == pytest.approx(ref.allowable_hs_m, rel=1e-3)
 
 
 def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):

@@ -32,6 +32,7 @@ def test_the_log_has_the_live_topics_and_rosbag2_readers_read_it(model, tmp_path
     assert types == {
         '/crane/joint_states': 'sensor_msgs/msg/JointState',
         '/wave_spectrum': 'std_msgs/msg/Float64MultiArray',
+        '/wave_direction': 'std_msgs/msg/Float64',
         '/fc_monitor/natural_frequencies': 'std_msgs/msg/Float64MultiArray',
         '/fc_monitor/mode_shapes': 'std_msgs/msg/Float64MultiArray',
         '/fc_monitor/response': 'std_msgs/msg/Float64MultiArray',
@@ -44,7 +45,8 @@ def test_the_log_has_the_live_topics_and_rosbag2_readers_read_it(model, tmp_path
     assert [(a.message, a.time_ns) for a in summary.alerts] == [
         (d.message, t) for t, d in alerts]
     # inputs logged as recorded: same bytes, same log times
-    inputs = [m for m in log_messages(out) if m[0] in ('/crane/joint_states', '/wave_spectrum')]
+    inputs = [m for m in log_messages(out)
+              if m[0] in ('/crane/joint_states', '/wave_spectrum', '/wave_direction')]
     assert [m[2] for m in inputs] == [m[2] for m in log_messages(DROPOUT)]
     assert [m[4] for m in inputs] == [m[4] for m in log_messages(DROPOUT)]
     # a diagnostics array every tick (1 s of bag time) and on every change
@@ -60,7 +62,8 @@ def test_outputs_go_to_the_namespace_of_the_inputs(model, tmp_path):
     bag = tmp_path / 'ns.mcap'
     with DecisionLog(bag, single_file=True, flush_period_s=None) as log:
         for topic, type_name in (('/crane1/crane/joint_states', 'sensor_msgs/msg/JointState'),
-                                 ('/crane1/wave_spectrum', 'std_msgs/msg/Float64MultiArray')):
+                                 ('/crane1/wave_spectrum', 'std_msgs/msg/Float64MultiArray'),
+                                 ('/crane1/wave_direction', 'std_msgs/msg/Float64')):
             log.add_topic(topic, type_name, QoSProfile(depth=10))
         for topic, _, t, _, data in log_messages(DROPOUT)[:200]:
             log.write('/crane1' + topic, data, t)
@@ -111,9 +114,9 @@ def test_the_single_file_decision_log_is_one_rosbag2_file(tmp_path):
     assert sorted(p.name for p in path.parent.iterdir()) == ['one.mcap']   # no metadata.yaml
     with AnyReader([path]) as reader:
         assert [c.topic for c in reader.connections] == ['/wave_spectrum']
-        assert sum(1 for _ in reader.messages()) == 11
+        assert sum(1 for _ in reader.messages()) == 15
     with open(path, 'rb') as f:
         meta = [m for m in make_reader(f).iter_metadata() if m.name == 'rosbag2']
-    assert len(meta) == 2 and 'message_count: 11' in meta[-1].metadata['serialized_metadata']
+    assert len(meta) == 2 and 'message_count: 15' in meta[-1].metadata['serialized_metadata']
     with pytest.raises(Exception, match='exists already'):
         DecisionLog(path, single_file=True)

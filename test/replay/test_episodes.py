@@ -61,24 +61,29 @@ def test_no_alert_no_episode_and_the_csv_has_its_header():
 
 def test_a_replay_gives_the_episodes_its_alert_timeline_shows(model, paper_model):
     # the consistent model: the predicted response's utilisation drives the alert, at the
-    # worst heading (the bag has no wave direction); the swell bag alerts to its end
+    # bag's wave direction (head seas); the swell bag alerts on the swell, clears, and
+    # alerts again to its end once the wire is paid out
     summary = replay(BAGS / 'swell_on_pendulum.mcap', model)
     levels = [(a.time_ns, a.level) for a in summary.alerts]
     starts = [t for (t, level), (_, before) in zip(levels[1:], levels)
               if level in (Level.WARN, Level.ERROR) and before not in (Level.WARN, Level.ERROR)]
     assert levels[-1][1] == Level.ERROR
-    assert len(summary.episodes) == len(starts) == 1
-    (episode,) = summary.episodes
-    assert (episode.start_ns, episode.end_ns) == (starts[0], None)
-    assert episode.duration_s == pytest.approx((summary.end_ns - starts[0]) * 1e-9)
-    assert episode.peak.level == Level.ERROR and episode.peak.heading_deg in (90.0, 270.0)
-    assert episode.peak.utilisation > 1.0
+    assert len(summary.episodes) == len(starts) == 2
+    first, last = summary.episodes
+    assert (first.start_ns, last.start_ns, last.end_ns) == (starts[0], starts[1], None)
+    assert first.end_ns is not None and first.end_ns < last.start_ns
+    assert last.duration_s == pytest.approx((summary.end_ns - starts[1]) * 1e-9)
+    for episode in summary.episodes:
+        assert episode.peak.level == Level.ERROR and episode.peak.heading_deg == 0.0
+        assert episode.peak.utilisation > 1.0
+    assert 'pendulum' in first.peak.mode and 'counter-swing' in last.peak.mode
     rows = summary_rows([summary.as_dict()])
     back = list(csv.DictReader(io.StringIO(summary_csv(rows))))
-    assert back[0]['bag'] == str(BAGS / 'swell_on_pendulum.mcap')
-    assert back[0]['peak_level'] == 'ERROR' and back[0]['end_utc'] == ''
-    assert float(back[0]['utilisation']) == round(episode.peak.utilisation, 3)
-    assert float(back[0]['slew_deg']) == round(episode.peak.slew_deg, 2)
+    assert back[1]['bag'] == str(BAGS / 'swell_on_pendulum.mcap')
+    assert back[1]['peak_level'] == 'ERROR' and back[1]['end_utc'] == ''
+    assert float(back[1]['utilisation']) == round(last.peak.utilisation, 3)
+    assert float(back[1]['slew_deg']) == round(last.peak.slew_deg, 2)
+    assert float(back[1]['heading_deg']) == 0.0
     # the paper's model (no wave excitation): the resonance alert, whose rise and fall
     # the episode follows; a bag whose alert never rises has none
     summary = replay(BAGS / 'swell_on_pendulum.mcap', paper_model)

@@ -149,16 +149,20 @@ def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
     out = fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', BAGS / 'sensor_dropout.mcap',
                      '--jobs', '1', '--config', consistent, '--summary', tmp_path / 'f.csv')
     assert out.returncode == 0, out.stderr
-    # the predicted response drives the alert, at the worst heading (no wave direction in
-    # the bags): the swell bag alerts to its end, the dropout bag before and after its gap
-    assert '3 alert episodes in 2 bags:' in out.stdout
-    assert ('to the end  ERROR  barge roll  Hs 2.002 m, Tp 26.6 s, heading 90 deg, '
-            'utilisation 10.52; slew 90.0 deg, wire 24.999 m') in out.stdout
-    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 4
+    # the predicted response drives the alert, at the bags' wave direction (head seas):
+    # the swell bag alerts on the pendulum and, wire paid out, to its end on the
+    # counter-swing; the dropout bag before its gap and (clearing) after it
+    assert '4 alert episodes in 2 bags:' in out.stdout
+    assert ('2024-06-01T08:00:40.000Z to 2024-06-01T08:04:20.000Z  ERROR  load pendulum, '
+            'longitudinal  Hs 2.503 m, Tp 26.6 s, heading 0 deg, utilisation 1.16; slew 90.01 '
+            'deg, wire 12.837 m') in out.stdout
+    assert ('to the end  ERROR  wire-load counter-swing, longitudinal  Hs 0.3 m, Tp 4.99 s, '
+            'heading 0 deg, utilisation 1.649') in out.stdout
+    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 5
     # one recording (no --jobs): its episodes, in --json too
     doc = json.loads(fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', '--config',
                                 consistent, '--json').stdout)
-    assert doc['summary'] == doc['episodes'] and len(doc['summary']) == 1
+    assert doc['summary'] == doc['episodes'] and len(doc['summary']) == 2
 
 
 def test_a_bad_scheduler_is_refused_in_one_sentence(fc_monitor, refused, fleet_bags):

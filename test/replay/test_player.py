@@ -30,10 +30,17 @@ def test_play_keeps_the_recorded_spacing_and_rate():
     progress = play(bag, lambda topic, data: sent.append((now[0], topic)), ['/wave_spectrum'],
                     rate=2.0, sleep=lambda s: now.__setitem__(0, now[0] + s),
                     clock=lambda: now[0])
-    assert progress.passes == 1 and progress.published == {'/wave_spectrum': 11}
+    assert progress.passes == 1 and progress.published == {'/wave_spectrum': 15}
     times = [t for t, _ in sent]
-    assert times[0] == 0.0 and times[-1] == pytest.approx(50.0)     # 100 s of bag at rate 2
+    assert times[0] == 0.0 and times[-1] == pytest.approx(70.0)     # 140 s of bag at rate 2
     assert all(b - a == pytest.approx(5.0) for a, b in zip(times, times[1:]))
+    # the wave direction the scenario recorded with each spectrum is played too
+    sent.clear()
+    progress = play(bag, lambda topic, data: sent.append((now[0], topic)), ['/wave_direction'],
+                    rate=2.0, sleep=lambda s: now.__setitem__(0, now[0] + s),
+                    clock=lambda: now[0])
+    assert progress.published == {'/wave_direction': 15}
+    assert [t - sent[0][0] for t, _ in sent] == pytest.approx(times)
     with pytest.raises(BagError, match='rate'):
         play(bag, lambda *_: None, [], rate=0.0)
 

@@ -37,7 +37,8 @@ def test_every_real_rosbag2_file_replays_without_error(real_bags, model, tmp_pat
     # and a real bag merged with a scenario bag: its topics are skipped, the rest decided
     summary = replay([real_bags[0], BAGS / 'sensor_dropout.mcap'], model,
                      out=tmp_path / 'mixed.mcap')
-    assert set(summary.topics_used.values()) == {'/crane/joint_states', '/wave_spectrum'}
+    assert set(summary.topics_used.values()) == {'/crane/joint_states', '/wave_spectrum',
+                                                 '/wave_direction'}
     assert summary.decisions > 0 and summary.notes
 
 

@@ -14,9 +14,11 @@ GOOD = {'name': 'test', 'duration_s': 10, 'slew_deg': [[0, 90], [10, 100]],
 
 def test_a_shipped_scenario_file_becomes_a_scenario():
     s = load_scenario(BAGS / 'sensor_dropout.yaml')
-    assert s.name == 'joint-state dropout' and s.duration_s == 100
+    assert s.name == 'joint-state dropout' and s.duration_s == 140
     assert s.extra['joint_state_gaps'] == ((50.0, 65.0),)
     assert s.extra['topics']['joint_states'] == '/crane/joint_states'
+    assert s.extra['topics']['wave_direction'] == '/wave_direction'
+    assert [sea.heading_deg for sea in s.seas] == [0.0]                 # head seas
 
 
 def test_defaults_and_gaps_reach_the_messages():
