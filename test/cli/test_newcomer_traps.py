@@ -104,5 +104,5 @@ def test_play_waits_for_subscribers_and_says_when_none_came(fc_monitor):
                      '--wait-for-subscribers', '1.5')
     assert out.returncode == 0, out.stderr
     assert ('fc-monitor play: WARN: after 1.5 s nothing subscribes to /crane/joint_states, '
-            '/wave_spectrum; playing anyway') in out.stderr
+            '/wave_direction, /wave_spectrum; playing anyway') in out.stderr
     assert 'published' in out.stdout

@@ -11,7 +11,7 @@ from fc_monitor.ros.outputs import diagnostics, INPUTS, OUTPUTS, update_messages
 from fc_monitor.scenario import DEMO, scenario_messages
 import pytest
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 #: log time of the first message, ns since the epoch (2023-11-14 22:13:20 UTC)
 T0_NS = 1_700_000_000_000_000_000
@@ -82,6 +82,9 @@ def simulate(folder, scenario=DEMO, namespace='', advisor=None, tick_s=1.0):
             if m.kind == 'joint_state':
                 log.write(names['joint_states'], joint_state_message(m.names, m.values), t_ns)
                 update = monitor.on_joint_state(m.time_s, m.names, m.values)
+            elif m.kind == 'wave_direction':
+                log.write(names['wave_direction'], Float64(data=m.values[0]), t_ns)
+                update = monitor.on_wave_direction(m.time_s, m.values[0])
             else:
                 n = m.bins
                 log.write(names['wave_spectrum'],
