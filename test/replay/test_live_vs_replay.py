@@ -5,7 +5,14 @@ What may legitimately differ is timing: the node's receipt times and timer phase
 not the bag's, and a best-effort subscription may drop a joint state.  The scenario
 holds each configuration still (a slew step with no sensor noise), so every joint
 state of one step gives the same modes; what is compared is the sequence of distinct
-natural-frequency vectors (to 1e-9 rad/s) and of alert levels while inputs flow.
+natural-frequency vectors (to 1e-9 rad/s) and of alert levels while inputs flow, and the
+last predicted response (``~/response``) at the wave direction the bag carries.
+
+The node runs the default, consistent model, whose alert is the predicted response's
+utilisation. DDS does not order messages across topics, so a spectrum may reach the node
+before the wave direction sent with it; both the node and the replay are given the bag's
+heading as ``wave_heading_deg`` too, so that such a spectrum is predicted at the same
+heading, and the alerts say the heading came from ``wave_direction`` once it has.
 """
 
 import os
@@ -13,10 +20,15 @@ import signal
 import subprocess
 import sys
 
+from fc_monitor.monitor.core import MonitorSettings
 from fc_monitor.replay import replay, scenario_from_dict, write_scenario_bag
+import numpy as np
 import pytest
 
-from .conftest import decoded_log, graph  # noqa: F401 - graph is a fixture
+from .conftest import decoded_log, graph, REPO  # noqa: F401 - graph is a fixture
+
+#: the default model, the one ``model`` loads
+CONSISTENT_FILE = REPO / 'config' / 'omae2011_consistent.yaml'
 
 
 def _distinct(values, same):
@@ -44,23 +56,29 @@ def _decisions(log, ns):
     return _distinct(freqs, _same_vector), _distinct(levels, lambda a, b: a == b)
 
 
+def _last(log, topic):
+    return [m for name, _, _, _, m in log if name == topic][-1]
+
+
 @pytest.mark.timeout(120)
 def test_the_live_node_fed_with_play_decides_as_the_replay(
-        graph, paper_model, tmp_path):  # noqa: F811
-    node, peer = graph()
+        graph, model, tmp_path):  # noqa: F811
+    node, peer = graph(model_file=str(CONSISTENT_FILE), wave_heading_deg=0.0)
     ns = peer.namespace
+    # head seas: a wind sea within limits, then a swell on the load pendulum (ERROR)
     scenario = scenario_from_dict({
         'name': 'step', 'duration_s': 12, 'joint_state_rate_hz': 10, 'spectrum_period_s': 1,
         'slew_deg': [[0, 90], [7.95, 90], [8.0, 180], [12, 180]],
         'wire_length_m': [[0, 12.837]],
-        'seas': [{'start_s': 0, 'hs_m': 1.5, 'tp_s': 5.0},
-                 {'start_s': 4, 'hs_m': 2.0, 'tp_s': 18.5}],
+        'seas': [{'start_s': 0, 'hs_m': 0.3, 'tp_s': 5.0, 'heading_deg': 0},
+                 {'start_s': 4, 'hs_m': 2.5, 'tp_s': 26.5, 'heading_deg': 0}],
         'topics': {'joint_states': f'{ns}/crane/joint_states',
-                   'wave_spectrum': f'{ns}/wave_spectrum'}})
+                   'wave_spectrum': f'{ns}/wave_spectrum',
+                   'wave_direction': f'{ns}/wave_direction'}})
     bag = tmp_path / 'step.mcap'
     write_scenario_bag(scenario, bag)
     offline = tmp_path / 'offline.mcap'
-    replay(bag, paper_model, out=offline)      # the model of the graph's node
+    replay(bag, model, MonitorSettings(wave_heading_deg=0.0), out=offline)
 
     env = {**os.environ, 'ROS_DOMAIN_ID': str(peer.context.get_domain_id()),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
@@ -68,14 +86,26 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
                              '--wait-for-subscribers', '20'], capture_output=True, text=True,
                             timeout=60, env=env)
     assert played.returncode == 0, played.stderr
-    assert 'published 134 messages' in played.stdout, played.stdout
+    assert 'published 147 messages' in played.stdout, played.stdout
     peer.spin_for(1.0)
     assert node.stop(signal.SIGTERM) == 0, node.output()
     runs = sorted((tmp_path / 'ros_home' / 'fc_monitor').iterdir())
-    live_freqs, live_levels = _decisions(decoded_log(runs[-1]), ns)
-    replay_freqs, replay_levels = _decisions(decoded_log(offline), ns)
+    live_log, replay_log = decoded_log(runs[-1]), decoded_log(offline)
+    live_freqs, live_levels = _decisions(live_log, ns)
+    replay_freqs, replay_levels = _decisions(replay_log, ns)
     assert len(replay_freqs) == 2 and replay_levels == [3, 0, 2]   # STALE, OK, ERROR
     assert live_levels == replay_levels
     assert len(live_freqs) == len(replay_freqs)
     for live, offline_vector in zip(live_freqs, replay_freqs):
         assert _same_vector(live, offline_vector), (live, offline_vector)
+    # the last prediction: the bag's wave direction applied by both, the same responses
+    # (to the drag linearization's tolerance, 1e-3: the two may have warm-started it from
+    # different predictions when the direction and the spectrum crossed on DDS)
+    for log in (live_log, replay_log):
+        alert = _last(log, f'{ns}/fc_monitor/resonance_alert')
+        values = {kv.key: kv.value for kv in alert.values}
+        assert values['heading_source'] == f'{ns}/wave_direction', values
+        assert alert.message.startswith('Predicted load tilt about y'), alert.message
+    live_rows = np.array(_last(live_log, f'{ns}/fc_monitor/response').data).reshape(11, 4)
+    replay_rows = np.array(_last(replay_log, f'{ns}/fc_monitor/response').data).reshape(11, 4)
+    np.testing.assert_allclose(live_rows, replay_rows, rtol=1e-3, atol=1e-12)

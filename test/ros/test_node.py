@@ -70,6 +70,15 @@ def test_a_resonant_swell_raises_the_alert_and_a_calm_sea_clears_it(graph):
     assert 'load pendulum' in alert.message and 'Resonance' in alert.message
     values = {kv.key: kv.value for kv in alert.values}
     assert values['level'] == 'ERROR' and 'pendulum' in values['critical_mode_label']
+    # the paper's model has no wave excitation: the resonance metrics drive the alert, and
+    # the alert and `fc_monitor: model` say so; no response is predicted or published
+    basis = 'resonance metrics (the model file has no wave excitation data)'
+    assert values['alert_basis'] == basis
+    assert peer.spin_until(lambda: peer.values('fc_monitor: model').get('alert_basis')
+                           == basis, 10.0)
+    assert 'alerts on resonance metrics (the model file has no wave excitation data)' in \
+        peer.status('fc_monitor: model').message
+    assert not peer.responses
     sea = CALM
     assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.OK,
                            timeout_s=20.0, publish=publish)

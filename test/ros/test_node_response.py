@@ -59,7 +59,13 @@ def test_the_alert_is_the_predicted_response_and_response_is_published(graph, co
     # (one sea: every spectrum message is a new sea, whose advice is asked anew)
     assert peer.spin_until(lambda: f'; {advice}; allowable Hs' in peer.alerts[-1].message,
                            20.0, publish=lambda: peer.joint_state(0.0, 30.0))
-    assert peer.alerts[-1].message.startswith(ref.message.split('; allowable Hs')[0])
+    # the operator's sentence of the issue: predicted figure, limit, mode, what brings it
+    # within limits, allowable Hs
+    from fc_monitor.response.predict import sentence
+    assert peer.alerts[-1].message == sentence(ref, advice) == (
+        'Predicted hook swing (x) 2.26 m (limit 1 m) within 3 h: wire-load counter-swing, '
+        'longitudinal (period 7.97 s) resonates with the sea; wire 6-26 m brings it within '
+        'limits; allowable Hs 0.43 m.')
 
 
 def test_a_wave_direction_is_taken_and_a_bad_one_refused_with_its_reason(graph, consistent):
