@@ -7,7 +7,8 @@ recover`` has finished (``NAME.recovered.mcap`` beside ``NAME.mcap``) is read in
 of the damaged one.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+import math
 from pathlib import Path
 import struct
 from typing import Any, Dict, List, Optional, Sequence, Tuple
@@ -29,6 +30,8 @@ SUFFIXES = {
     'wave_spectrum': 'wave_spectrum',
     'natural_frequencies': 'fc_monitor/natural_frequencies',
     'resonance_alert': 'fc_monitor/resonance_alert',
+    'response': 'fc_monitor/response',
+    'wave_direction': 'wave_direction',
 }
 #: the first bytes of every MCAP file
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -69,6 +72,14 @@ class DecisionSeries:
         The log it came from, for the title.
     joint_names : tuple of str
         Every joint name the joint states held (to check a joint name given by a person).
+    response_time_s : numpy.ndarray, shape (r,)
+        Times of the predicted-response messages (``~/response``; none on a model
+        without wave excitation).
+    utilisation : numpy.ndarray, shape (r, 11)
+        Their utilisation column (MPM / limit; 0 for a response without a limit), in
+        ``RESPONSE_NAMES`` order.
+    heading_time_s, heading_deg : numpy.ndarray, shape (h,)
+        Wave directions received (deg, waves from, relative to the bow).
 
     """
 
@@ -88,6 +99,10 @@ class DecisionSeries:
     model: str = ''
     source: str = ''
     joint_names: Tuple[str, ...] = ()
+    response_time_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    utilisation: np.ndarray = field(default_factory=lambda: np.zeros((0, 11)))
+    heading_time_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    heading_deg: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def period_s(self) -> np.ndarray:
@@ -256,6 +271,8 @@ def read_decisions(path: str, namespace: Optional[str] = None, slew_joint: str =
     seas: List[Tuple[float, float, float]] = []
     modes: List[Tuple[float, List[float]]] = []
     alerts: List[Tuple[float, int, str]] = []
+    responses: List[Tuple[float, List[float]]] = []
+    headings: List[Tuple[float, float]] = []
     hardware = ''
     wire = float('nan')
     joint_names: Dict[str, None] = {}
@@ -280,6 +297,10 @@ def read_decisions(path: str, namespace: Optional[str] = None, slew_joint: str =
             seas.append((t, summary.hs_m, summary.tp_s))
         elif topic == names.get('natural_frequencies'):
             modes.append((t, [float(w) for w in msg.data]))
+        elif topic == names.get('response') and len(msg.data) == 44:
+            responses.append((t, [float(u) for u in msg.data[3::4]]))
+        elif topic == names.get('wave_direction') and math.isfinite(msg.data):
+            headings.append((t, float(msg.data)))
         elif topic == names.get('resonance_alert') and msg.name in ('', STATUS_RESONANCE):
             alerts.append((t, _level(msg.level), str(msg.message)))
             hardware = hardware or str(msg.hardware_id)
@@ -297,7 +318,10 @@ def read_decisions(path: str, namespace: Optional[str] = None, slew_joint: str =
         alert_message=tuple(m for _, _, m in alerts),
         duration_s=(messages[-1][1] - start_ns) * 1e-9, start_ns=start_ns,
         model=custom.get('model', '') or hardware, source=source,
-        joint_names=tuple(joint_names))
+        joint_names=tuple(joint_names),
+        response_time_s=np.array([t for t, _ in responses], dtype=float),
+        utilisation=np.array([u for _, u in responses], dtype=float).reshape(-1, 11),
+        heading_time_s=_column(headings, 0), heading_deg=_column(headings, 1))
 
 
 def _column(rows: List[Tuple[float, ...]], j: int) -> np.ndarray:

@@ -16,6 +16,7 @@ from typing import List, Tuple
 
 from fc_monitor.assessment import AlarmThresholds, Level
 from fc_monitor.log.decisions import DecisionSeries
+from fc_monitor.response.predict import WARN_UTILISATION
 from fc_monitor.plots.style import (
     figure_style, LEVEL_COLOURS, mode_colour, new_figure, SEA_COLOUR)
 from matplotlib.figure import Figure
@@ -140,18 +141,26 @@ def timeline_figure(series: DecisionSeries, title: str,
                           len(changes) - len(listed))
     with figure_style():
         figure = new_figure(SIZE_PX)
-        grid = figure.add_gridspec(4, 1, height_ratios=(3, 3, 4, 0.8), hspace=0.3,
+        # a log of a model with wave excitation has the predicted response: its panel too
+        predicted = series.response_time_s.size > 0
+        ratios = (3, 3, 4, 2.6, 0.8) if predicted else (3, 3, 4, 0.8)
+        grid = figure.add_gridspec(len(ratios), 1, height_ratios=ratios, hspace=0.3,
                                    left=0.105, right=0.92, top=0.9, bottom=0.29)
         crane = figure.add_subplot(grid[0])
         sea = figure.add_subplot(grid[1], sharex=crane)
         modes = figure.add_subplot(grid[2], sharex=crane)
-        band = figure.add_subplot(grid[3], sharex=crane)
+        above = [crane, sea, modes]
+        if predicted:
+            above.append(figure.add_subplot(grid[3], sharex=crane))
+        band = figure.add_subplot(grid[len(ratios) - 1], sharex=crane)
         crane.set_xlim(0.0, max(series.duration_s, 1e-9) / scale)
         _crane_panel(crane, series, scale)
         _sea_panel(sea, series, scale)
         _modes_panel(modes, series, scale)
+        if predicted:
+            _utilisation_panel(above[3], series, scale)
         _alert_band(band, drawn, scale, unit)
-        for ax in (crane, sea, modes):
+        for ax in above:
             ax.tick_params(labelbottom=False)
         crane.set_xlim(0.0, max(series.duration_s, 1e-9) / scale)
         figure.suptitle(title, x=0.02, ha='left', y=0.985, fontsize=13.5, fontweight='bold')
@@ -296,6 +305,27 @@ def _modes_panel(ax, series: DecisionSeries, scale: float) -> None:
     ax.yaxis.set_minor_locator(NullLocator())
     ax.yaxis.set_minor_formatter(NullFormatter())
     _legend_above(ax, handles, 'natural periods, slowest first:')
+
+
+def _utilisation_panel(ax, series: DecisionSeries, scale: float) -> None:
+    """The largest predicted utilisation (MPM / limit), held to the end, and the thresholds."""
+    umax = series.utilisation.max(axis=1)
+    t, u = held(series.response_time_s, umax, series.duration_s)
+    line, = ax.plot(t / scale, u, color=mode_colour(0), drawstyle='steps-post',
+                    gid='utilisation', label='largest utilisation (MPM / limit)')
+    handles = [line]
+    for value, level in ((WARN_UTILISATION, Level.WARN), (1.0, Level.ERROR)):
+        handles.append(ax.axhline(value, color=LEVEL_COLOURS[level], ls=':', lw=1.4,
+                                  label=f'{level.name} {value:g}'))
+    if series.heading_time_s.size:
+        first = series.heading_deg[0] % 360.0
+        same = bool(np.all(np.isclose(series.heading_deg % 360.0, first)))
+        handles[0].set_label(handles[0].get_label() + (
+            f', waves from {first:.0f} deg' if same else ', waves from the wave_direction'))
+    top = float(np.nanmax(umax, initial=0.0))
+    ax.set_ylim(0.0, max(1.25, min(top * 1.1, 10.0)))
+    ax.set_ylabel('utilisation')
+    _legend_above(ax, handles, 'predicted response:')
 
 
 def _alert_band(ax, drawn: TimelineDrawn, scale: float, unit: str) -> None:

@@ -47,9 +47,21 @@ def test_every_topic_is_one_of_the_node():
     topics = referenced_topics(layout['configById'])
     known = node_topics()
     assert topics <= known, f'not topics of the node: {sorted(topics - known)}'
-    # the operator's panels: alert, frequencies, spectrum, joint states, diagnostics
+    # the operator's panels: alert, frequencies, predicted response, spectrum, wave
+    # direction, joint states, diagnostics
     assert {'/fc_monitor/resonance_alert', '/fc_monitor/natural_frequencies',
-            '/wave_spectrum', '/crane/joint_states', '/diagnostics'} <= topics
+            '/fc_monitor/response', '/wave_spectrum', '/wave_direction',
+            '/crane/joint_states', '/diagnostics'} <= topics
+
+
+def test_the_utilisation_panel_plots_column_3_of_each_limited_response():
+    from fc_monitor.response import DEFAULT_LIMITS, RESPONSE_NAMES
+    layout = json.loads(LAYOUT.read_text(encoding='utf-8'))
+    paths = layout['configById']['Plot!utilisation']['paths']
+    # ~/response is 11 x 4, row-major: (std, mpm, limit, utilisation) per response
+    assert {p['label']: p['value'] for p in paths} == {
+        lim.name: f'/fc_monitor/response.data[{4 * RESPONSE_NAMES.index(lim.name) + 3}]'
+        for lim in DEFAULT_LIMITS}
 
 
 def test_layout_tree_names_only_configured_panels():

@@ -146,3 +146,14 @@ def test_demo_scenario_log(demo_log):
     assert Level.ERROR in levels.values()
     first_error = min(t for t, level in levels.items() if level == Level.ERROR)
     assert 10.0 <= first_error < 11.0
+    # the default model predicts the response: its utilisation and the wave direction are
+    # read back, and the report draws the largest utilisation against the thresholds
+    assert series.response_time_s.size > 0 and series.utilisation.shape[1] == 11
+    assert np.all(series.heading_deg == 0.0) and series.heading_time_s.size == 21
+    umax = series.utilisation.max(axis=1)
+    in_swell = (series.response_time_s >= 10.0) & (series.response_time_s < 18.0)
+    assert np.all(umax[in_swell] > 1.0) and np.all(umax[~in_swell] < 0.7)
+    figure, _ = timeline_figure(series, 'demo')
+    (line,) = [ln for ax in figure.axes for ln in ax.get_lines() if ln.get_gid() == 'utilisation']
+    assert 'waves from 0 deg' in line.get_label()
+    assert float(np.nanmax(line.get_ydata())) == pytest.approx(float(umax.max()))
