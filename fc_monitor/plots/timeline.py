@@ -16,9 +16,9 @@ from typing import List, Tuple
 
 from fc_monitor.assessment import AlarmThresholds, Level
 from fc_monitor.log.decisions import DecisionSeries
-from fc_monitor.response.predict import WARN_UTILISATION
 from fc_monitor.plots.style import (
     figure_style, LEVEL_COLOURS, mode_colour, new_figure, SEA_COLOUR)
+from fc_monitor.response.predict import WARN_UTILISATION
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
@@ -308,7 +308,7 @@ def _modes_panel(ax, series: DecisionSeries, scale: float) -> None:
 
 
 def _utilisation_panel(ax, series: DecisionSeries, scale: float) -> None:
-    """The largest predicted utilisation (MPM / limit), held to the end, and the thresholds."""
+    """Draw the largest predicted utilisation (MPM / limit), held, and the thresholds."""
     umax = series.utilisation.max(axis=1)
     t, u = held(series.response_time_s, umax, series.duration_s)
     line, = ax.plot(t / scale, u, color=mode_colour(0), drawstyle='steps-post',
