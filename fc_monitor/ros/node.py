@@ -12,10 +12,10 @@ characters of a message (see :mod:`fc_monitor.monitor.inputs`). The outputs of a
 input (frequencies, then the alert) are published in its callback; the
 ``/diagnostics`` array is published right after it, and the decision log is
 serialized and written by a thread of its own (:mod:`fc_monitor.ros.log_writer`).
+The advice on limits is worked out in a process of its own
+(:mod:`fc_monitor.ros.advice_process`) and applied on the executor when it arrives.
 """
 
-from collections import deque
-from concurrent.futures import ThreadPoolExecutor
 import datetime
 import os
 from pathlib import Path
@@ -32,6 +32,7 @@ from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
 from fc_monitor.monitor.inputs import quoted
 from fc_monitor.ros import messages, outputs, parameters
+from fc_monitor.ros.advice_process import AdviceProcess
 from fc_monitor.ros.log_writer import LogWriter
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
 from fc_monitor.ros.parameters import NODE_NAME, THRESHOLD_PARAMETERS
@@ -119,12 +120,14 @@ class MonitorNode(Node):
         self._diagnostics_due = False
         # /diagnostics of a change goes out after the callback that made it
         self._diagnostics_guard = self.create_guard_condition(self._publish_diagnostics_if_due)
-        # advice on limits (about 0.8 s) on a worker thread; its result is applied on
-        # the executor when it arrives, so that joint states keep their latency
-        self._advice_pool = ThreadPoolExecutor(max_workers=1,
-                                               thread_name_prefix='fc_monitor_advice')
-        self._advice_done: deque = deque()
+        # advice on limits (0.4-0.9 s of numpy) in a process of its own: on a thread it
+        # would hold the GIL while joint states wait; its result is applied on the
+        # executor when it arrives. Only a model with wave excitation has it.
         self._advice_guard = self.create_guard_condition(self._apply_advice)
+        self._advice = None
+        if self.monitor.response_enabled:
+            self._advice = AdviceProcess(self._model, notify=self._advice_guard.trigger,
+                                         warn=self._advice_warning)
         self.log = self._open_log()
         # the timer runs on the steady clock: a ROS clock that steps back (NTP, /clock)
         # does not stop /diagnostics and the staleness check
@@ -210,6 +213,8 @@ class MonitorNode(Node):
         t = self._now()
         self.transport.update(t[0], self.get_clock())
         self._handle(self.monitor.tick(t[0]), t, None)
+        if self._advice is not None:
+            self._advice.check()
         self._diagnostics_due = False
         self._publish('diagnostics', self._diagnostics(t[0]), t)
 
@@ -231,34 +236,27 @@ class MonitorNode(Node):
         if update.alert is not None:
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
         request = self.monitor.advice_request()
-        if request is not None:
-            from fc_monitor.response.advice import advise_limits
-            key, prediction, spectrum, settings = request
-            future = self._advice_pool.submit(advise_limits, self._model, prediction,
-                                              spectrum, settings)
-            future.add_done_callback(lambda f, k=key: self._advice_arrived(k, f))
-
-    def _advice_arrived(self, key, future) -> None:
-        """Run on the worker thread: queue the result for the executor."""
-        self._advice_done.append((key, future))
-        self._advice_guard.trigger()
+        if request is not None and self._advice is not None:
+            self._advice.submit(*request)
 
     def _apply_advice(self) -> None:
-        while self._advice_done:
-            key, future = self._advice_done.popleft()
-            if future.cancelled():
-                continue
-            try:
-                advice = future.result().sentence
-            except Exception as err:  # noqa: B902 - the advice is extra: never stop the node
-                self.get_logger().warning(f'advice on limits failed: {err}')
-                continue
-            t = self._now()
-            self._handle(self.monitor.apply_limit_advice(t[0], key, advice), t, None)
+        """Apply the advice that has arrived from its process (on the executor)."""
+        if self._advice is None:
+            return
+        for key, advice, _failed in self._advice.take():   # a failure was logged
+            if advice is not None:
+                t = self._now()
+                self._handle(self.monitor.apply_limit_advice(t[0], key, advice.sentence), t,
+                             None)
+
+    def _advice_warning(self, text: str) -> None:
+        self.get_logger().warning(text)
+        self._diagnostics_soon()
 
     def destroy_node(self) -> None:
-        """Stop the advice worker (a computation under way is not waited for)."""
-        self._advice_pool.shutdown(wait=False, cancel_futures=True)
+        """Stop the advice process (a computation under way is not waited for)."""
+        if self._advice is not None:
+            self._advice.close()
         super().destroy_node()
 
     def _diagnostics_soon(self) -> None:
@@ -268,8 +266,11 @@ class MonitorNode(Node):
             self._diagnostics_guard.trigger()
 
     def _diagnostics(self, time_s: float):
-        return outputs.diagnostics(self.monitor, time_s, self._stamp(),
-                                   (self.log.status(self._model.hardware_id),))
+        hw = self._model.hardware_id
+        extra = (self.log.status(hw),)
+        if self._advice is not None:
+            extra += (self._advice.status(hw),)
+        return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra)
 
     # -- outputs and the log --------------------------------------------------------
 

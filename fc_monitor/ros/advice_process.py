@@ -1,0 +1,270 @@
+"""
+The advice on limits in a process of its own, beside the live node.
+
+:func:`fc_monitor.response.advice.advise_limits` costs 0.4-0.9 s of numpy on 11 x 11
+matrices, which is mostly Python: on a thread of the node it holds the GIL, and the
+joint states on the executor wait for it. Here it runs in one worker process, a
+``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start method (a fresh
+interpreter: no ROS context, DDS threads or locks inherited from the node), to whose
+initializer the node's model is sent once. The worker runs at a lower priority
+(niceness :data:`NICENESS`: on a busy computer the executor goes first), ignores SIGINT
+(the node stops it: a Ctrl-C reaches the whole process group) and ends itself when the
+node is gone (killed), so that it never outlives the node.
+
+One computation runs at a time and only the latest request waits behind it (a crane
+slewing through sectors asks faster than advice is worked out, and advice for a
+configuration that has moved on is not said anyway). Results, failures and the death
+of the worker come back through :meth:`AdviceProcess.take`, which the node calls on its
+executor when :meth:`AdviceProcess` has called ``notify`` (from a thread of the pool).
+A worker that dies (killed, out of memory) or computes longer than :data:`TIMEOUT_S`
+is replaced by a new one and counted, and the request it held is submitted once more.
+Nothing here raises into the node's callbacks: the advice is extra, the alert goes on.
+"""
+
+from collections import deque
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+import multiprocessing
+import os
+import signal
+import threading
+import time
+from typing import Any, Callable, List, Optional, Tuple
+
+from fc_monitor.assessment import Level
+from fc_monitor.monitor.core import bounded, Status
+
+STATUS_ADVICE = 'fc_monitor: advice'
+#: a computation running longer than this is taken for hung: the worker is replaced, s
+TIMEOUT_S = 30.0
+#: a request is submitted at most this many times (once more after its worker died)
+MAX_ATTEMPTS = 2
+#: a restart keeps the status at WARN for this long, s
+RESTART_WARN_S = 60.0
+#: how often the worker looks whether the node is still there, s
+PARENT_CHECK_S = 0.5
+#: the worker's niceness: on a busy computer the node's executor goes first
+NICENESS = 10
+
+_MODEL: Any = None                      # the worker's copy of the node's model
+
+
+def _start_worker(model: Any, parent_pid: int) -> None:
+    """Run in the worker when it starts: keep the model, leave SIGINT to the node."""
+    global _MODEL
+    _MODEL = model
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.nice(NICENESS)
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_CHECK_S)
+        os._exit(0)                     # the node is gone (killed): so is its worker
+
+    threading.Thread(target=watch, name='fc_monitor_advice_watch', daemon=True).start()
+
+
+def _advise(prediction: Any, spectrum: Any, settings: Any) -> Any:
+    """Run in the worker: the advice on limits of one prediction."""
+    from fc_monitor.response.advice import advise_limits
+    return advise_limits(_MODEL, prediction, spectrum, settings)
+
+
+@dataclass
+class _Job:
+    key: tuple
+    args: tuple
+    future: Optional[Future] = None
+    started_s: float = 0.0
+    attempt: int = 1
+
+
+class AdviceProcess:
+    """
+    Work the advice on limits out in a worker process; the node's side of it.
+
+    Parameters
+    ----------
+    model : CraneModel
+        The node's model, sent once to the worker.
+    notify : callable
+        Called (from a thread of the pool) when :meth:`take` has something.
+    warn : callable, optional
+        ``warn(sentence)``: a restart or a failure (the node logs it), on the caller's
+        thread of :meth:`take` or :meth:`submit`.
+
+    """
+
+    def __init__(self, model: Any, notify: Callable[[], None],
+                 warn: Callable[[str], None] = lambda text: None) -> None:
+        self._model = model
+        self._notify = notify
+        self._warn = warn
+        self._context = multiprocessing.get_context('spawn')
+        self._done: deque = deque()
+        self._running: Optional[_Job] = None
+        self._next: Optional[_Job] = None
+        self._closed = False
+        self.pid: Optional[int] = None
+        self.computed = 0
+        self.failed = 0
+        self.restarts = 0
+        self.last_duration_s: Optional[float] = None
+        self.last_error = ''
+        self.last_restart = ''
+        self._last_restart_s: Optional[float] = None
+        self._pool: Optional[ProcessPoolExecutor] = None
+        self._new_pool()
+
+    # -- the node's calls (on its executor) ----------------------------------------
+
+    def submit(self, key: tuple, prediction: Any, spectrum: Any, settings: Any) -> None:
+        """Ask for the advice of ``prediction`` (it runs now, or after the current one)."""
+        if self._closed:
+            return
+        job = _Job(key, (prediction, spectrum, settings))
+        if self._running is None:
+            self._start(job)
+        else:
+            self._next = job                  # the latest request only
+
+    def take(self) -> List[Tuple[tuple, Any, str]]:
+        """
+        Return what has finished: (key, LimitAdvice or None, why it failed) per request.
+
+        A worker that died is replaced here, and its request submitted once more.
+        """
+        out = []
+        while self._done:
+            job = self._done.popleft()
+            if job is not self._running:
+                continue                      # superseded (its worker was replaced)
+            self._running = None
+            future = job.future
+            if future.cancelled():
+                continue
+            err = future.exception()
+            if err is None:
+                self.computed += 1
+                self.last_duration_s = time.monotonic() - job.started_s
+                out.append((job.key, future.result(), ''))
+            elif isinstance(err, BrokenProcessPool):
+                self._restart(f'the advice process {self.pid} ended during a computation '
+                              f'(killed or crashed)')
+                if job.attempt < MAX_ATTEMPTS:
+                    self._start(_Job(job.key, job.args, attempt=job.attempt + 1))
+                else:
+                    out.append((job.key, None, self._failure(
+                        f'the advice process ended {MAX_ATTEMPTS} times on one request')))
+            else:
+                out.append((job.key, None, self._failure(f'{type(err).__name__}: {err}')))
+        if self._running is None and self._next is not None and not self._closed:
+            job, self._next = self._next, None
+            self._start(job)
+        return out
+
+    def check(self) -> None:
+        """Replace a worker whose computation has run longer than :data:`TIMEOUT_S`."""
+        job = self._running
+        if job is None or self._closed or time.monotonic() - job.started_s <= TIMEOUT_S:
+            return
+        self._running = None
+        self._restart(f'the advice process {self.pid} computed longer than {TIMEOUT_S:g} s')
+        self.failed += 1
+        if self._next is not None:
+            job, self._next = self._next, None
+            self._start(job)
+
+    def status(self, hardware_id: str) -> Status:
+        """Return the ``fc_monitor: advice`` status."""
+        values = (('pid', '' if self.pid is None else str(self.pid)),
+                  ('computed', str(self.computed)), ('failed', str(self.failed)),
+                  ('restarts', str(self.restarts)),
+                  ('running', 'true' if self._running is not None else 'false'),
+                  ('last_duration_s', '' if self.last_duration_s is None
+                   else f'{self.last_duration_s:.3g}'),
+                  ('last_error', self.last_error), ('last_restart', self.last_restart))
+        recent = (self._last_restart_s is not None
+                  and time.monotonic() - self._last_restart_s <= RESTART_WARN_S)
+        if recent:
+            return Status(Level.WARN, STATUS_ADVICE,
+                          f'Advice on limits: worker restarted {self.restarts} time(s), '
+                          f'latest: {self.last_restart}; alerts go on.', hardware_id, values)
+        took = '' if self.last_duration_s is None else \
+            f', the latest in {self.last_duration_s:.2f} s'
+        where = 'starting' if self.pid is None else f'process {self.pid}'
+        return Status(Level.OK, STATUS_ADVICE, f'Advice on limits worked out in a process of '
+                      f'its own ({where}): {self.computed} so far{took}.', hardware_id, values)
+
+    def close(self) -> None:
+        """Stop the worker now (a computation under way is not waited for)."""
+        self._closed = True
+        self._next = None
+        self._stop(self._pool)
+
+    # -- internals ---------------------------------------------------------------
+
+    def _new_pool(self) -> None:
+        pool = ProcessPoolExecutor(max_workers=1, mp_context=self._context,
+                                   initializer=_start_worker,
+                                   initargs=(self._model, os.getpid()))
+        self.pid = None
+        self._pool = pool
+        # the worker starts now (not at the first alert) and says who it is
+        pool.submit(os.getpid).add_done_callback(lambda f, p=pool: self._started(p, f))
+
+    def _started(self, pool: ProcessPoolExecutor, future: Future) -> None:
+        if pool is self._pool and not future.cancelled() and future.exception() is None:
+            self.pid = future.result()
+
+    def _start(self, job: _Job) -> None:
+        for _ in range(MAX_ATTEMPTS):
+            try:
+                job.future = self._pool.submit(_advise, *job.args)
+                break
+            except (BrokenProcessPool, RuntimeError):     # the worker died while idle
+                self._restart(f'the advice process {self.pid} ended while idle')
+        else:                                   # pragma: no cover - spawn itself fails
+            self._failure('the advice process does not start')
+            return
+        job.started_s = time.monotonic()
+        self._running = job
+        job.future.add_done_callback(lambda f, j=job: self._finished(j))
+
+    def _finished(self, job: _Job) -> None:
+        """Run on a thread of the pool: queue the job for :meth:`take`."""
+        if self._closed:
+            return
+        self._done.append(job)
+        self._notify()
+
+    def _restart(self, reason: str) -> None:
+        self.restarts += 1
+        self.last_restart = bounded(reason)
+        self._last_restart_s = time.monotonic()
+        self._warn(f'advice on limits: {reason}; starting a new one (restart {self.restarts})')
+        old, self._pool = self._pool, None
+        self._stop(old)
+        self._new_pool()
+
+    def _failure(self, reason: str) -> str:
+        self.failed += 1
+        self.last_error = bounded(reason)
+        self._warn(f'advice on limits failed: {reason}')
+        return self.last_error
+
+    @staticmethod
+    def _stop(pool: Optional[ProcessPoolExecutor]) -> None:
+        """Kill the pool's worker and let its threads end, without waiting for a result."""
+        if pool is None:
+            return
+        # CPython keeps the workers in _processes (Python 3.14 adds kill_workers())
+        processes = list((getattr(pool, '_processes', None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            if process.is_alive():
+                process.kill()
+        for process in processes:
+            process.join(5.0)
+        pool.shutdown(wait=True)

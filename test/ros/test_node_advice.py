@@ -1,0 +1,128 @@
+"""The advice on limits in a process of its own beside the node: applied, restarted, stopped."""
+
+import os
+from pathlib import Path
+import signal
+import time
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from fc_monitor.assessment import jonswap
+from fc_monitor.model import Configuration, load_model
+from fc_monitor.response import predict
+from fc_monitor.response.advice import advise_limits
+import pytest
+
+CONSISTENT_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_consistent.yaml'
+SWELL = jonswap(1.0, 26.0, 3.3)
+SLEW_DEG, WIRE_M = 0.0, 30.0
+
+pytestmark = pytest.mark.timeout(120)
+
+
+@pytest.fixture(scope='module')
+def advice():
+    """Return the advice sentence the node should say (worked out here, synchronously)."""
+    model = load_model(CONSISTENT_FILE)
+    ref = predict(model, Configuration(SLEW_DEG, WIRE_M), SWELL, 0.0)
+    return advise_limits(model, ref, SWELL).sentence
+
+
+def _start(graph):
+    node, peer = graph(model_file=str(CONSISTENT_FILE), wave_heading_deg=0.0)
+
+    def publish():
+        peer.joint_state(SLEW_DEG, WIRE_M)
+        peer.spectrum(SWELL)
+
+    assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR, 30.0,
+                           publish=publish), node.output()
+    return node, peer
+
+
+def _advised(peer, advice):
+    return f'; {advice}; allowable Hs' in peer.alerts[-1].message
+
+
+def _stat(pid):
+    """Return (state, parent pid, CPU seconds) of a process from /proc, or None if gone."""
+    try:
+        text = Path(f'/proc/{pid}/stat').read_text()
+    except FileNotFoundError:
+        return None
+    fields = text[text.rindex(')') + 2:].split()       # after "pid (name) "
+    ticks = os.sysconf('SC_CLK_TCK')
+    return fields[0], int(fields[1]), (int(fields[11]) + int(fields[12])) / ticks
+
+
+def _worker(peer, node, computed=1):
+    """Wait until the advice status names a worker that has computed; return its pid."""
+    assert peer.spin_until(lambda: int(peer.values('fc_monitor: advice').get(
+        'computed', '0')) >= computed and peer.values('fc_monitor: advice')['pid'], 20.0), \
+        node.output()
+    pid = int(peer.values('fc_monitor: advice')['pid'])
+    assert pid != node.pid and _stat(pid)[1] == node.pid       # the node's child
+    return pid
+
+
+def _gone(pid, timeout_s=10.0):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        stat = _stat(pid)
+        if stat is None or stat[0] == 'Z':
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_the_advice_is_worked_out_in_a_process_of_its_own_and_said(graph, advice):
+    node, peer = _start(graph)
+    assert peer.spin_until(lambda: _advised(peer, advice), 30.0), peer.alerts[-1].message
+    worker = _worker(peer, node)
+    status = peer.status('fc_monitor: advice')
+    assert status.level == DiagnosticStatus.OK
+    assert f'process {worker}' in status.message
+    values = peer.values('fc_monitor: advice')
+    assert values['restarts'] == '0' and values['failed'] == '0'
+    assert 0.0 < float(values['last_duration_s']) < 30.0
+
+
+def test_a_killed_advice_process_is_restarted_and_the_node_keeps_alerting(graph, advice):
+    node, peer = _start(graph)
+    worker = _worker(peer, node)
+    cpu = _stat(worker)[2]
+    peer.spectrum(SWELL)                      # a new sea: its advice is worked out anew
+    # kill it once it is computing (its CPU time runs), not while it waits
+    assert peer.spin_until(lambda: _stat(worker)[2] - cpu > 0.05, 20.0)
+    alerts = len(peer.alerts)
+    os.kill(worker, signal.SIGKILL)
+    assert peer.spin_until(lambda: peer.values('fc_monitor: advice').get('restarts') == '1',
+                           20.0), node.output()
+    status = peer.status('fc_monitor: advice')
+    assert status.level == DiagnosticStatus.WARN
+    assert f'the advice process {worker} ended during a computation' in status.message
+    # the node goes on: frequencies for a joint state, the alert still ERROR
+    count = len(peer.frequencies)
+    assert peer.spin_until(lambda: len(peer.frequencies) > count, 10.0,
+                           publish=lambda: peer.joint_state(SLEW_DEG + 3.0, WIRE_M))
+    assert peer.alerts[-1].level == DiagnosticStatus.ERROR
+    # the request the dead worker held is worked out by the new one, and said
+    assert peer.spin_until(lambda: len(peer.alerts) > alerts and _advised(peer, advice), 30.0,
+                           publish=lambda: peer.joint_state(SLEW_DEG, WIRE_M)), \
+        peer.alerts[-1].message
+    again = _worker(peer, node, computed=2)
+    assert again != worker and _gone(worker)
+    assert peer.values('fc_monitor: advice')['failed'] == '0'
+    assert node.stop() == 0, node.output()
+    assert _gone(again)
+
+
+@pytest.mark.parametrize('how', ['SIGTERM', 'SIGKILL'])
+def test_the_advice_process_ends_with_the_node(graph, how):
+    node, peer = _start(graph)
+    worker = _worker(peer, node)
+    if how == 'SIGKILL':
+        node.kill()                           # no clean-up: the worker sees its node gone
+    else:
+        assert node.stop(getattr(signal, how)) == 0, node.output()
+    assert _gone(worker), f'the advice process {worker} outlived the node ({how})'
+    assert 'Traceback' not in node.output()
