@@ -8,8 +8,9 @@ keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md)
 - the drag linearization starts from the last solution's ``sigma_u`` (a neighbouring
   configuration or sea): one or two iterations instead of five;
 - the worst heading is found by a full scan of every 15 deg only when the sea changes
-  (a new spectrum) or at the first prediction, each heading solved with the drag held
-  at the last solution; a joint-state recompute re-solves only the worst heading found
+  (a new spectrum) or at the first prediction, each heading with the drag held at the
+  last solution and all of them in one solve (:func:`held_utilisations`: they share the
+  system matrix); a joint-state recompute re-solves only the worst heading found
   and one neighbour (held drag), the one 15 deg to port and to starboard in turn, and
   moves to the neighbour when it became worse;
 - only the governing heading's drag is iterated to convergence, and only its
@@ -20,17 +21,19 @@ keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md)
 Pure: no clock, no threads, no I/O.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import math
 from typing import Optional
 
 from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
 from fc_monitor.model.configuration import Configuration, geometry
+from fc_monitor.model.matrices import ACTIVE_DOFS
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import solve_batch
 from fc_monitor.response import check_heading, ResponsePrediction, ResponseSettings, system
-from fc_monitor.response.predict import (_prediction, allowable_hs, max_utilisation,
-                                         solve_core, WORST_HEADING_STEP_DEG)
+from fc_monitor.response.predict import (_prediction, allowable_hs, limit_values,
+                                         max_utilisation, response_operators, solve_core,
+                                         statistics, WORST_HEADING_STEP_DEG)
 import numpy as np
 
 #: The headings of the worst-heading scan, deg (waves from): those of ``predict``.
@@ -111,10 +114,8 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
             # no drag state yet: converge it once at the first candidate
             sigma0 = solve_core(model, geo, modes, omega, candidates[0], spectrum, settings,
                                 True).sol.sigma_u
-        held = replace(settings, max_drag_iterations=1)
-        utils = [max_utilisation(solve_core(model, geo, modes, omega, h, spectrum, held,
-                                            True, sigma0=sigma0).utilisation)
-                 for h in candidates]
+        utils = held_utilisations(model, geo, modes, omega, candidates, spectrum, settings,
+                                  sigma0)
         heading = float(candidates[int(np.argmax(utils))])
     else:
         heading = check_heading(heading_deg, 'wave heading')
@@ -134,6 +135,66 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
     return pred, LiveState(sigma_u=core.sol.sigma_u,
                            worst_heading_deg=heading if worst else state.worst_heading_deg,
                            scans=scans, side=side)
+
+
+def held_utilisations(model: CraneModel, geo, modes, omega_rad_s: np.ndarray,
+                      headings_deg, spectrum: WaveSpectrum, settings: ResponseSettings,
+                      sigma0: Optional[np.ndarray]) -> np.ndarray:
+    """
+    Return the largest utilisation of one configuration at each heading, drag held: (K,).
+
+    What ``max_utilisation(solve_core(model, geo, modes, omega_rad_s, h, spectrum,
+    replace(settings, max_drag_iterations=1), True, sigma0=sigma0).utilisation)`` gives
+    for each heading h (the worst-heading scan), in one solve: the headings share the
+    system matrix and differ in the wave force only
+    (:func:`fc_monitor.response.system.solve_held`).
+
+    Parameters
+    ----------
+    model : CraneModel
+        With the barge's wave excitation.
+    geo : Geometry
+        One configuration.
+    modes : ModeBatch
+        Its modes (for a modal damping ratio).
+    omega_rad_s : ndarray, shape (n,)
+        The response grid, rad/s.
+    headings_deg : sequence of float, length K
+        Waves from, deg.
+    spectrum : WaveSpectrum
+        The sea, long-crested.
+    settings : ResponseSettings
+        Duration, limits, drag, modal damping (the drag iteration's own limit is not
+        used: one step, as the scan of :func:`live_prediction` holds it).
+    sigma0 : ndarray, shape (1, q, 2), optional
+        The held drag state, m/s.
+
+    """
+    headings = [check_heading(h, 'wave heading') for h in headings_deg]
+    asm = system.assemble(model, geo, omega_rad_s, headings[0], settings.formulation, True)
+    extra = system.modal_damping(model, geo, modes, settings.extra_zeta) \
+        if settings.extra_zeta > 0.0 else None
+    prep = system.prepare(asm, extra)
+    t_lt = np.swapaxes(asm.load_transform, 1, 2)
+    parts = [system.wave_parts(model, geo, omega_rad_s, h, t_lt, asm.load_added_mass)
+             for h in headings]
+    n = len(omega_rad_s)
+    forces = np.stack([force[0][:, ACTIVE_DOFS] for force, _, _ in parts])
+    velocities = np.stack([strips.velocity[0].reshape(n, -1) for _, strips, _ in parts])
+    weights = system.spectrum_weights(omega_rad_s, spectrum)
+    x = system.solve_held(prep, forces, velocities, weights, sigma0, settings.drag,
+                          settings.drag_tolerance)                       # (K, n, 11)
+    x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
+    x12[:, :, ACTIVE_DOFS] = x
+    op, r0 = response_operators(model, geo, asm)                        # (1, n, 11, 12)
+    direct = np.repeat(r0, len(headings), axis=0)
+    direct[:, :, 10] = np.stack([-load_force[0, :, 2] / 1000.0 for _, _, load_force in parts])
+    rao = (op[0] @ x12[..., None])[..., 0] + direct                      # (K, n, 11)
+    _, _, mpm = statistics(np.swapaxes(rao, 1, 2), omega_rad_s, weights, settings.duration_s)
+    static = -(geo.G_L[0, 2] + geo.F_LB0[0, 2])
+    with np.errstate(invalid='ignore'):
+        util = mpm / limit_values(settings, np.array(static))[None]
+    return np.array([max_utilisation(u) for u in util])
 
 
 def response_rows(pred: ResponsePrediction) -> np.ndarray:

@@ -170,7 +170,7 @@ def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_
     """
     omega = np.asarray(omega_rad_s, dtype=float)
     heading = waves.check_heading(heading_deg)
-    n_cfg, n = len(geo), len(omega)
+    n = len(omega)
     table = model.barge_added_mass_by_frequency
     if require_barge_excitation:
         waves.require_excitation(model)
@@ -188,7 +188,6 @@ def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_
     added_load = t_lt @ load_added @ t_l                                  # (N, 12, 12)
     added_barge = np.zeros((n, 12, 12))
     damping = np.zeros((n, 12, 12))
-    force = np.zeros((n_cfg, n, 12), dtype=complex)
     if table is not None:
         own[:, 0:6, 0:6] += table.own_mass_matrix
         added_barge[:, 0:6, 0:6] = waves.interp_rows(table.omega_rad_s, table.matrices, omega)
@@ -196,18 +195,9 @@ def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_
             damping[:, 0:6, 0:6] = waves.interp_rows(table.omega_rad_s, table.damping, omega)
     else:
         own[:, 0:6, 0:6] += model.barge_mass_matrix
-    if waves.has_excitation(model):
-        force[:, :, 0:6] = waves.barge_excitation(table, heading, omega)[None]
-    elif require_barge_excitation:     # pragma: no cover - require_excitation raised
-        raise ModelFileError(f'{model.source}: no barge excitation')
-
-    strips = waves.load_strips(model, geo, omega, heading)
-    heave_added = load_added[:, 2, 2]
-    if model.load_added_mass is None:   # a fixed total matrix: strip theory's foot disc
-        heave_added = np.full(n_cfg, model.water_density_kg_m3 * strips.diameter_m ** 3 / 6.0)
-    load_force = waves.load_inertia_excitation(model, geo, strips, omega, heading,
-                                               heave_added)
-    force += np.einsum('cij,cnj->cni', t_lt, load_force)
+    if not waves.has_excitation(model) and require_barge_excitation:  # pragma: no cover
+        raise ModelFileError(f'{model.source}: no barge excitation')  # (required above)
+    force, strips, load_force = wave_parts(model, geo, omega, heading, t_lt, load_added)
     stiff = stiffness_matrix(model, geo, formulation == 'symmetric')
     return Assembly(omega_rad_s=omega, heading_deg=heading, own_mass=own,
                     added_mass_load=added_load, added_mass_barge=added_barge,
@@ -217,6 +207,42 @@ def assemble(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_
                     barge_table=table is not None,
                     drag_scale_kg_m2=0.5 * model.water_density_kg_m3 * model.load_drag_coefficient
                     * strips.diameter_m)
+
+
+def wave_parts(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, heading_deg: float,
+               t_lt: np.ndarray, load_added: np.ndarray) -> tuple:
+    """
+    Return what of an :class:`Assembly` depends on the heading: F, the strips, the load's F.
+
+    Parameters
+    ----------
+    model, geo, omega_rad_s, heading_deg
+        As :func:`assemble` (the heading checked already).
+    t_lt : ndarray, shape (N, 12, 6)
+        T_L transposed.
+    load_added : ndarray, shape (N, 6, 6)
+        The load's added mass about CG^L.
+
+    Returns
+    -------
+    wave_force : ndarray, shape (N, n, 12), complex
+    strips : LoadStrips
+    load_force : ndarray, shape (N, n, 6), complex
+
+    """
+    n_cfg, n = len(geo), len(omega_rad_s)
+    force = np.zeros((n_cfg, n, 12), dtype=complex)
+    if waves.has_excitation(model):
+        force[:, :, 0:6] = waves.barge_excitation(model.barge_added_mass_by_frequency,
+                                                  heading_deg, omega_rad_s)[None]
+    strips = waves.load_strips(model, geo, omega_rad_s, heading_deg)
+    heave_added = load_added[:, 2, 2]
+    if model.load_added_mass is None:   # a fixed total matrix: strip theory's foot disc
+        heave_added = np.full(n_cfg, model.water_density_kg_m3 * strips.diameter_m ** 3 / 6.0)
+    load_force = waves.load_inertia_excitation(model, geo, strips, omega_rad_s, heading_deg,
+                                               heave_added)
+    force += np.einsum('cij,cnj->cni', t_lt, load_force)
+    return force, strips, load_force
 
 
 def modal_damping(model: CraneModel, geo: Geometry, modes: ModeBatch,
@@ -600,3 +626,100 @@ def prepare(asm: Assembly, extra_damping: Optional[np.ndarray] = None) -> Prepar
 def drag_coefficients(asm: Assembly, sigma: np.ndarray) -> np.ndarray:
     """Per-metre linear drag sqrt(8/pi) sigma_u (1/2) rho C_D D of each strip: (N, q, 2)."""
     return np.sqrt(8.0 / np.pi) * sigma * asm.drag_scale_kg_m2
+
+
+def solve_held(prep: Prepared, forces: np.ndarray, velocities: np.ndarray,
+               weights: np.ndarray, sigma0: Optional[np.ndarray], drag: bool = True,
+               tolerance: float = DRAG_TOLERANCE,
+               relaxation: float = DRAG_RELAXATION) -> np.ndarray:
+    """
+    Solve one configuration for K wave forces (headings) with one drag step each.
+
+    For each k, what :func:`solve_system` gives (to round-off) for the assembly of that
+    heading with ``max_iterations=1`` and ``sigma0`` (``drag`` False: no drag): with
+    the drag held at ``sigma0`` the system matrix is the same for every heading and only
+    the right-hand side changes, so one factorization per frequency serves all K, and
+    each heading's drag step is the rank-4 update of :class:`LowRank`.
+
+    Parameters
+    ----------
+    prep : Prepared
+        The configuration (N = 1) at any of the headings (only what does not depend on
+        the heading is used).
+    forces : ndarray, shape (K, n, 11), complex
+        F without the drag per heading, on the active coordinates.
+    velocities : ndarray, shape (K, n, 2q), complex
+        The undisturbed wave's velocity at the strips per heading, in the order of
+        ``prep.strip_map``.
+    weights : ndarray, shape (n,)
+        S(omega) d omega, m^2.
+    sigma0 : ndarray, shape (1, q, 2), optional
+        The held drag state, m/s; None: each heading's undisturbed wave velocity.
+    drag : bool
+        False: no drag (the system without B_v).
+    tolerance, relaxation : float
+        As :func:`solve_system`.
+
+    Returns
+    -------
+    ndarray, shape (K, n, 11), complex
+        X per metre of wave amplitude, per heading.
+
+    """
+    asm = prep.asm
+    g, h, p = prep.strip_map[0], prep.load_rows[0], prep.strip_rows[0]
+    n_head, n = forces.shape[:2]
+    iw = -1j * asm.omega_rad_s                                          # (n,)
+    lengths = asm.strips.length_m[0]                                    # (q,)
+
+    def weighted(sigma):             # strip length times drag per metre: (S, 2q)
+        b = drag_coefficients(asm, sigma) if drag else np.zeros_like(sigma)
+        return (lengths[:, None] * b).reshape(len(b), -1)
+
+    if sigma0 is None and drag:
+        sigma = np.sqrt((np.abs(velocities.reshape(n_head, n, -1, 2)) ** 2
+                         * np.asarray(weights)[None, :, None, None]).sum(axis=1))
+    else:
+        sigma = np.zeros((1,) + lengths.shape + (2,)) if sigma0 is None else sigma0
+    dw = weighted(sigma)                                                # (S, 2q)
+    b11 = np.swapaxes(g * dw[:, :, None], 1, 2) @ g                     # (S, 11, 11)
+    # matmul: K small products (n x 2q by 2q x 11), too small for threaded BLAS
+    force = forces + (velocities * dw[:, None, :]) @ g
+    z = np.broadcast_to(prep.base[0], (len(dw),) + prep.base.shape[1:]).copy()
+    z.imag -= asm.omega_rad_s[None, :, None, None] * b11[:, None]
+    rows = np.broadcast_to(h.T, (n, 11, 4))
+    if len(dw) == 1:                 # one matrix: all the headings' forces in one solve
+        x = np.linalg.solve(z[0], np.concatenate((np.moveaxis(force, 0, -1), rows), axis=-1))
+        x1 = np.moveaxis(x[..., :n_head], -1, 0)                        # (K, n, 11)
+        w = x[None, ..., n_head:]                                       # (1, n, 11, 4)
+    else:
+        x = np.linalg.solve(z, np.concatenate(
+            (force[..., None], np.broadcast_to(rows, (n_head, n, 11, 4))), axis=-1))
+        x1, w = x[..., 0], x[..., 1:]
+    if not drag or not prep.wet:
+        return x1
+    # the drag step: sigma of the first solve, relaxed, re-solved by the rank-4 update
+    body = (x1 @ g.T) * iw[None, :, None]
+    rel = velocities - body
+    power = ((rel.real ** 2 + rel.imag ** 2) * np.asarray(weights)[None, :, None]).sum(axis=1)
+    target = np.sqrt(power).reshape(n_head, -1, 2)
+    scale = np.maximum(target.max(axis=(-2, -1), keepdims=True), 1e-300)
+    change = (np.abs(target - sigma) / scale).max(axis=(-2, -1))        # (K,)
+    new_dw = weighted(sigma + relaxation * (target - sigma))            # (K, 2q)
+    d1 = np.swapaxes(p * dw[:, :, None], 1, 2) @ p                      # (S, 4, 4)
+    f1 = (velocities * dw[:, None, :]) @ p                              # (K, n, 4)
+    d = np.swapaxes(p * new_dw[:, :, None], 1, 2) @ p                   # (K, 4, 4)
+    f = (velocities * new_dw[:, None, :]) @ p
+    dd = d - d1
+    r = x1 + (w @ (f - f1)[..., None])[..., 0]                          # (K, n, 11)
+    hw = h @ w                                                          # (S, n, 4, 4)
+    if len(hw) == 1:                 # one product per heading, not one per frequency
+        hwd = (hw.reshape(n * 4, 4)[None] @ dd).reshape(n_head, n, 4, 4)
+    else:
+        hwd = hw @ dd[:, None]
+    k = iw[None, :, None, None] * hwd
+    k[..., np.arange(4), np.arange(4)] += 1.0
+    s = np.linalg.solve(k, (r @ h.T)[..., None])[..., 0]
+    cs = iw[None, :, None] * (s @ np.swapaxes(dd, 1, 2))
+    stepped = r - (w @ cs[..., None])[..., 0]
+    return np.where((change < tolerance)[:, None, None], x1, stepped)
