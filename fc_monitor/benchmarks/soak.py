@@ -7,12 +7,15 @@ one joint state in fifty moves it beyond the 0.5 deg deadband and is a recompute
 wave spectrum every 5 s (a sea that is calm, moderate or a swell on the load's
 pendulum, so that the alert is OK, WARN or ERROR part of the time and the advisor
 runs); the node under test logs as on board; a receiver process records when each
-``natural_frequencies`` and ``resonance_alert`` arrives, and the node's own count of
-recomputes from ``/diagnostics``. Per window (a minute; 5 s with ``quick``): latency
-p50 and p99 (joint state published -> frequencies received, matched by value as
-:mod:`fc_monitor.benchmarks.node` does), the node's resident memory and CPU share
-(from ``/proc``), the outputs and decisions. The pass criteria are about trends (no
-growth of memory or latency), not about speed.
+``natural_frequencies`` and ``resonance_alert`` arrives, and the node's own counts of
+recomputes and of advice on limits worked out (``fc_monitor: advice``) from
+``/diagnostics``. Per window (a minute; 5 s with ``quick``): latency p50 and p99 (joint
+state published -> frequencies received, matched by value as
+:mod:`fc_monitor.benchmarks.node` does), the node's resident memory and CPU share (from
+``/proc``; the advice process is not in it), the outputs, decisions and advice. The
+pass criteria are about trends (no growth of memory or latency), not about speed; the
+goal of issue 11 (p99 below :data:`GOAL_P99_MS` in every window while the advice runs)
+is reported beside them.
 """
 
 import math
@@ -22,7 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 from fc_monitor.benchmarks.node import _proc_stats, caller_domain
 from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
@@ -46,6 +49,8 @@ SEA = (CALM, SWELL, MODERATE, SWELL, CALM, SWELL)
 MEMORY_TOLERANCE = (0.10, 5.0)                # (fraction, MiB)
 #: p99 may grow this much from the first third of the windows to the last
 P99_FACTOR, P99_CEILING_MS = 2.0, 20.0
+#: the goal (issue 11): joint state to frequencies p99 below this in every window, ms
+GOAL_P99_MS = 20.0
 
 RECEIVER = """
 import sys, time, rclpy
@@ -69,6 +74,10 @@ def diagnostics(m):
             for v in s.values:
                 if v.key == 'recomputes':
                     out.append(f'D {time.time()!r} {v.value}')
+        elif s.name == 'fc_monitor: advice':
+            for v in s.values:
+                if v.key == 'computed':
+                    out.append(f'V {time.time()!r} {v.value}')
 n.create_subscription(DiagnosticArray, '/diagnostics', diagnostics, QoSProfile(depth=50))
 end = time.time() + float(sys.argv[1])
 while time.time() < end:
@@ -178,7 +187,7 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
         out, _ = receiver.communicate(timeout=duration_s + 40.0)
         server.stop(timeout_s=20.0)
     keys = _keys(slews_deg)
-    frequencies, alerts, recomputes = [], [], []
+    frequencies, alerts, recomputes, advice = [], [], [], []
     for line in out.splitlines():
         parts = line.split()
         if len(parts) != 3:
@@ -189,24 +198,31 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
             alerts.append((float(parts[1]), int(parts[2])))
         elif parts[0] == 'D':
             recomputes.append((float(parts[1]), int(parts[2])))
+        elif parts[0] == 'V':
+            advice.append((float(parts[1]), int(parts[2])))
     matched = _match(sent, frequencies)
     return _report(quick, window_s, n_windows, start, samples, sent, spectra_sent,
-                   frequencies, matched, alerts, recomputes)
+                   frequencies, matched, alerts, recomputes, advice)
 
 
 def _count(times, t0: float, t1: float) -> int:
     return sum(1 for t in times if t0 <= t < t1)
 
 
+def _counted(counts, t0: float, t1: float) -> Optional[int]:
+    """Return how much a counter (time, value) of /diagnostics rose from t0 to t1."""
+    before = [c for t, c in counts if t < t0]
+    upto = [c for t, c in counts if t < t1]
+    return (upto[-1] - before[-1]) if before and upto else None
+
+
 def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, frequencies,
-            matched, alerts, recomputes) -> dict:
+            matched, alerts, recomputes, advice=()) -> dict:
     windows = []
     for w in range(n_windows):
         t0, t1 = start + w * window_s, start + (w + 1) * window_s
         lat = np.array([d for t, d in matched if t0 <= t < t1])
         edge0, edge1 = samples[min(w, len(samples) - 1)], samples[min(w + 1, len(samples) - 1)]
-        before = [c for t, c in recomputes if t < t0]
-        upto = [c for t, c in recomputes if t < t1]
         windows.append({
             'window': w, 'start_s': w * window_s, 'joint_states': _count(
                 (t for t, _ in sent), t0, t1),
@@ -216,7 +232,9 @@ def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, freq
             'alerts': _count((t for t, _ in alerts), t0, t1),
             'alert_levels': sorted({LEVELS.get(v, str(v)) for t, v in alerts if t0 <= t < t1}),
             # decisions: an assessment on each recompute and on each spectrum
-            'recomputes': (upto[-1] - before[-1]) if before and upto else None,
+            'recomputes': _counted(recomputes, t0, t1),
+            # advice on limits worked out (in the node's advice process) in the window
+            'advice': _counted(advice, t0, t1),
             'p50_ms': float(np.percentile(lat, 50) * 1e3) if lat.size else float('nan'),
             'p99_ms': float(np.percentile(lat, 99) * 1e3) if lat.size else float('nan'),
             'rss_mib': edge1[2],
@@ -261,8 +279,14 @@ def _verdict(windows: List[dict]) -> dict:
     if not all(w['matched'] > 0 for w in windows):
         ok = False
         reasons.append('a window without any matched output')
+    over = [w['window'] for w in windows if not w['p99_ms'] < GOAL_P99_MS]
+    reasons.append(f'goal: p99 below {GOAL_P99_MS:g} ms in every window: '
+                   + (f'missed in {len(over)} of {len(windows)} (worst '
+                      f'{max(p99):.1f} ms)' if over else
+                      f'met (worst {max(p99):.1f} ms)'))
     return {'pass': bool(ok), 'reasons': reasons,
-            'p99_first_third_ms': head, 'p99_last_third_ms': tail}
+            'p99_first_third_ms': head, 'p99_last_third_ms': tail,
+            'goal_p99_ms': GOAL_P99_MS, 'goal_met': not over, 'windows_over_goal': over}
 
 
 def format_report(r: dict) -> str:
@@ -274,12 +298,14 @@ def format_report(r: dict) -> str:
              f'{r["step_deg"] * r["rate_hz"]:g} deg/s), a wave spectrum every '
              f'{r["spectrum_period_s"]:g} s, windows of {r["window_s"]:g} s',
              f'  {"window":>7} {"p50 ms":>7} {"p99 ms":>7} {"rss MiB":>8} {"cpu %":>6} '
-             f'{"joints":>7} {"freqs":>6} {"alerts":>6} {"decisions":>9}  levels']
+             f'{"joints":>7} {"freqs":>6} {"alerts":>6} {"decisions":>9} {"advice":>6}  '
+             f'levels']
     for w in r['windows']:
+        advice = '' if w.get('advice') is None else str(w['advice'])
         lines.append(f'  {w["start_s"] / scale:>5g}{unit:<2} {w["p50_ms"]:7.2f} '
                      f'{w["p99_ms"]:7.2f} {w["rss_mib"]:8.1f} {w["cpu_share"] * 100:6.0f} '
                      f'{w["joint_states"]:7d} {w["frequencies"]:6d} {w["alerts"]:6d} '
-                     f'{w["decisions"]:9d}  {",".join(w["alert_levels"])}')
+                     f'{w["decisions"]:9d} {advice:>6}  {",".join(w["alert_levels"])}')
     lines.append(f'  total: {tot["joint_states"]} joint states, {tot["spectra"]} spectra, '
                  f'{tot["frequencies"]} frequencies ({tot["matched"]} matched), '
                  f'{tot["alerts"]} alerts {tot["alert_levels"]}')

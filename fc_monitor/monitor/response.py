@@ -21,12 +21,12 @@ keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md)
 Pure: no clock, no threads, no I/O.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
 from typing import Optional
 
 from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
-from fc_monitor.model.configuration import Configuration, geometry
+from fc_monitor.model.configuration import Configuration, Geometry, geometry
 from fc_monitor.model.matrices import ACTIVE_DOFS
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import solve_batch
@@ -175,20 +175,25 @@ def held_utilisations(model: CraneModel, geo, modes, omega_rad_s: np.ndarray,
     extra = system.modal_damping(model, geo, modes, settings.extra_zeta) \
         if settings.extra_zeta > 0.0 else None
     prep = system.prepare(asm, extra)
-    t_lt = np.swapaxes(asm.load_transform, 1, 2)
-    parts = [system.wave_parts(model, geo, omega_rad_s, h, t_lt, asm.load_added_mass)
-             for h in headings]
+    # the configuration once per heading: the wave on it at every heading in one go
+    k = len(headings)
+    stacked = Geometry(**{f.name: np.repeat(getattr(geo, f.name), k, axis=0)
+                          for f in fields(geo)})
+    t_lt = np.repeat(np.swapaxes(asm.load_transform, 1, 2), k, axis=0)
+    force, strips, load_force = system.wave_parts(
+        model, stacked, omega_rad_s, np.array(headings), t_lt,
+        np.repeat(asm.load_added_mass, k, axis=0))
     n = len(omega_rad_s)
-    forces = np.stack([force[0][:, ACTIVE_DOFS] for force, _, _ in parts])
-    velocities = np.stack([strips.velocity[0].reshape(n, -1) for _, strips, _ in parts])
+    forces = force[:, :, ACTIVE_DOFS]
+    velocities = strips.velocity.reshape(k, n, -1)
     weights = system.spectrum_weights(omega_rad_s, spectrum)
     x = system.solve_held(prep, forces, velocities, weights, sigma0, settings.drag,
                           settings.drag_tolerance)                       # (K, n, 11)
     x12 = np.zeros(x.shape[:2] + (12,), dtype=complex)
     x12[:, :, ACTIVE_DOFS] = x
     op, r0 = response_operators(model, geo, asm)                        # (1, n, 11, 12)
-    direct = np.repeat(r0, len(headings), axis=0)
-    direct[:, :, 10] = np.stack([-load_force[0, :, 2] / 1000.0 for _, _, load_force in parts])
+    direct = np.repeat(r0, k, axis=0)
+    direct[:, :, 10] = -load_force[:, :, 2] / 1000.0
     rao = (op[0] @ x12[..., None])[..., 0] + direct                      # (K, n, 11)
     _, _, mpm = statistics(np.swapaxes(rao, 1, 2), omega_rad_s, weights, settings.duration_s)
     static = -(geo.G_L[0, 2] + geo.F_LB0[0, 2])

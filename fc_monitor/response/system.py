@@ -216,8 +216,10 @@ def wave_parts(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, headin
 
     Parameters
     ----------
-    model, geo, omega_rad_s, heading_deg
-        As :func:`assemble` (the heading checked already).
+    model, geo, omega_rad_s
+        As :func:`assemble`.
+    heading_deg : float or ndarray, shape (N,)
+        As :func:`assemble` (checked already), or one per configuration.
     t_lt : ndarray, shape (N, 12, 6)
         T_L transposed.
     load_added : ndarray, shape (N, 6, 6)
@@ -233,8 +235,12 @@ def wave_parts(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, headin
     n_cfg, n = len(geo), len(omega_rad_s)
     force = np.zeros((n_cfg, n, 12), dtype=complex)
     if waves.has_excitation(model):
-        force[:, :, 0:6] = waves.barge_excitation(model.barge_added_mass_by_frequency,
-                                                  heading_deg, omega_rad_s)[None]
+        table = model.barge_added_mass_by_frequency
+        if np.ndim(heading_deg) == 0:
+            force[:, :, 0:6] = waves.barge_excitation(table, heading_deg, omega_rad_s)[None]
+        else:
+            force[:, :, 0:6] = [waves.barge_excitation(table, h, omega_rad_s)
+                                for h in heading_deg]
     strips = waves.load_strips(model, geo, omega_rad_s, heading_deg)
     heave_added = load_added[:, 2, 2]
     if model.load_added_mass is None:   # a fixed total matrix: strip theory's foot disc
@@ -690,7 +696,7 @@ def solve_held(prep: Prepared, forces: np.ndarray, velocities: np.ndarray,
     rows = np.broadcast_to(h.T, (n, 11, 4))
     if len(dw) == 1:                 # one matrix: all the headings' forces in one solve
         x = np.linalg.solve(z[0], np.concatenate((np.moveaxis(force, 0, -1), rows), axis=-1))
-        x1 = np.moveaxis(x[..., :n_head], -1, 0)                        # (K, n, 11)
+        x1 = np.ascontiguousarray(np.moveaxis(x[..., :n_head], -1, 0))  # (K, n, 11)
         w = x[None, ..., n_head:]                                       # (1, n, 11, 4)
     else:
         x = np.linalg.solve(z, np.concatenate(

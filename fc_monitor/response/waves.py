@@ -194,13 +194,26 @@ def load_diameter_m(model: CraneModel) -> float:
     return float(np.sqrt(4.0 * area / np.pi))
 
 
+def _propagation(heading_deg):
+    """
+    Return the direction the waves travel to, rad: heading + 180 deg.
+
+    A float for one heading; shape (N, 1) for an array of one heading per configuration.
+    """
+    if np.ndim(heading_deg) == 0:
+        return np.radians(check_heading(heading_deg) + 180.0)
+    return np.radians(np.array([check_heading(h) for h in heading_deg]) + 180.0)[:, None]
+
+
 def load_strips(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray,
-                heading_deg: float) -> LoadStrips:
+                heading_deg) -> LoadStrips:
     """
     Cut the immersed length of each configuration's load into strips, with the wave on them.
 
     The pile hangs vertically under the hook, its foot at z = -d below still water
     (d = the geometry's immersion), CG^L at -d + L/2; the strips cover [-d, 0].
+    ``heading_deg``: waves from, deg; one for all configurations, or an array (N,) of
+    one per configuration (the worst-heading scan).
     """
     d = geo.immersion_m                                         # (N,)
     L = model.load_length_m
@@ -208,18 +221,19 @@ def load_strips(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray,
     length = d[:, None] * _GAUSS_W[None, :] / 2.0
     z_rel = z_water - (-d[:, None] + L / 2.0)
     k = wave_number(omega_rad_s, model.gravity_m_s2)            # (n,)
-    b = np.radians(check_heading(heading_deg) + 180.0)
+    b = _propagation(heading_deg)
     phase = np.exp(1j * k[None, :] * (geo.p_C[:, 0:1] * np.cos(b) + geo.p_C[:, 1:2] * np.sin(b)))
     decay = np.exp(k[None, :, None] * z_water[:, None, :])      # (N, n, q)
     speed = omega_rad_s[None, :, None] * decay * phase[:, :, None]
-    velocity = np.stack((speed * np.cos(b), speed * np.sin(b)), axis=-1)
+    bq = b if np.ndim(b) == 0 else b[:, :, None]
+    velocity = np.stack((speed * np.cos(bq), speed * np.sin(bq)), axis=-1)
     diameter = load_diameter_m(model)
     return LoadStrips(z_m=z_rel, length_m=length, velocity=velocity,
                       area_m2=np.pi * diameter ** 2 / 4.0, diameter_m=diameter)
 
 
 def load_inertia_excitation(model: CraneModel, geo: Geometry, strips: LoadStrips,
-                            omega_rad_s: np.ndarray, heading_deg: float,
+                            omega_rad_s: np.ndarray, heading_deg,
                             heave_added_mass_kg: np.ndarray) -> np.ndarray:
     """
     Return the load's wave force by strip theory, without drag, about CG^L: (N, n, 6) complex.
@@ -229,7 +243,7 @@ def load_inertia_excitation(model: CraneModel, geo: Geometry, strips: LoadStrips
     plus diffraction), moments about CG^L from the same strips. Vertical: the dynamic
     pressure rho g e^{-kd} on the foot over the waterplane area A_WL = C_L33 / (rho g),
     plus the heave added mass times the vertical wave acceleration there. Zero for a
-    load clear of the water.
+    load clear of the water. ``heading_deg`` as :func:`load_strips`.
     """
     rho, g = model.water_density_kg_m3, model.gravity_m_s2
     acc = -1j * omega_rad_s[None, :, None, None] * strips.velocity          # (N, n, q, 2)
@@ -243,7 +257,7 @@ def load_inertia_excitation(model: CraneModel, geo: Geometry, strips: LoadStrips
     out[..., 3] = -(w[..., 0] * z * f[..., 1]).sum(axis=2)
     k = wave_number(omega_rad_s, g)
     d = geo.immersion_m[:, None]
-    b = np.radians(check_heading(heading_deg) + 180.0)
+    b = _propagation(heading_deg)
     phase = np.exp(1j * k[None, :] * (geo.p_C[:, 0:1] * np.cos(b) + geo.p_C[:, 1:2] * np.sin(b)))
     foot = np.exp(-k[None, :] * d) * phase                                 # (N, n)
     area_wl = model.load_heave_stiffness_n_m / (rho * g)
