@@ -21,12 +21,12 @@ keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md)
 Pure: no clock, no threads, no I/O.
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import Optional
 
 from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
-from fc_monitor.model.configuration import Configuration, Geometry, geometry
+from fc_monitor.model.configuration import Configuration, geometry
 from fc_monitor.model.matrices import ACTIVE_DOFS
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import solve_batch
@@ -175,14 +175,10 @@ def held_utilisations(model: CraneModel, geo, modes, omega_rad_s: np.ndarray,
     extra = system.modal_damping(model, geo, modes, settings.extra_zeta) \
         if settings.extra_zeta > 0.0 else None
     prep = system.prepare(asm, extra)
-    # the configuration once per heading: the wave on it at every heading in one go
-    k = len(headings)
-    stacked = Geometry(**{f.name: np.repeat(getattr(geo, f.name), k, axis=0)
-                          for f in fields(geo)})
-    t_lt = np.repeat(np.swapaxes(asm.load_transform, 1, 2), k, axis=0)
+    k = len(headings)                  # the wave on the configuration at every heading
     force, strips, load_force = system.wave_parts(
-        model, stacked, omega_rad_s, np.array(headings), t_lt,
-        np.repeat(asm.load_added_mass, k, axis=0))
+        model, geo, omega_rad_s, np.array(headings), np.swapaxes(asm.load_transform, 1, 2),
+        asm.load_added_mass)
     n = len(omega_rad_s)
     forces = force[:, :, ACTIVE_DOFS]
     velocities = strips.velocity.reshape(k, n, -1)

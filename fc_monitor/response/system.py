@@ -218,8 +218,10 @@ def wave_parts(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, headin
     ----------
     model, geo, omega_rad_s
         As :func:`assemble`.
-    heading_deg : float or ndarray, shape (N,)
-        As :func:`assemble` (checked already), or one per configuration.
+    heading_deg : float or ndarray, shape (K,)
+        As :func:`assemble` (checked already); or K headings of one configuration
+        (N = 1), for which the results have K rows instead of N (the strips' z and
+        length stay N = 1, their velocity has K rows).
     t_lt : ndarray, shape (N, 12, 6)
         T_L transposed.
     load_added : ndarray, shape (N, 6, 6)
@@ -233,21 +235,25 @@ def wave_parts(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray, headin
 
     """
     n_cfg, n = len(geo), len(omega_rad_s)
-    force = np.zeros((n_cfg, n, 12), dtype=complex)
+    many = np.ndim(heading_deg) > 0           # K headings of one configuration
+    force = np.zeros((len(heading_deg) if many else n_cfg, n, 12), dtype=complex)
     if waves.has_excitation(model):
         table = model.barge_added_mass_by_frequency
-        if np.ndim(heading_deg) == 0:
-            force[:, :, 0:6] = waves.barge_excitation(table, heading_deg, omega_rad_s)[None]
-        else:
+        if many:
             force[:, :, 0:6] = [waves.barge_excitation(table, h, omega_rad_s)
                                 for h in heading_deg]
+        else:
+            force[:, :, 0:6] = waves.barge_excitation(table, heading_deg, omega_rad_s)[None]
     strips = waves.load_strips(model, geo, omega_rad_s, heading_deg)
     heave_added = load_added[:, 2, 2]
     if model.load_added_mass is None:   # a fixed total matrix: strip theory's foot disc
         heave_added = np.full(n_cfg, model.water_density_kg_m3 * strips.diameter_m ** 3 / 6.0)
     load_force = waves.load_inertia_excitation(model, geo, strips, omega_rad_s, heading_deg,
                                                heave_added)
-    force += np.einsum('cij,cnj->cni', t_lt, load_force)
+    if many:
+        force += load_force @ np.swapaxes(t_lt, 1, 2)
+    else:
+        force += np.einsum('cij,cnj->cni', t_lt, load_force)
     return force, strips, load_force
 
 

@@ -198,7 +198,7 @@ def _propagation(heading_deg):
     """
     Return the direction the waves travel to, rad: heading + 180 deg.
 
-    A float for one heading; shape (N, 1) for an array of one heading per configuration.
+    A float for one heading; shape (K, 1) for an array of K headings.
     """
     if np.ndim(heading_deg) == 0:
         return np.radians(check_heading(heading_deg) + 180.0)
@@ -212,8 +212,9 @@ def load_strips(model: CraneModel, geo: Geometry, omega_rad_s: np.ndarray,
 
     The pile hangs vertically under the hook, its foot at z = -d below still water
     (d = the geometry's immersion), CG^L at -d + L/2; the strips cover [-d, 0].
-    ``heading_deg``: waves from, deg; one for all configurations, or an array (N,) of
-    one per configuration (the worst-heading scan).
+    ``heading_deg``: waves from, deg; one for all configurations, or an array (K,) of
+    headings for one configuration (N = 1, the worst-heading scan): ``velocity`` then
+    has K rows.
     """
     d = geo.immersion_m                                         # (N,)
     L = model.load_length_m
