@@ -3,7 +3,7 @@ The coupled frequency-domain response of barge, wire and load in waves (pure num
 
 From the model's matrices, the barge's hydrodynamic data (A(omega), B(omega), wave
 excitation over headings) and the load's strip theory, the response amplitude operators
-of what a person watches (barge motions, boom tip accelerations, hook excursion, load
+of what a person watches (barge motions, boom tip accelerations, hook swing, load
 tilt, dynamic wire tension), their statistics in a sea, and their utilisation of
 operational limits. Method and conventions: docs/response.md.
 """
