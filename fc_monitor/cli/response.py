@@ -37,7 +37,8 @@ Predict the response of one crane configuration to a long-crested sea from one
 heading: per response its RAO, standard deviation, zero-crossing period, most
 probable maximum over the operation, limit and utilisation; the governing response,
 the natural mode behind it and the allowable Hs of this sea's shape. Damping:
-the barge's radiation damping and the load's linearized drag (docs/response.md)."""
+the barge's radiation damping and its viscous roll damping (--roll-damping), and the
+load's linearized drag (docs/response.md). The hook is measured under the boom tip."""
 
 
 def default_config_path() -> Path:
