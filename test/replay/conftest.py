@@ -29,22 +29,6 @@ ros_graph = _load_ros_graph()
 graph = ros_graph.graph
 
 
-def _load_cli_fixtures():
-    """Load test/cli/conftest.py (``fc-monitor`` as a person runs it) under a name of its own."""
-    name = 'fc_monitor_test_cli_fixtures'
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, REPO / 'test' / 'cli' / 'conftest.py')
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-cli_fixtures = _load_cli_fixtures()
-fc_monitor = cli_fixtures.fc_monitor
-refused = cli_fixtures.refused
-
-
 def real_bag_entries():
     """Return every file and directory under the real-bag folder (empty when it is absent)."""
     if not REAL_BAGS.is_dir():

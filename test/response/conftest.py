@@ -12,10 +12,7 @@ use the consistent model of config/ (``consistent_model``).
 
 import copy
 from dataclasses import replace
-import os
 from pathlib import Path
-import subprocess
-import sys
 
 from fc_monitor.model import load_model, model_from_dict
 from fc_monitor.model.modelfile import FrequencyTable
@@ -98,39 +95,8 @@ def synthetic_model():
 
 @pytest.fixture(scope='session')
 def consistent_model():
-    """Return the consistent model of config/ with Capytaine data (skips until it is shipped)."""
-    if not CONSISTENT_FILE.is_file():
-        pytest.skip('config/omae2011_consistent.yaml is not in this tree yet')
+    """Return the consistent model of config/ with Capytaine data (the default model)."""
+    assert CONSISTENT_FILE.is_file(), f'{CONSISTENT_FILE} is missing: `make model` writes it'
     model = load_model(CONSISTENT_FILE)
     assert has_excitation(model), 'the consistent model must carry the barge excitation'
     return model
-
-
-# ``fc-monitor`` as a person runs it (as test/cli/conftest.py does)
-BIN = Path(sys.executable).parent
-_WARNINGS = 'error,ignore:module:DeprecationWarning'
-
-
-@pytest.fixture()
-def fc_monitor():
-    """Call ``fc-monitor ARGS...``; return the completed process (text output)."""
-    def run(*args, timeout=120):
-        exe = BIN / 'fc-monitor'
-        cmd = [str(exe)] if exe.exists() else [sys.executable, '-m', 'fc_monitor.cli.main']
-        return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True,
-                              timeout=timeout, cwd=REPO,
-                              env={**os.environ, 'PYTHONWARNINGS': _WARNINGS})
-    return run
-
-
-@pytest.fixture()
-def refused():
-    """Check a refused command: exit 2, nothing on stdout, one sentence naming ``words``."""
-    def check(out, *words):
-        assert out.returncode == 2, out.stdout + out.stderr
-        assert out.stdout == ''
-        for word in words:
-            assert word in out.stderr, out.stderr
-        assert 'Traceback' not in out.stderr
-        assert len(out.stderr.strip().splitlines()) == 1, out.stderr
-    return check
