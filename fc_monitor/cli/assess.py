@@ -55,6 +55,13 @@ def add_parser(sub: Any) -> None:
         epilog=SPECTRUM_HELP)
     add_model_options(p)
     add_configuration_options(p)
+    add_sea_options(p)
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(run=run)
+
+
+def add_sea_options(p: argparse.ArgumentParser) -> None:
+    """Add the sea of one assessment: ``--hs``/``--tp``/``--gamma`` or ``--spectrum``."""
     sea = p.add_mutually_exclusive_group(required=True)
     sea.add_argument('--hs', type=float, metavar='M',
                      help='significant wave height of a JONSWAP sea, m (needs --tp)')
@@ -63,8 +70,6 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--tp', type=float, metavar='S', help='peak period of the JONSWAP sea, s')
     p.add_argument('--gamma', type=float, metavar='G',
                    help='JONSWAP peak enhancement, 1 (Pierson-Moskowitz) to 7 (default 3.3)')
-    p.add_argument('--json', action='store_true', help='print one JSON object')
-    p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

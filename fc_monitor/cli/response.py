@@ -16,7 +16,7 @@ import sys
 from typing import Any, Dict
 
 from fc_monitor.assessment import Level
-from fc_monitor.cli.assess import spectrum_from, SPECTRUM_HELP
+from fc_monitor.cli.assess import add_sea_options, spectrum_from, SPECTRUM_HELP
 from fc_monitor.cli.common import add_configuration_options, boom_direction, print_json
 from fc_monitor.errors import ConfigurationError
 from fc_monitor.model import Configuration, default_model_path, FORMULATIONS, load_model
@@ -93,14 +93,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--heading', type=float, metavar='DEG',
                    help='waves coming from, deg relative to the bow, counter-clockwise (0 head '
                         'seas, 90 from port); default: the worst heading')
-    sea = p.add_mutually_exclusive_group(required=True)
-    sea.add_argument('--hs', type=float, metavar='M',
-                     help='significant wave height of a JONSWAP sea, m (needs --tp)')
-    sea.add_argument('--spectrum', metavar='FILE.csv', help='measured or forecast spectrum '
-                                                            '(format below)')
-    p.add_argument('--tp', type=float, metavar='S', help='peak period of the JONSWAP sea, s')
-    p.add_argument('--gamma', type=float, metavar='G',
-                   help='JONSWAP peak enhancement, 1 (Pierson-Moskowitz) to 7 (default 3.3)')
+    add_sea_options(p)
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
 
