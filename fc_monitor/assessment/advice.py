@@ -416,7 +416,7 @@ def _reason(err: Exception) -> str:
     return 'refused by the model'
 
 
-def _runs(selected: NDArray[np.bool_]) -> list[tuple[int, int]]:
+def true_runs(selected: NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Return the (first, last) index of each run of True, in order."""
     index = np.flatnonzero(selected)
     if index.size == 0:
@@ -429,7 +429,7 @@ def _runs(selected: NDArray[np.bool_]) -> list[tuple[int, int]]:
 
 def _circular_runs(selected: NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Find the runs of a circular array: a run through the end continues at the start."""
-    runs = _runs(selected)
+    runs = true_runs(selected)
     if len(runs) > 1 and runs[0][0] == 0 and runs[-1][1] == selected.size - 1:
         runs[0] = (runs[-1][0], runs[0][1])
         runs.pop()
@@ -450,7 +450,7 @@ def _turn(a_deg: float, b_deg: float) -> float:
 
 def _nearest_runs(selected: NDArray[np.bool_], values: FloatArray,
                   current: float) -> list[tuple[int, int]]:
-    runs = _runs(selected)
+    runs = true_runs(selected)
     runs.sort(key=lambda run: max(values[run[0]] - current, current - values[run[1]], 0.0))
     return runs[:MAX_RANGES]
 

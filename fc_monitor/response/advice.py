@@ -23,7 +23,7 @@ from dataclasses import dataclass, fields, replace
 import math
 from typing import Optional, Sequence, Tuple
 
-from fc_monitor.assessment.advice import default_wire_lengths, sector_ranges
+from fc_monitor.assessment.advice import default_wire_lengths, sector_ranges, true_runs
 from fc_monitor.assessment.spectrum import WaveSpectrum
 from fc_monitor.errors import ConfigurationError, FcMonitorError, SolverError
 from fc_monitor.model.configuration import geometry
@@ -261,7 +261,7 @@ def advice_sentence(advice: LimitAdvice) -> str:
         return ''
     parts = []
     wires = advice.wire_lengths_m
-    runs = _runs(advice.wire_utilisation < 1.0)
+    runs = true_runs(advice.wire_utilisation < 1.0)
     runs.sort(key=lambda r: max(wires[r[0]] - advice.wire_length_m,
                                 advice.wire_length_m - wires[r[1]], 0.0))
     texts = []
@@ -290,16 +290,6 @@ def advice_sentence(advice: LimitAdvice) -> str:
     if not parts:
         return 'no slew, wire length or heading on its own brings it within limits'
     return ' or '.join(parts) + ' brings it within limits'
-
-
-def _runs(selected: np.ndarray) -> list:
-    index = np.flatnonzero(selected)
-    if index.size == 0:
-        return []
-    breaks = np.flatnonzero(np.diff(index) > 1)
-    starts = np.concatenate(([index[0]], index[breaks + 1]))
-    ends = np.concatenate((index[breaks], [index[-1]]))
-    return [(int(i), int(j)) for i, j in zip(starts, ends)]
 
 
 def within_limits(advice: LimitAdvice) -> bool:
