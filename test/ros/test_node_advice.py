@@ -64,6 +64,17 @@ def _worker(peer, node, computed=1):
     return pid
 
 
+def _children(pid):
+    """Return the pids of the processes whose parent is ``pid``."""
+    out = []
+    for entry in Path('/proc').iterdir():
+        if entry.name.isdigit():
+            stat = _stat(int(entry.name))
+            if stat is not None and stat[1] == pid and stat[0] != 'Z':
+                out.append(int(entry.name))
+    return out
+
+
 def _gone(pid, timeout_s=10.0):
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
@@ -120,9 +131,12 @@ def test_a_killed_advice_process_is_restarted_and_the_node_keeps_alerting(graph,
 def test_the_advice_process_ends_with_the_node(graph, how):
     node, peer = _start(graph)
     worker = _worker(peer, node)
+    children = _children(node.pid)        # the worker and multiprocessing's tracker
+    assert worker in children
     if how == 'SIGKILL':
         node.kill()                           # no clean-up: the worker sees its node gone
     else:
         assert node.stop(getattr(signal, how)) == 0, node.output()
-    assert _gone(worker), f'the advice process {worker} outlived the node ({how})'
+    for pid in children:
+        assert _gone(pid), f'process {pid} of the node outlived it ({how})'
     assert 'Traceback' not in node.output()
