@@ -9,10 +9,10 @@ keeps what the next call reuses. Cost per recompute (docs/ros.md, BENCHMARKS.md)
   configuration or sea): one or two iterations instead of five;
 - the worst heading is found by a full scan of every 15 deg only when the sea changes
   (a new spectrum) or at the first prediction, each heading solved with the drag held
-  at the last solution; a joint-state recompute re-solves only the worst heading found,
-  one neighbour (held drag), the one 15 deg to port and to starboard in turn, and its
-  mirror about the barge's centreline (360 deg - heading), and moves to whichever became
-  worse;
+  at the last solution; a joint-state recompute re-solves only the worst heading found
+  and one rival (held drag): in turn its mirror about the barge's centreline (360 deg -
+  heading), the neighbour 15 deg to port, the one to starboard; and moves to the rival
+  when it became worse;
 - only the governing heading's drag is iterated to convergence, and only its
   allowable Hs is computed (about 10 ms: the caller may pass the one of a neighbouring
   configuration instead; the monitor works it out again per 5 deg of slew, 1 m of
@@ -34,6 +34,11 @@ from fc_monitor.response.predict import (allowable_hs, max_utilisation, predicti
                                          solve_core, WORST_HEADING_STEP_DEG)
 import numpy as np
 
+#: The rival of the last worst heading re-solved on a joint-state recompute, in turn: its
+#: mirror about the barge's centreline (360 deg - heading: beam seas from port and
+#: starboard tie at slew 0 and 180, and the boom moving off the centreline decides
+#: between them), then the neighbour one scan step to port, then to starboard.
+RIVALS = ('mirror', 1.0, -1.0)
 #: The headings of the worst-heading scan, deg (waves from): those of ``predict``.
 SCAN_HEADINGS_DEG = tuple(float(h) for h in np.arange(0.0, 360.0, WORST_HEADING_STEP_DEG))
 
@@ -45,7 +50,7 @@ class LiveState:
     sigma_u: Optional[np.ndarray] = None      # (1, q, 2) converged drag state, m/s
     worst_heading_deg: Optional[float] = None
     scans: int = 0                            # full worst-heading scans so far
-    side: float = 1.0                         # the neighbour checked next: +-1 step
+    side: int = 0                             # the rival checked next: RIVALS[side]
 
 
 def live_prediction(model: CraneModel, configuration: Configuration, spectrum: WaveSpectrum,
@@ -100,16 +105,15 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
     omega = system.frequency_grid(model, modes.omega_rad_s[0])
     sigma0 = state.sigma_u                # a fixed number of strips: always the shape
     worst = heading_deg is None
-    scans, side = state.scans, state.side
+    scans, side = state.scans, state.side % len(RIVALS)
     if worst:
         candidates = SCAN_HEADINGS_DEG
         if not full_scan and state.worst_heading_deg is not None and sigma0 is not None:
             h = state.worst_heading_deg
-            candidates = (h, (h + side * WORST_HEADING_STEP_DEG) % 360.0)
-            mirror = (360.0 - h) % 360.0       # the same sea on the other side of the
-            if mirror not in candidates:       # centreline: the rival once the boom
-                candidates += (mirror,)        # crosses it (beam seas from port or
-            side = -side                       # starboard tie at slew 0 and 180)
+            rival = (360.0 - h) % 360.0 if RIVALS[side] == 'mirror' else \
+                (h + RIVALS[side] * WORST_HEADING_STEP_DEG) % 360.0
+            candidates = (h,) if rival == h else (h, rival)
+            side = (side + 1) % len(RIVALS)
         else:
             scans += 1
         if len(candidates) > 1 and sigma0 is None:
