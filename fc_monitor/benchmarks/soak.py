@@ -119,7 +119,8 @@ def _match(sent: List[tuple], received: List[tuple]) -> List[tuple]:
     return matched
 
 
-def run(quick: bool = False, domain_id: int = None) -> dict:
+def run(quick: bool = False, domain_id: int = None,
+        wave_heading_deg: Optional[float] = None) -> dict:
     """
     Soak the node: 10 minutes (``quick``: 30 s); return the figures per window.
 
@@ -129,6 +130,9 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
         30 s in windows of 5 s instead of 10 minutes in windows of a minute.
     domain_id : int or None
         DDS domain of the three processes (None: one picked from the process id).
+    wave_heading_deg : float or None
+        The node's ``wave_heading_deg`` parameter (a crane that knows where the waves
+        come from); None: none, so that every new sea is scanned for the worst heading.
 
     """
     duration_s, window_s = (30.0, 5.0) if quick else (600.0, 60.0)
@@ -143,7 +147,10 @@ def run(quick: bool = False, domain_id: int = None) -> dict:
     sent: List[tuple] = []                        # (time published, slew index)
     spectra_sent: List[float] = []
     with tempfile.TemporaryDirectory() as tmp:
-        server = NodeProcess(domain_id, None, {'log_dir': tmp}, Path(tmp) / 'out',
+        params = {'log_dir': tmp}
+        if wave_heading_deg is not None:
+            params['wave_heading_deg'] = float(wave_heading_deg)
+        server = NodeProcess(domain_id, None, params, Path(tmp) / 'out',
                              ros_args=['--log-level', 'warn'])
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 10.0)],
                                     env=loopback_env(domain_id), stdout=subprocess.PIPE,
@@ -245,6 +252,7 @@ def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, freq
     for w in windows:
         w['decisions'] = (w['recomputes'] or 0) + w['spectra']
     return {'quick': quick, 'window_s': window_s, 'rate_hz': RATE_HZ, 'step_deg': STEP_DEG,
+            'wave_heading_deg': wave_heading_deg,
             'spectrum_period_s': SPECTRUM_PERIOD_S, 'windows': windows,
             'totals': {'joint_states': len(sent), 'spectra': len(spectra_sent),
                        'frequencies': len(frequencies), 'matched': len(matched),
@@ -296,7 +304,10 @@ def format_report(r: dict) -> str:
     tot = r['totals']
     lines = [f'soak of the live node: JointState at {r["rate_hz"]:g} Hz (slew '
              f'{r["step_deg"] * r["rate_hz"]:g} deg/s), a wave spectrum every '
-             f'{r["spectrum_period_s"]:g} s, windows of {r["window_s"]:g} s',
+             f'{r["spectrum_period_s"]:g} s, windows of {r["window_s"]:g} s; '
+             + ('no wave heading (the worst heading of each new sea)'
+                if r.get('wave_heading_deg') is None else
+                f'wave_heading_deg {r["wave_heading_deg"]:g}'),
              f'  {"window":>7} {"p50 ms":>7} {"p99 ms":>7} {"rss MiB":>8} {"cpu %":>6} '
              f'{"joints":>7} {"freqs":>6} {"alerts":>6} {"decisions":>9} {"advice":>6}  '
              f'levels']

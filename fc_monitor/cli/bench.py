@@ -1,10 +1,12 @@
 """``fc-monitor bench``: benchmarks of this machine, as ratios to baselines."""
 
 import argparse
+import math
 from typing import Any, Dict
 
 from fc_monitor.benchmarks import model as model_bench
 from fc_monitor.cli.common import print_json
+from fc_monitor.errors import ConfigurationError
 
 
 def add_parser(sub: Any) -> None:
@@ -26,6 +28,9 @@ def add_parser(sub: Any) -> None:
                    help='instead: soak of the live node, JointState at 200 Hz and a wave '
                         'spectrum every 5 s for 10 min, reported per minute (--quick: 30 s, '
                         'per 5 s), with pass criteria on memory and latency trends')
+    p.add_argument('--wave-heading', type=float, metavar='DEG',
+                   help="with --soak: the node's fixed wave heading (waves from, deg relative "
+                        'to the bow); default: none, the worst heading of each new sea')
     p.add_argument('--faults', action='store_true',
                    help='instead: kill -9 of the logging node at 20 random moments, what each '
                         'recovered log holds (2 to 3 min)')
@@ -36,7 +41,10 @@ def run(args: argparse.Namespace) -> int:
     """Run and print."""
     if args.soak:
         from fc_monitor.benchmarks import soak as soak_bench
-        figures = soak_bench.run(quick=args.quick)
+        if args.wave_heading is not None and not math.isfinite(args.wave_heading):
+            raise ConfigurationError(f'--wave-heading {args.wave_heading!r} is not a finite '
+                                     'number of degrees')
+        figures = soak_bench.run(quick=args.quick, wave_heading_deg=args.wave_heading)
         print_json(figures) if args.json else print(soak_bench.format_report(figures))
         return 0
     if args.faults:

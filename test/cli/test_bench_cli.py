@@ -38,13 +38,22 @@ def test_quick_node_bench_reports_latencies(fc_monitor):
 
 @pytest.mark.timeout(180)
 def test_quick_soak_bench_reports_per_window_figures_and_a_verdict(fc_monitor):
-    out = fc_monitor('bench', '--soak', '--quick', '--json', timeout=170)
+    # with the node's wave heading set, as a crane that knows where the waves come from
+    # (the worst-heading path of the node is tested through test/ros/test_node_response.py)
+    out = fc_monitor('bench', '--soak', '--quick', '--wave-heading', '0', '--json',
+                     timeout=170)
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     assert doc['quick'] is True and len(doc['windows']) == 6
+    assert doc['wave_heading_deg'] == 0.0
     for w in doc['windows']:
         assert w['joint_states'] > 0 and w['frequencies'] > 0 and w['matched'] > 0
         assert w['p99_ms'] >= w['p50_ms'] > 0
         assert w['rss_mib'] > 0 and w['cpu_share'] > 0 and w['decisions'] > 0
     assert doc['totals']['spectra'] > 0 and doc['totals']['alerts'] > 0
     assert isinstance(doc['pass'], bool) and doc['reasons']
+
+
+def test_a_soak_wave_heading_that_is_not_a_number_is_one_sentence(fc_monitor, refused):
+    refused(fc_monitor('bench', '--soak', '--quick', '--wave-heading', 'nan'),
+            '--wave-heading nan')
