@@ -208,8 +208,9 @@ def run(quick: bool = False, domain_id: int = None,
         elif parts[0] == 'V':
             advice.append((float(parts[1]), int(parts[2])))
     matched = _match(sent, frequencies)
-    return _report(quick, window_s, n_windows, start, samples, sent, spectra_sent,
-                   frequencies, matched, alerts, recomputes, advice)
+    figures = _report(quick, window_s, n_windows, start, samples, sent, spectra_sent,
+                      frequencies, matched, alerts, recomputes, advice)
+    return {**figures, 'wave_heading_deg': wave_heading_deg}
 
 
 def _count(times, t0: float, t1: float) -> int:
@@ -252,7 +253,6 @@ def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, freq
     for w in windows:
         w['decisions'] = (w['recomputes'] or 0) + w['spectra']
     return {'quick': quick, 'window_s': window_s, 'rate_hz': RATE_HZ, 'step_deg': STEP_DEG,
-            'wave_heading_deg': wave_heading_deg,
             'spectrum_period_s': SPECTRUM_PERIOD_S, 'windows': windows,
             'totals': {'joint_states': len(sent), 'spectra': len(spectra_sent),
                        'frequencies': len(frequencies), 'matched': len(matched),
