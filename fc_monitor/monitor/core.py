@@ -202,6 +202,7 @@ class Monitor:
         self._spectra = _InputStats()
         self._logged: Dict[str, float] = {}
         self._alert_key: Optional[tuple] = None
+        self._alert_said: Optional[str] = None   # the message of the last alert published
         self._advice_key: Optional[tuple] = None
         self._advice: Optional[str] = None
         self._advice_time_s = 0.0
@@ -488,6 +489,7 @@ class Monitor:
                 self._alert_time_s = time_s
                 self._alert_pending = False
                 alert = self.alert(time_s)
+                self._alert_said = alert.message
         return Update(time_s, modes=modes, decision=decision, alert=alert, response=predicted)
 
     def _limit_advice_key(self) -> Optional[tuple]:
@@ -524,8 +526,12 @@ class Monitor:
         self._limit_advice = (key, advice)
         if key != self._limit_advice_key():
             return Update(time_s)
-        self._alert_key = None                 # the sentence changed: publish it
-        return self._assess(time_s)
+        said = self._alert_said
+        self._alert_key = None                 # the sentence may have changed: publish it,
+        update = self._assess(time_s)          # unless it reads as the one published
+        if update.alert is not None and update.alert.message == said:
+            return replace(update, alert=None)
+        return update
 
     def heading(self) -> Tuple[Optional[float], str]:
         """Return the heading the prediction uses [deg] (None: worst) and where it is from."""

@@ -204,6 +204,9 @@ def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
     ref = predict(consistent, Configuration(0.0, 30.0), SWELL, 0.0)
     assert update.alert.message.startswith(ref.message.split('; allowable Hs')[0])
     assert f'; {advice}; allowable Hs' in update.alert.message
+    # the same advice again (the next 5 deg sector, say) reads as the alert published:
+    # it is not published a second time
+    assert monitor.apply_limit_advice(1.5, key, advice).alert is None
     # advice of a configuration that has moved on is kept, not said
     monitor.on_joint_state(2.0, *joints(30.0, 30.0))
     assert advice not in monitor.alert(2.0).message
