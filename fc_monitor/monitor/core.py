@@ -202,7 +202,7 @@ class Monitor:
         self._spectra = _InputStats()
         self._logged: Dict[str, float] = {}
         self._alert_key: Optional[tuple] = None
-        self._alert_said: Optional[str] = None   # the message of the last alert published
+        self._advice_said = ''                 # the advice in the last alert published
         self._advice_key: Optional[tuple] = None
         self._advice: Optional[str] = None
         self._advice_time_s = 0.0
@@ -489,7 +489,9 @@ class Monitor:
                 self._alert_time_s = time_s
                 self._alert_pending = False
                 alert = self.alert(time_s)
-                self._alert_said = alert.message
+                advice_key, advice = self._limit_advice
+                self._advice_said = advice if (advice_key is not None and advice_key
+                                               == self._limit_advice_key()) else ''
         return Update(time_s, modes=modes, decision=decision, alert=alert, response=predicted)
 
     def _limit_advice_key(self) -> Optional[tuple]:
@@ -526,12 +528,9 @@ class Monitor:
         self._limit_advice = (key, advice)
         if key != self._limit_advice_key():
             return Update(time_s)
-        said = self._alert_said
-        self._alert_key = None                 # the sentence may have changed: publish it,
-        update = self._assess(time_s)          # unless it reads as the one published
-        if update.alert is not None and update.alert.message == said:
-            return replace(update, alert=None)
-        return update
+        if advice != self._advice_said:        # the alert's advice changed: publish it
+            self._alert_key = None             # (not when the next 5 deg sector or metre
+        return self._assess(time_s)            # of wire brings the same advice)
 
     def heading(self) -> Tuple[Optional[float], str]:
         """Return the heading the prediction uses [deg] (None: worst) and where it is from."""
