@@ -1,12 +1,11 @@
 """``fc-monitor bench``: benchmarks of this machine, as ratios to baselines."""
 
 import argparse
-import math
 from typing import Any, Dict
 
 from fc_monitor.benchmarks import model as model_bench
 from fc_monitor.cli.common import print_json
-from fc_monitor.errors import ConfigurationError
+from fc_monitor.response.waves import check_heading
 
 
 def add_parser(sub: Any) -> None:
@@ -41,9 +40,8 @@ def run(args: argparse.Namespace) -> int:
     """Run and print."""
     if args.soak:
         from fc_monitor.benchmarks import soak as soak_bench
-        if args.wave_heading is not None and not math.isfinite(args.wave_heading):
-            raise ConfigurationError(f'--wave-heading {args.wave_heading!r} is not a finite '
-                                     'number of degrees')
+        if args.wave_heading is not None:
+            check_heading(args.wave_heading, '--wave-heading')
         figures = soak_bench.run(quick=args.quick, wave_heading_deg=args.wave_heading)
         print_json(figures) if args.json else print(soak_bench.format_report(figures))
         return 0
