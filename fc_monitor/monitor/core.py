@@ -202,7 +202,8 @@ class Monitor:
         self._spectra = _InputStats()
         self._logged: Dict[str, float] = {}
         self._alert_key: Optional[tuple] = None
-        self._advice_said = ''                 # the advice in the last alert published
+        # the advice in the last alert published, and the sea, heading and level it was for
+        self._advice_said: Tuple[str, Optional[tuple]] = ('', None)
         self._advice_key: Optional[tuple] = None
         self._advice: Optional[str] = None
         self._advice_time_s = 0.0
@@ -490,8 +491,8 @@ class Monitor:
                 self._alert_pending = False
                 alert = self.alert(time_s)
                 advice_key, advice = self._limit_advice
-                self._advice_said = advice if (advice_key is not None and advice_key
-                                               == self._limit_advice_key()) else ''
+                said = advice_key is not None and advice_key == self._limit_advice_key()
+                self._advice_said = (advice, advice_key[2:]) if said else ('', None)
         return Update(time_s, modes=modes, decision=decision, alert=alert, response=predicted)
 
     def _limit_advice_key(self) -> Optional[tuple]:
@@ -499,9 +500,7 @@ class Monitor:
         if (not self.response_enabled or d is None or pred is None
                 or d.level not in (Level.WARN, Level.ERROR) or is_clearing(d)):
             return None
-        return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
-                pred.heading_deg, d.level)
+        return self._limit_advice_key_of(d, pred)
 
     def _limit_advice_key_of(self, d: Decision, pred: ResponsePrediction) -> tuple:
         return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
@@ -528,9 +527,11 @@ class Monitor:
         self._limit_advice = (key, advice)
         if key != self._limit_advice_key():
             return Update(time_s)
-        if advice != self._advice_said:        # the alert's advice changed: publish it
-            self._alert_key = None             # (not when the next 5 deg sector or metre
-        return self._assess(time_s)            # of wire brings the same advice)
+        # say it when the advice or its sea, heading or level changed; not when the next
+        # 5 deg sector or metre of wire in the same sea brings the same advice
+        if (advice, key[2:]) != self._advice_said:
+            self._alert_key = None
+        return self._assess(time_s)
 
     def heading(self) -> Tuple[Optional[float], str]:
         """Return the heading the prediction uses [deg] (None: worst) and where it is from."""

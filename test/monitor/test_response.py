@@ -207,6 +207,10 @@ def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
     # the same advice again (the next 5 deg sector, say) reads as the alert published:
     # it is not published a second time
     assert monitor.apply_limit_advice(1.5, key, advice).alert is None
+    # a new sea's advice is said, even in the same words
+    monitor.on_spectrum(1.6, *spectrum_fields(SWELL))
+    key, _, _, _ = monitor.advice_request()
+    assert monitor.apply_limit_advice(1.7, key, advice).alert is not None
     # advice of a configuration that has moved on is kept, not said
     monitor.on_joint_state(2.0, *joints(30.0, 30.0))
     assert advice not in monitor.alert(2.0).message
