@@ -25,6 +25,7 @@ from fc_monitor.monitor.response import live_prediction, LiveState
 from fc_monitor.response import (DEFAULT_DURATION_S, has_excitation, ResponsePrediction,
                                  ResponseSettings)
 from fc_monitor.response.predict import format_value, RESPONSE_WHAT, sentence
+import numpy as np
 
 #: Diagnostic status names; the common prefix groups them in diagnostic_aggregator.
 STATUS_RESONANCE = 'fc_monitor: resonance'
@@ -229,6 +230,9 @@ class Monitor:
         self._prediction_key: Optional[tuple] = None
         self._allowable_key: Optional[tuple] = None
         self._scanned_sea: Optional[int] = None
+        #: the sea: counts spectra that differ from the one before (a wave sensor that
+        #: sends the same spectrum again is the same sea: nothing is worked out again)
+        self._sea = 0
         self._resonance_alarm: Optional[AlarmState] = None
         self._deferred = False            # a joint state's assessment left to settle()
         #: advice on limits for a prediction (computed by the adapter, off its executor)
@@ -293,6 +297,8 @@ class Monitor:
             return self._reject(self._spectra, time_s, str(err))
         self._spectra.received += 1
         self._spectra.last_time_s = time_s
+        if not _same_sea(spectrum, self.spectrum):
+            self._sea += 1
         self.spectrum = spectrum
         return self._assess(time_s)
 
@@ -442,7 +448,7 @@ class Monitor:
                                [x.label for x in m.modes])
         try:
             # the metrics depend on the modes and the sea only: a tick reuses them
-            key = (self.recomputes, self._spectra.received)
+            key = (self.recomputes, self._sea)
             if key != self._metrics_key:
                 self._metrics = assessment_metrics(omega, zeta, labels, self.spectrum)
                 self._metrics_key = key
@@ -504,7 +510,7 @@ class Monitor:
 
     def _limit_advice_key_of(self, d: Decision, pred: ResponsePrediction) -> tuple:
         return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._sea,
                 pred.heading_deg, d.level)
 
     def advice_request(self) -> Optional[tuple]:
@@ -545,13 +551,13 @@ class Monitor:
         """Predict anew when the configuration, sea or heading changed; return it if so."""
         heading, _ = self.heading()
         settings = self.settings.response_settings()
-        key = (self.recomputes, self._spectra.received, heading, settings)
+        key = (self.recomputes, self._sea, heading, settings)
         if key == self._prediction_key:
             return None
-        full = heading is None and self._scanned_sea != self._spectra.received
+        full = heading is None and self._scanned_sea != self._sea
         # the allowable Hs (10 ms) per 5 deg sector and metre of wire in one sea
         allow_key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-                     round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+                     round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._sea,
                      heading, settings)
         allowable = None
         if (allow_key == self._allowable_key and self.prediction is not None
@@ -569,7 +575,7 @@ class Monitor:
             return None
         self.response_error = ''
         if live.scans != self._live.scans:
-            self._scanned_sea = self._spectra.received
+            self._scanned_sea = self._sea
             self.heading_scans = live.scans
         self._live = live
         self._allowable_key = allow_key
@@ -646,7 +652,7 @@ class Monitor:
 
     def _advise(self, m: ModalResult, level: Level, time_s: float) -> Optional[str]:
         key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-               round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._spectra.received,
+               round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._sea,
                self.settings.thresholds, level)
         age = time_s - self._advice_time_s
         fresh = self._advice_key is not None and 0.0 <= age <= ADVICE_MAX_AGE_S
@@ -765,6 +771,12 @@ class Monitor:
                 + (f' {warning}.' if warning else ''))
         return Status(Level.WARN if warnings or warning else Level.OK, STATUS_MODEL,
                       '; '.join(warnings + [text]), model.hardware_id, tuple(values))
+
+
+def _same_sea(new: WaveSpectrum, old: Optional[WaveSpectrum]) -> bool:
+    """Say whether ``new`` is ``old`` again, bin for bin (the same sea)."""
+    return (old is not None and np.array_equal(new.omega_rad_s, old.omega_rad_s)
+            and np.array_equal(new.s_m2s_rad, old.s_m2s_rad))
 
 
 def with_thresholds(settings: MonitorSettings, **changes: float) -> MonitorSettings:

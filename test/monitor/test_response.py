@@ -92,10 +92,14 @@ def test_without_a_heading_it_takes_the_worst_and_says_so(consistent):
     ref = predict(consistent, Configuration(3.0, 20.0), SWELL, None)
     assert update.response.heading_deg == ref.heading_deg
     assert update.response.max_utilisation == pytest.approx(ref.max_utilisation, rel=1e-4)
-    # a tick predicts nothing anew; a new sea scans again
+    # a tick predicts nothing anew, nor does the same spectrum again (the same sea:
+    # a wave sensor that repeats itself); a new sea scans again
     assert monitor.tick(1.5).response is None
-    monitor.on_spectrum(2.0, *spectrum_fields(SWELL))
-    assert monitor.heading_scans == 2
+    again = monitor.on_spectrum(2.0, *spectrum_fields(SWELL))
+    assert again.response is None and monitor.heading_scans == 1
+    assert values(monitor.statuses(2.0)[1])['wave_spectrum_received'] == '2'
+    new = monitor.on_spectrum(2.5, *spectrum_fields(jonswap(1.05, 26.0, 3.3)))
+    assert new.response is not None and monitor.heading_scans == 2
 
 
 def test_a_wave_direction_overrides_the_parameter_and_bad_ones_are_refused(consistent):
@@ -207,8 +211,11 @@ def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
     # the same advice again (the next 5 deg sector, say) reads as the alert published:
     # it is not published a second time
     assert monitor.apply_limit_advice(1.5, key, advice).alert is None
+    # the same spectrum again is the same sea: no advice is asked, nothing is said
+    assert monitor.on_spectrum(1.55, *spectrum_fields(SWELL)).alert is None
+    assert monitor.advice_request() is None
     # a new sea's advice is said, even in the same words
-    monitor.on_spectrum(1.6, *spectrum_fields(SWELL))
+    monitor.on_spectrum(1.6, *spectrum_fields(jonswap(1.05, 26.0, 3.3)))
     key, _, _, _ = monitor.advice_request()
     assert monitor.apply_limit_advice(1.7, key, advice).alert is not None
     # advice of a configuration that has moved on is kept, not said

@@ -14,17 +14,24 @@ import pytest
 
 CONSISTENT_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_consistent.yaml'
 SWELL = jonswap(1.0, 26.0, 3.3)
+#: another sea (the same spectrum again is the same sea, and asks for no advice)
+HIGHER_SWELL = jonswap(1.05, 26.0, 3.3)
 SLEW_DEG, WIRE_M = 0.0, 30.0
 
 pytestmark = pytest.mark.timeout(120)
 
 
+def _advice_in(sea):
+    """Return the advice sentence the node should say in ``sea`` (worked out here)."""
+    model = load_model(CONSISTENT_FILE)
+    ref = predict(model, Configuration(SLEW_DEG, WIRE_M), sea, 0.0)
+    return advise_limits(model, ref, sea).sentence
+
+
 @pytest.fixture(scope='module')
 def advice():
-    """Return the advice sentence the node should say (worked out here, synchronously)."""
-    model = load_model(CONSISTENT_FILE)
-    ref = predict(model, Configuration(SLEW_DEG, WIRE_M), SWELL, 0.0)
-    return advise_limits(model, ref, SWELL).sentence
+    """Return the advice sentence the node should say in SWELL."""
+    return _advice_in(SWELL)
 
 
 def _start(graph):
@@ -97,11 +104,11 @@ def test_the_advice_is_worked_out_in_a_process_of_its_own_and_said(graph, advice
     assert 0.0 < float(values['last_duration_s']) < 30.0
 
 
-def test_a_killed_advice_process_is_restarted_and_the_node_keeps_alerting(graph, advice):
+def test_a_killed_advice_process_is_restarted_and_the_node_keeps_alerting(graph):
     node, peer = _start(graph)
     worker = _worker(peer, node)
     cpu = _stat(worker)[2]
-    peer.spectrum(SWELL)                      # a new sea: its advice is worked out anew
+    peer.spectrum(HIGHER_SWELL)               # a new sea: its advice is worked out anew
     # kill it once it is computing (its CPU time runs), not while it waits
     assert peer.spin_until(lambda: _stat(worker)[2] - cpu > 0.05, 20.0)
     alerts = len(peer.alerts)
@@ -117,7 +124,9 @@ def test_a_killed_advice_process_is_restarted_and_the_node_keeps_alerting(graph,
                            publish=lambda: peer.joint_state(SLEW_DEG + 3.0, WIRE_M))
     assert peer.alerts[-1].level == DiagnosticStatus.ERROR
     # the request the dead worker held is worked out by the new one, and said
-    assert peer.spin_until(lambda: len(peer.alerts) > alerts and _advised(peer, advice), 30.0,
+    new_advice = _advice_in(HIGHER_SWELL)
+    assert peer.spin_until(lambda: len(peer.alerts) > alerts and _advised(peer, new_advice),
+                           30.0,
                            publish=lambda: peer.joint_state(SLEW_DEG, WIRE_M)), \
         peer.alerts[-1].message
     again = _worker(peer, node, computed=2)
