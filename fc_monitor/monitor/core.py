@@ -20,7 +20,8 @@ from fc_monitor.assessment.decision import assessment_metrics, is_clearing, key_
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
 from fc_monitor.model.checks import load_mass_warning
-from fc_monitor.monitor.inputs import read_joint_state, read_spectrum, read_wave_direction
+from fc_monitor.monitor.inputs import (JointReading, read_joint_state, read_spectrum,
+                                       read_wave_direction)
 from fc_monitor.monitor.response import live_prediction, LiveState
 from fc_monitor.response import (DEFAULT_DURATION_S, has_excitation, ResponsePrediction,
                                  ResponseSettings)
@@ -167,6 +168,74 @@ def bounded(text: str, limit: int = MAX_REASON_CHARS) -> str:
     return f'{text[:limit - tail - 36]} ... ({len(text)} characters) ... {text[-tail:]}'
 
 
+class ModeTracker:
+    """
+    The crane's configuration from its joint states, and its modes when it has moved.
+
+    What :class:`Monitor` decides on, and what the live node's executor runs on its own
+    to publish the natural frequencies at once while the decisions are made on a thread
+    of their own: the same code on the same joint states gives the same modes.
+
+    Parameters
+    ----------
+    model : CraneModel
+        The crane, barge and load.
+    settings : MonitorSettings
+        Joint names, deadbands and formulation (the rest is not used).
+
+    """
+
+    def __init__(self, model: CraneModel, settings: MonitorSettings = MonitorSettings()) -> None:
+        self.model = model
+        self.settings = settings
+        self.modes: Optional[ModalResult] = None
+        self.recomputes = 0
+        self.error = ''                   # why the latest configuration could not be solved
+        self.wire_length_m = model.default_wire_length_m
+        self._attempted: Optional[Tuple[float, float]] = None
+
+    def read(self, names: Sequence[str], positions: Sequence[float]) -> JointReading:
+        """Read a joint-state message's fields (raises :class:`InputError`, the reason)."""
+        s = self.settings
+        return read_joint_state(names, positions, s.slew_joint, s.hoist_joint,
+                                self.model.min_wire_length_m)
+
+    def move(self, reading: JointReading) -> Tuple[bool, Optional[ModalResult]]:
+        """
+        Take a reading; recompute the modes if it moved beyond a deadband.
+
+        Returns
+        -------
+        attempted : bool
+            The configuration moved beyond a deadband (:attr:`error` says whether it
+            could be solved).
+        modes : ModalResult or None
+            The new modes; None when nothing moved or the solve failed.
+
+        """
+        if reading.wire_length_m is not None:
+            self.wire_length_m = reading.wire_length_m
+        # the slew wrapped to one turn, sign kept (4.5 pi rad is the crane at 90 deg)
+        slew_deg, wire_m = math.fmod(reading.slew_deg, 360.0), self.wire_length_m
+        s = self.settings
+        if self._attempted is not None:
+            old_slew, old_wire = self._attempted
+            turned = abs((slew_deg - old_slew + 180.0) % 360.0 - 180.0)
+            if turned <= s.slew_deadband_deg and abs(wire_m - old_wire) <= s.wire_deadband_m:
+                return False, None
+        self._attempted = (slew_deg, wire_m)
+        try:
+            modes = solve(self.model, Configuration(slew_deg=slew_deg, wire_length_m=wire_m),
+                          s.formulation)
+        except (ConfigurationError, SolverError) as err:
+            self.error = str(err)
+            return True, None
+        self.error = ''
+        self.modes = modes
+        self.recomputes += 1
+        return True, modes
+
+
 class Monitor:
     """
     The resonance monitor's state and decisions, with time passed in.
@@ -188,17 +257,14 @@ class Monitor:
         self.model = model
         self.settings = settings
         self.advisor = advisor
-        self.modes: Optional[ModalResult] = None
+        self._tracker = ModeTracker(model, settings)
         self.spectrum: Optional[WaveSpectrum] = None
         self.decision: Optional[Decision] = None
         self.model_error = ''             # why the latest configuration could not be solved
         self.log_error = ''               # set by an adapter whose log fails
         #: configuration warnings (e.g. unknown parameters), a WARN in the model status
         self.config_warnings: Tuple[str, ...] = ()
-        self.recomputes = 0
         self._alarm: Optional[AlarmState] = None
-        self._wire_m = model.default_wire_length_m
-        self._attempted: Optional[Tuple[float, float]] = None
         self._joints = _InputStats()
         self._spectra = _InputStats()
         self._logged: Dict[str, float] = {}
@@ -234,22 +300,26 @@ class Monitor:
         #: sends the same spectrum again is the same sea: nothing is worked out again)
         self._sea = 0
         self._resonance_alarm: Optional[AlarmState] = None
-        self._deferred = False            # a joint state's assessment left to settle()
         #: advice on limits for a prediction (computed by the adapter, off its executor)
         self._limit_advice: Tuple[Optional[tuple], str] = (None, '')
         self._advice_asked: Optional[tuple] = None
 
+    @property
+    def modes(self) -> Optional[ModalResult]:
+        """Return the modes of the latest configuration solved (None before the first)."""
+        return self._tracker.modes
+
+    @property
+    def recomputes(self) -> int:
+        """Return how many times the modes were recomputed."""
+        return self._tracker.recomputes
+
     # -- inputs ---------------------------------------------------------------------
 
     def on_joint_state(self, time_s: float, names: Sequence[str],
-                       positions: Sequence[float], stamp_s: Optional[float] = None,
-                       defer: bool = False) -> Update:
+                       positions: Sequence[float], stamp_s: Optional[float] = None) -> Update:
         """
         Take a joint-state message received at ``time_s`` [s].
-
-        ``defer``: when the modes were recomputed, return them at once and leave the
-        assessment (with the predicted response, ~10 ms) to :meth:`settle`, which the
-        caller calls after publishing the frequencies; the decisions are the same.
 
         ``stamp_s`` is its header stamp [s] (same clock), if known: a message
         stamped more than :data:`FUTURE_STAMP_TOLERANCE_S` after it was received is
@@ -257,9 +327,7 @@ class Monitor:
         """
         self._see_time(time_s)
         try:
-            reading = read_joint_state(names, positions, self.settings.slew_joint,
-                                       self.settings.hoist_joint,
-                                       self.model.min_wire_length_m)
+            reading = self._tracker.read(names, positions)
         except InputError as err:
             return self._reject(self._joints, time_s, str(err))
         if stamp_s is not None and stamp_s - time_s > FUTURE_STAMP_TOLERANCE_S:
@@ -268,24 +336,13 @@ class Monitor:
             self._joints.last_ahead_time_s = time_s
         self._joints.received += 1
         self._joints.last_time_s = time_s
-        if reading.wire_length_m is not None:
-            self._wire_m = reading.wire_length_m
-        # the slew wrapped to one turn, sign kept (4.5 pi rad is the crane at 90 deg)
-        modes = self._recompute_if_moved(math.fmod(reading.slew_deg, 360.0), self._wire_m)
+        attempted, modes = self._tracker.move(reading)
+        if attempted:
+            self.model_error = self._tracker.error
         stale = self.decision is not None and self.decision.level == Level.STALE
         if modes is None and not stale:
             return Update(time_s)          # nothing moved: the last assessment stands
-        if defer and modes is not None:
-            self._deferred = True
-            return Update(time_s, modes=modes)
         return self._assess(time_s, modes=modes)
-
-    def settle(self, time_s: float) -> Update:
-        """Make the assessment a deferred joint state left (an empty update if none)."""
-        if not self._deferred:
-            return Update(time_s)
-        self._deferred = False
-        return self._assess(time_s)
 
     def on_spectrum(self, time_s: float, dims: Sequence[Tuple[str, int, int]],
                     data: Sequence[float]) -> Update:
@@ -359,6 +416,7 @@ class Monitor:
     def update_settings(self, settings: MonitorSettings) -> None:
         """Use new settings (e.g. thresholds changed at run time) from the next call on."""
         self.settings = settings
+        self._tracker.settings = settings
         self._advice_key = None
 
     # -- what the adapter publishes -------------------------------------------------
@@ -420,25 +478,6 @@ class Monitor:
                 oldest = min(self._logged, key=self._logged.__getitem__)
                 del self._logged[oldest]
         return Update(time_s, rejected=reason, log_rejection=log)
-
-    def _recompute_if_moved(self, slew_deg: float, wire_m: float) -> Optional[ModalResult]:
-        s = self.settings
-        if self._attempted is not None:
-            old_slew, old_wire = self._attempted
-            turned = abs((slew_deg - old_slew + 180.0) % 360.0 - 180.0)
-            if turned <= s.slew_deadband_deg and abs(wire_m - old_wire) <= s.wire_deadband_m:
-                return None
-        self._attempted = (slew_deg, wire_m)
-        try:
-            modes = solve(self.model, Configuration(slew_deg=slew_deg, wire_length_m=wire_m),
-                          s.formulation)
-        except (ConfigurationError, SolverError) as err:
-            self.model_error = str(err)
-            return None
-        self.model_error = ''
-        self.modes = modes
-        self.recomputes += 1
-        return modes
 
     def _assess(self, time_s: float, modes: Optional[ModalResult] = None) -> Update:
         if self.modes is None or self.spectrum is None:

@@ -5,17 +5,22 @@ Subscriptions hand each message, with the time it was received, to the pure
 core; what the core says changed is published and logged. The node adds no
 physics and no decisions of its own.
 
+The executor publishes a recompute's natural frequencies and mode shapes at once
+(:class:`~fc_monitor.monitor.core.ModeTracker`) and queues every input for the
+decisions, which a thread of their own makes in arrival order with the monitor bag
+replay runs (:mod:`fc_monitor.ros.decisions`); the alert, ``~/response`` and
+``/diagnostics`` are published from there.
+
 What arrives from outside is bounded before anything reads it: an input whose
 serialized size exceeds :data:`MAX_INPUT_BYTES` is refused unread, CDR that does
 not deserialize is refused, and every reason quotes at most a few dozen
-characters of a message (see :mod:`fc_monitor.monitor.inputs`). The outputs of an
-input (frequencies, then the alert) are published in its callback; the
-``/diagnostics`` array is published right after it, and the decision log is
+characters of a message (see :mod:`fc_monitor.monitor.inputs`). The decision log is
 serialized and written by a thread of its own (:mod:`fc_monitor.ros.log_writer`).
 The advice on limits is worked out in a process of its own
-(:mod:`fc_monitor.ros.advice_process`) and applied on the executor when it arrives.
+(:mod:`fc_monitor.ros.advice_process`) and applied by the decisions when it arrives.
 """
 
+from dataclasses import replace
 import datetime
 import os
 from pathlib import Path
@@ -23,16 +28,17 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from fc_monitor.assessment import AlarmThresholds
+from fc_monitor.assessment import AlarmThresholds, Level
 from fc_monitor.assessment.advice import advise_sentence
-from fc_monitor.errors import FcMonitorError
+from fc_monitor.errors import FcMonitorError, InputError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import FORMULATIONS, load_model
 from fc_monitor.model.checks import load_mass_warning
-from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
+from fc_monitor.monitor.core import ModeTracker, Monitor, MonitorSettings, Update
 from fc_monitor.monitor.inputs import quoted
 from fc_monitor.ros import messages, outputs, parameters
 from fc_monitor.ros.advice_process import AdviceProcess
+from fc_monitor.ros.decisions import DecisionThread
 from fc_monitor.ros.log_writer import LogWriter
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
 from fc_monitor.ros.parameters import NODE_NAME, THRESHOLD_PARAMETERS
@@ -45,7 +51,6 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
 
 #: a serialized input message larger than this is refused without being read, bytes
 #: (the largest valid spectrum, 4096 bins, is about 64 KiB; a crane's joint state < 20 KiB)
@@ -95,7 +100,10 @@ class MonitorNode(Node):
         if formulation not in FORMULATIONS:
             raise FcMonitorError(f'parameter formulation {formulation!r} is not one of '
                                  f'{", ".join(FORMULATIONS)}')
-        self.monitor = Monitor(self._model, self._settings_from({}), advisor=advise_sentence)
+        settings = self._settings_from({})
+        self.monitor = Monitor(self._model, settings, advisor=advise_sentence)
+        #: the executor's own configuration and modes (the frequencies go out at once)
+        self._tracker = ModeTracker(self._model, settings)
         self._warnings = list(warnings) + self._unknown_overrides()
         for warning in self._warnings:
             self.get_logger().warning(warning)
@@ -105,11 +113,7 @@ class MonitorNode(Node):
         self._outputs = {key: self.create_publisher(out.msg_class, out.name, out.qos)
                          for key, out in OUTPUTS.items()}
         self.transport = Transport(self, self.get_parameter('joint_state_expected_hz').value)
-        self._handlers = {'joint_states': self._on_joint_state,
-                          'wave_spectrum': self._on_spectrum,
-                          'wave_direction': self._on_wave_direction}
-        for key, handler in self._handlers.items():
-            topic = INPUTS[key]
+        for key, topic in INPUTS.items():
             self.create_subscription(
                 topic.msg_class, topic.name, lambda data, k=key: self._on_input(k, data),
                 topic.qos, raw=True, event_callbacks=self.transport.event_callbacks(key))
@@ -118,12 +122,17 @@ class MonitorNode(Node):
         self.topics.update({key: pub.topic_name for key, pub in self._outputs.items()})
         self.topics['parameters'] = self.get_fully_qualified_name().rstrip('/') + '/parameters'
         self._diagnostics_due = False
-        # /diagnostics of a change goes out after the callback that made it
-        self._diagnostics_guard = self.create_guard_condition(self._publish_diagnostics_if_due)
+        # the decisions, in arrival order, on a thread of their own; /diagnostics of a
+        # change goes out from there once the input that made it has been decided
+        self._decisions = DecisionThread(self._decide, self._decision_problem)
+        self._diagnostics_guard = self.create_guard_condition(
+            lambda: self._decisions.put(('diagnostics', self._now(), None)))
         # advice on limits (0.4-0.9 s of numpy) in a process of its own: on a thread it
-        # would hold the GIL while joint states wait; its result is applied on the
-        # executor when it arrives. Only a model with wave excitation has it.
-        self._advice_guard = self.create_guard_condition(self._apply_advice)
+        # would hold the GIL while joint states wait; its result is taken by the
+        # decisions when it arrives (the guard stamps it on the executor, so that the
+        # decisions' times keep the executor's order). Only a model with wave excitation.
+        self._advice_guard = self.create_guard_condition(
+            lambda: self._decisions.put(('advice', self._now(), None)))
         self._advice = None
         if self.monitor.response_enabled:
             self._advice = AdviceProcess(self._model, notify=self._advice_guard.trigger,
@@ -147,6 +156,7 @@ class MonitorNode(Node):
         warning = load_mass_warning(self._model)      # also in the fc_monitor: model status
         if warning:
             self.get_logger().warn(f'{self._model.source}: {warning}')
+        self._decisions.start()     # from here on, only the decisions touch self.monitor
 
     def _declare_parameters(self) -> None:
         # rclpy does not run the pre-set callback when it declares: an integer given
@@ -173,7 +183,7 @@ class MonitorNode(Node):
         return [parameters.unknown_key_warning(name) for name in sorted(self._parameter_overrides)
                 if name not in parameters.DECLARED and name not in parameters.ROS_OWN]
 
-    # -- callbacks: message in, core, publish --------------------------------------------
+    # -- the executor: message in, frequencies out, the input queued for the decisions --
 
     def _on_input(self, key: str, data: bytes) -> None:
         t = self._now()
@@ -182,88 +192,126 @@ class MonitorNode(Node):
         if len(data) > MAX_INPUT_BYTES:
             reason = (f'{topic}: a message of {len(data)} bytes is larger than the '
                       f'{MAX_INPUT_BYTES} bytes an input may be (not read, not logged)')
-            self._handle(self.monitor.reject(key, t[0], reason), t, key)
+            self._decisions.put(('reject', t, (key, reason)))
             return
         try:
             msg = deserialize_message(data, INPUTS[key].msg_class)
         except Exception as err:  # noqa: B902 - whatever the deserializer refuses
             reason = f'{topic}: a message does not deserialize ({type(err).__name__})'
-            self._handle(self.monitor.reject(key, t[0], reason), t, key)
+            self._decisions.put(('reject', t, (key, reason)))
             self._record(key, data, t[1])
             return
-        self._handlers[key](msg, t)
+        if key == 'joint_states':
+            event = self._on_joint_state(msg, t)
+        elif key == 'wave_spectrum':
+            event = (messages.layout_dims(msg), msg.data)
+        else:
+            event = msg.data
+        self._decisions.put((key, t, event))
         self._record(key, data, t[1])      # after the outputs: they wait less
 
-    def _on_joint_state(self, msg: JointState, t) -> None:
+    def _on_joint_state(self, msg: JointState, t) -> tuple:
+        """Publish the frequencies if the crane moved; return the decisions' event."""
+        try:
+            _, modes = self._tracker.move(self._tracker.read(msg.name, msg.position))
+        except InputError:
+            modes = None                   # the decisions refuse it and say why
+        if modes is not None:
+            for key, out in outputs.modes_messages(modes):
+                self._publish(key, out, t)
         stamp = msg.header.stamp
         stamp_s = (stamp.sec + 1e-9 * stamp.nanosec) if (stamp.sec or stamp.nanosec) else None
-        # the frequencies go out before the assessment and the predicted response
-        self._handle(self.monitor.on_joint_state(t[0], msg.name, msg.position, stamp_s,
-                                                 defer=True), t, 'joint_states')
-        self._handle(self.monitor.settle(t[0]), t, 'joint_states')
-
-    def _on_spectrum(self, msg: Float64MultiArray, t) -> None:
-        self._handle(self.monitor.on_spectrum(t[0], messages.layout_dims(msg), msg.data), t,
-                     'wave_spectrum')
-
-    def _on_wave_direction(self, msg, t) -> None:
-        self._handle(self.monitor.on_wave_direction(t[0], msg.data), t, 'wave_direction')
+        return msg.name, msg.position, stamp_s
 
     def _on_timer(self) -> None:
         t = self._now()
-        self.transport.update(t[0], self.get_clock())
-        self._handle(self.monitor.tick(t[0]), t, None)
-        if self._advice is not None:
-            self._advice.check()
-        self._diagnostics_due = False
-        self._publish('diagnostics', self._diagnostics(t[0]), t)
+        self._decisions.put(('tick', t, self.transport.update(t[0], self.get_clock())))
 
-    def _publish_diagnostics_if_due(self) -> None:
+    # -- the decisions (their own thread): the monitor, then its outputs ---------------
+
+    def _decide(self, event: tuple) -> None:
+        """Hand one input to the monitor and publish what it says (decisions thread)."""
+        kind, t, data = event
+        monitor = self.monitor
+        if kind == 'joint_states':
+            names, positions, stamp_s = data
+            self._handle(monitor.on_joint_state(t[0], names, positions, stamp_s), t, kind)
+        elif kind == 'wave_spectrum':
+            self._handle(monitor.on_spectrum(t[0], *data), t, kind)
+        elif kind == 'wave_direction':
+            self._handle(monitor.on_wave_direction(t[0], data), t, kind)
+        elif kind == 'reject':
+            source, reason = data
+            self._handle(monitor.reject(source, t[0], reason), t, source)
+        elif kind == 'tick':
+            level, problems, values = data
+            pending, dropped, errors = self._decisions.counts()
+            problems = list(problems)
+            if self._decisions.last_error:
+                level = max(level, Level.WARN)
+                problems.append(f'{errors} decision(s) failed, latest: '
+                                f'{self._decisions.last_error}')
+            if dropped:
+                level = max(level, Level.WARN)
+                problems.append(f'{dropped} input(s) dropped: the decisions fell behind')
+            values = list(values) + [
+                ('decisions_pending', str(pending)), ('decisions_dropped', str(dropped)),
+                ('decision_errors', str(errors)),
+                ('decision_lag_max_s', f'{self._decisions.take_lag():.3g}')]
+            monitor.set_transport(level, problems, values)
+            self._handle(monitor.tick(t[0]), t, None)
+            if self._advice is not None:
+                self._advice.check()
+            self._diagnostics_due = True
+        elif kind == 'advice':
+            for key, advice, _failed in self._advice.take():   # a failure was logged
+                if advice is not None:
+                    self._handle(monitor.apply_limit_advice(t[0], key, advice.sentence), t,
+                                 None)
+        elif kind == 'settings':
+            monitor.update_settings(data)
+            self._diagnostics_due = True
+        elif kind == 'diagnostics':
+            self._diagnostics_due = True
         if self._diagnostics_due:
             self._diagnostics_due = False
-            t = self._now()
-            self._publish('diagnostics', self._diagnostics(t[0]), t)
+            now = self._now()
+            time = max(now, t)             # never before the input just decided
+            self._publish('diagnostics', self._diagnostics(time[0]), time)
 
     def _handle(self, update: Update, t, source: Optional[str]) -> None:
         if update.rejected and update.log_rejection:
             self.get_logger().warning(f'rejected a {source} message: {update.rejected} '
                                       f'(this reason is logged once a minute)')
-        for key, msg in outputs.update_messages(self.monitor, update, self._stamp(),
-                                                with_diagnostics=False):
+        # the frequencies and shapes of a recompute went out from the executor
+        for key, msg in outputs.update_messages(self.monitor, replace(update, modes=None),
+                                                self._stamp(), with_diagnostics=False):
             self._publish(key, msg, t)
         if source is not None and update.statuses_changed:
-            self._diagnostics_soon()
+            self._diagnostics_due = True
         if update.alert is not None:
             self.get_logger().info(f'{update.alert.level.name}: {update.alert.message}')
         request = self.monitor.advice_request()
         if request is not None and self._advice is not None:
             self._advice.submit(*request)
 
-    def _apply_advice(self) -> None:
-        """Apply the advice that has arrived from its process (on the executor)."""
-        if self._advice is None:
-            return
-        for key, advice, _failed in self._advice.take():   # a failure was logged
-            if advice is not None:
-                t = self._now()
-                self._handle(self.monitor.apply_limit_advice(t[0], key, advice.sentence), t,
-                             None)
+    def _decision_problem(self, text: str) -> None:
+        self.get_logger().error(text)
 
     def _advice_warning(self, text: str) -> None:
         self.get_logger().warning(text)
         self._diagnostics_soon()
 
     def destroy_node(self) -> None:
-        """Stop the advice process (a computation under way is not waited for)."""
+        """Stop the decisions, then the advice process (its computation is not waited for)."""
+        self._decisions.stop()
         if self._advice is not None:
             self._advice.close()
         super().destroy_node()
 
     def _diagnostics_soon(self) -> None:
-        """Publish /diagnostics once the current callback has returned."""
-        if not self._diagnostics_due:
-            self._diagnostics_due = True
-            self._diagnostics_guard.trigger()
+        """Publish /diagnostics soon, after the inputs queued before (any thread)."""
+        self._diagnostics_guard.trigger()
 
     def _diagnostics(self, time_s: float):
         hw = self._model.hardware_id
@@ -275,7 +323,13 @@ class MonitorNode(Node):
     # -- outputs and the log --------------------------------------------------------
 
     def _publish(self, key: str, msg, t) -> None:
-        self._outputs[key].publish(msg)
+        try:
+            self._outputs[key].publish(msg)
+        except Exception:  # noqa: B902 - rcl's error once the context is shut down
+            if self.context.ok():
+                raise
+            # SIGINT/SIGTERM shut the context down while a decision was published: it
+            # still goes to the log, which is closed after the decisions have stopped
         self._record(key, msg, t[1])
 
     def _open_log(self) -> LogWriter:
@@ -320,7 +374,10 @@ class MonitorNode(Node):
         return INPUTS[key].type_name, offered or None
 
     def close_log(self) -> None:
-        """Write what is queued and finish the decision log (summary, footer, metadata)."""
+        """Decide and log what is queued; finish the decision log (summary, footer, metadata)."""
+        if not self._decisions.stop():
+            self.get_logger().error('the decisions did not finish within 10 s; the log is '
+                                    'closed without the last of them')
         self.log.close()
 
     def _stamp(self):
@@ -360,7 +417,8 @@ class MonitorNode(Node):
         except (FcMonitorError, TypeError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
         t = self._now()
-        self.monitor.update_settings(settings)
+        self._tracker.settings = settings
+        self._decisions.put(('settings', t, settings))
         changed = [p for p in changes if p.name in parameters.DECLARED]
         if changed:
             text = ', '.join(f'{p.name} {self.get_parameter(p.name).value!r} -> {p.value!r}'

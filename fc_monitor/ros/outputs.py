@@ -10,6 +10,7 @@ that a replay writes exactly what the live node would have published.
 from typing import Iterator, NamedTuple, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from fc_monitor.model import ModalResult
 from fc_monitor.monitor.core import Monitor, Status, Update
 from fc_monitor.ros import messages
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
@@ -59,6 +60,12 @@ INPUTS = {
                                        reliability=ReliabilityPolicy.RELIABLE,
                                        durability=DurabilityPolicy.VOLATILE)),
 }
+
+
+def modes_messages(modes: ModalResult) -> Iterator[Tuple[str, object]]:
+    """Yield the natural frequencies, then the mode shapes, of a recompute (built in turn)."""
+    yield 'natural_frequencies', messages.frequencies_message(modes)
+    yield 'mode_shapes', messages.shapes_message(modes)
 
 
 def update_messages(monitor: Monitor, update: Update, stamp,

@@ -5,7 +5,7 @@ A best-effort publisher on the reliable spectrum topic, a publisher of another
 type on ``crane/joint_states``, messages the middleware drops or cannot read, a
 second node of the same name: none of these calls a subscription callback.
 :class:`Transport` watches them through rclpy's QoS event callbacks and the ROS
-graph (once per diagnostics period) and hands what it sees to the monitor's
+graph (once per diagnostics period) and says what it sees, for the monitor's
 ``fc_monitor: inputs`` status, with the rate of messages received.
 """
 
@@ -68,8 +68,16 @@ class Transport:
         while times and (times[0] < time_s - RATE_WINDOW_S or times[0] > time_s):
             times.popleft()
 
-    def update(self, time_s: float, clock: Any) -> None:
-        """Look at the graph and the counts; give the monitor what they show."""
+    def update(self, time_s: float, clock: Any) -> Tuple[Level, List[str], List[Tuple[str, str]]]:
+        """
+        Look at the graph and the counts; return what they show.
+
+        Returns
+        -------
+        level, problems, values
+            For :meth:`fc_monitor.monitor.core.Monitor.set_transport`.
+
+        """
         problems: List[str] = []
         values: List[Tuple[str, str]] = []
         level = Level.OK
@@ -122,7 +130,7 @@ class Transport:
         if node.get_parameter('use_sim_time').value and clock.now().nanoseconds == 0:
             level = Level.STALE
             problems.append('use_sim_time is true but no time has arrived on /clock')
-        node.monitor.set_transport(level, problems, values)
+        return level, problems, values
 
 
 def _compatible(offered: Any, requested: Any) -> bool:

@@ -3,8 +3,9 @@
 import math
 
 from fc_monitor.assessment import jonswap, Level
-from fc_monitor.monitor.core import (Monitor, MonitorSettings, REJECTION_LOG_PERIOD_S,
-                                     with_thresholds)
+from fc_monitor.errors import InputError
+from fc_monitor.monitor.core import (ModeTracker, Monitor, MonitorSettings,
+                                     REJECTION_LOG_PERIOD_S, with_thresholds)
 import numpy as np
 import pytest
 
@@ -104,6 +105,40 @@ def test_an_impossible_configuration_keeps_the_last_modes_and_is_a_model_error(m
     assert 'under still water' in model.message and 'keeping the modes of slew 180.0' in (
         model.message)
     assert monitor.statuses(0.1)[0].level == Level.ERROR      # and it keeps alerting
+
+
+def _same_modes(a, b):
+    return (a.slew_deg, a.wire_length_m) == (b.slew_deg, b.wire_length_m) and all(
+        (x.omega_rad_s, x.label) == (y.omega_rad_s, y.label)
+        and np.array_equal(x.shape, y.shape) for x, y in zip(a.modes, b.modes, strict=True))
+
+
+def test_a_mode_tracker_gives_the_modes_the_monitor_decides_on(paper_model):
+    # what the live node's executor runs to publish the frequencies while the monitor's
+    # decisions are made on a thread of their own: the same modes at every message
+    settings = MonitorSettings(slew_deadband_deg=1.0)
+    monitor, tracker = Monitor(paper_model, settings), ModeTracker(paper_model, settings)
+    monitor.on_spectrum(0.0, *spectrum_fields(SWELL))
+    messages = [joints(180.0), joints(180.5), joints(182.0), (['hoist'], [12.0]),
+                joints(182.0, 150.0), joints(182.0, 10.0), joints(900.0, 10.0)]
+    for k, (names, positions) in enumerate(messages):
+        update = monitor.on_joint_state(0.1 * k, names, positions)
+        try:
+            attempted, modes = tracker.move(tracker.read(names, positions))
+        except InputError as err:
+            assert update.rejected == str(err)                  # no slew joint: refused
+            continue
+        assert (modes is None) == (update.modes is None), k
+        if modes is not None:
+            assert _same_modes(modes, update.modes), k
+        assert _same_modes(tracker.modes, monitor.modes)
+        assert tracker.recomputes == monitor.recomputes
+        assert attempted == (k not in (1,)), k                  # 0.5 deg: in the deadband
+        if k == 4:                                              # hook under water
+            assert 'under still water' in tracker.error
+            assert monitor.model_error == tracker.error
+    assert tracker.recomputes == 4 and tracker.error == ''
+    assert tracker.modes.slew_deg == pytest.approx(180.0)       # 900 deg: two turns on
 
 
 def test_stale_inputs_turn_the_alert_stale_and_name_them(monitor):

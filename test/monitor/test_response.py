@@ -221,18 +221,3 @@ def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
     # advice of a configuration that has moved on is kept, not said
     monitor.on_joint_state(2.0, *joints(30.0, 30.0))
     assert advice not in monitor.alert(2.0).message
-
-
-def test_a_deferred_joint_state_gives_its_modes_first_and_the_same_decision(consistent):
-    now, later = monitor_of(consistent), monitor_of(consistent)
-    for m in (now, later):
-        m.on_joint_state(0.0, *joints(0.0, 20.0))
-        m.on_spectrum(0.5, *spectrum_fields(SWELL))
-    direct = now.on_joint_state(1.0, *joints(10.0, 20.0))
-    first = later.on_joint_state(1.0, *joints(10.0, 20.0), defer=True)
-    assert first.modes is not None and first.decision is None and first.response is None
-    settled = later.settle(1.0)
-    assert settled.modes is None and later.settle(1.0).decision is None     # once
-    assert settled.decision.key_values == direct.decision.key_values
-    np.testing.assert_array_equal(response_rows(settled.response),
-                                  response_rows(direct.response))

@@ -1,0 +1,146 @@
+"""
+The node's decisions, made in arrival order on a thread of their own.
+
+The executor takes each input, publishes what it must publish at once (a recompute's
+natural frequencies, from a :class:`~fc_monitor.monitor.core.ModeTracker` of its own)
+and puts the input, with the time it was received, on this thread's queue; the thread
+hands the inputs, one after the other, to the same pure
+:class:`~fc_monitor.monitor.core.Monitor` bag replay runs, and publishes what it says.
+So the decisions are the replay's (the same inputs, in the same order, at the same
+times), and a heavy one (the worst-heading scan of a new sea, 45-70 ms) no longer
+holds up a joint state behind it: numpy releases the interpreter lock often enough for
+the executor to run meanwhile (a 2 ms modal solve beside a thread scanning headings
+without pause: p99 5 ms instead of 3 ms).
+
+The queue is bounded (:data:`MAX_PENDING`, about 20 s of joint states at 200 Hz). When
+it is full the executor waits up to :data:`PUT_TIMEOUT_S` for room, then drops the input
+and counts it; a decision that raises is logged and counted, and the thread goes on
+with the next input (the monitor keeps its last good state).
+"""
+
+import queue
+import threading
+import time
+import traceback
+from typing import Any, Callable, Optional, Tuple
+
+from fc_monitor.monitor.core import bounded
+
+#: inputs that may wait for a decision; more wait PUT_TIMEOUT_S, then are dropped
+MAX_PENDING = 4096
+#: how long the executor waits for room in a full queue before it drops an input, s
+PUT_TIMEOUT_S = 0.5
+_STOP = object()
+
+__all__ = ['DecisionThread', 'MAX_PENDING', 'PUT_TIMEOUT_S']
+
+
+class DecisionThread:
+    """
+    Hand events to ``decide`` one after the other, in the order they were put.
+
+    Parameters
+    ----------
+    decide : callable
+        ``decide(event)``; runs on the thread.
+    on_error : callable
+        ``on_error(sentence)`` when ``decide`` raised (with its traceback) or an event
+        was dropped; called on the thread that saw it.
+    max_pending : int
+        Events that may wait.
+
+    """
+
+    def __init__(self, decide: Callable[[Any], None], on_error: Callable[[str], None],
+                 max_pending: int = MAX_PENDING) -> None:
+        self._decide = decide
+        self._on_error = on_error
+        self._queue: 'queue.Queue[Any]' = queue.Queue(maxsize=max_pending)
+        self._lock = threading.Lock()
+        self.dropped = 0
+        self.errors = 0
+        self.last_error = ''
+        self._lag_max_s = 0.0           # since the last :meth:`take_lag`
+        self._thread = threading.Thread(target=self._run, name='fc_monitor_decisions',
+                                        daemon=True)
+        self._started = False
+
+    def start(self) -> None:
+        """Start the thread (events put before are decided first)."""
+        self._started = True
+        self._thread.start()
+
+    @property
+    def pending(self) -> int:
+        """Events waiting for a decision."""
+        return self._queue.qsize()
+
+    def put(self, event: Any, put_time: Optional[float] = None) -> bool:
+        """
+        Queue ``event``; wait up to :data:`PUT_TIMEOUT_S` for room, else drop and count it.
+
+        ``put_time``: a ``time.monotonic()`` to measure the event's wait from (now if None).
+        Returns whether it was queued.
+        """
+        item = (time.monotonic() if put_time is None else put_time, event)
+        try:
+            self._queue.put(item, timeout=PUT_TIMEOUT_S)
+            return True
+        except queue.Full:
+            with self._lock:
+                self.dropped += 1
+            self._on_error(f'the decisions fell {MAX_PENDING} inputs behind: an input was '
+                           f'dropped ({self.dropped} so far)')
+            return False
+
+    def put_nowait(self, event: Any) -> bool:
+        """Queue ``event`` if there is room (a request that a later one repeats)."""
+        try:
+            self._queue.put_nowait((time.monotonic(), event))
+            return True
+        except queue.Full:
+            return False
+
+    def take_lag(self) -> float:
+        """Return the longest an event waited and was decided in since the last call, s."""
+        with self._lock:
+            lag, self._lag_max_s = self._lag_max_s, 0.0
+        return lag
+
+    def stop(self, timeout_s: float = 10.0) -> bool:
+        """Decide what is queued, then stop; return whether the thread ended in time."""
+        if not self._started:
+            return True
+        end = time.monotonic() + timeout_s
+        try:
+            self._queue.put((time.monotonic(), _STOP), timeout=timeout_s)
+        except queue.Full:
+            return False
+        self._thread.join(max(end - time.monotonic(), 0.0))
+        return not self._thread.is_alive()
+
+    def _run(self) -> None:
+        while True:
+            put_time, event = self._queue.get()
+            if event is _STOP:
+                return
+            try:
+                self._decide(event)
+            except Exception as err:  # noqa: B902 - a decision's failure must not stop them
+                with self._lock:
+                    self.errors += 1
+                    self.last_error = bounded(f'{type(err).__name__}: {err}')
+                self._on_error(f'a decision failed ({self.last_error}); the monitor keeps '
+                               f'its last good state: {_last_lines(traceback.format_exc())}')
+            lag = time.monotonic() - put_time
+            with self._lock:
+                self._lag_max_s = max(self._lag_max_s, lag)
+
+    def counts(self) -> Tuple[int, int, int]:
+        """Return (pending, dropped, errors)."""
+        with self._lock:
+            return self.pending, self.dropped, self.errors
+
+
+def _last_lines(text: str, n: int = 6) -> str:
+    return ' | '.join(line.strip() for line in text.strip().splitlines()[-n:])
