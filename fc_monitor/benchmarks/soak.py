@@ -12,8 +12,10 @@ recomputes and of advice on limits worked out (``fc_monitor: advice``) from
 ``/diagnostics``. Per window (a minute; 5 s with ``quick``): latency p50 and p99 (joint
 state published -> frequencies received, matched by value as
 :mod:`fc_monitor.benchmarks.node` does), the node's resident memory and CPU share (from
-``/proc``; the advice process is not in it), the outputs, decisions and advice. The
-pass criteria are about trends (no growth of memory or latency), not about speed; the
+``/proc``; the advice process is not in it), the outputs, decisions and advice, and the
+longest an input waited for its decision on the node's decisions thread (its
+``decision_lag_max_s``). The pass criteria are about trends (no growth of memory or
+latency) and the decisions keeping up (:data:`DECISION_LAG_LIMIT_S`), not about speed; the
 goal of issue 11 (p99 below :data:`GOAL_P99_MS` in every window while the advice runs)
 is reported beside them.
 """
@@ -51,6 +53,9 @@ MEMORY_TOLERANCE = (0.10, 5.0)                # (fraction, MiB)
 P99_FACTOR, P99_CEILING_MS = 2.0, 20.0
 #: the goal (issue 11): joint state to frequencies p99 below this in every window, ms
 GOAL_P99_MS = 20.0
+#: the decisions (their own thread) may trail an input by at most this, s: the longest
+#: wait of an input for its decision between two of the node's ticks (decision_lag_max_s)
+DECISION_LAG_LIMIT_S = 1.0
 
 RECEIVER = """
 import sys, time, rclpy
@@ -74,6 +79,10 @@ def diagnostics(m):
             for v in s.values:
                 if v.key == 'recomputes':
                     out.append(f'D {time.time()!r} {v.value}')
+        elif s.name == 'fc_monitor: inputs':
+            for v in s.values:
+                if v.key == 'decision_lag_max_s':
+                    out.append(f'L {time.time()!r} {v.value}')
         elif s.name == 'fc_monitor: advice':
             for v in s.values:
                 if v.key == 'computed':
@@ -194,7 +203,7 @@ def run(quick: bool = False, domain_id: int = None,
         out, _ = receiver.communicate(timeout=duration_s + 40.0)
         server.stop(timeout_s=20.0)
     keys = _keys(slews_deg)
-    frequencies, alerts, recomputes, advice = [], [], [], []
+    frequencies, alerts, recomputes, advice, lags = [], [], [], [], []
     for line in out.splitlines():
         parts = line.split()
         if len(parts) != 3:
@@ -207,9 +216,11 @@ def run(quick: bool = False, domain_id: int = None,
             recomputes.append((float(parts[1]), int(parts[2])))
         elif parts[0] == 'V':
             advice.append((float(parts[1]), int(parts[2])))
+        elif parts[0] == 'L':
+            lags.append((float(parts[1]), float(parts[2])))
     matched = _match(sent, frequencies)
     figures = _report(quick, window_s, n_windows, start, samples, sent, spectra_sent,
-                      frequencies, matched, alerts, recomputes, advice)
+                      frequencies, matched, alerts, recomputes, advice, lags)
     return {**figures, 'wave_heading_deg': wave_heading_deg}
 
 
@@ -225,7 +236,7 @@ def _counted(counts, t0: float, t1: float) -> Optional[int]:
 
 
 def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, frequencies,
-            matched, alerts, recomputes, advice=()) -> dict:
+            matched, alerts, recomputes, advice=(), lags=()) -> dict:
     windows = []
     for w in range(n_windows):
         t0, t1 = start + w * window_s, start + (w + 1) * window_s
@@ -243,6 +254,9 @@ def _report(quick, window_s, n_windows, start, samples, sent, spectra_sent, freq
             'recomputes': _counted(recomputes, t0, t1),
             # advice on limits worked out (in the node's advice process) in the window
             'advice': _counted(advice, t0, t1),
+            # the longest an input waited for its decision (the node's decisions thread)
+            'decision_lag_ms': max((lag * 1e3 for t, lag in lags if t0 <= t < t1),
+                                   default=float('nan')),
             'p50_ms': float(np.percentile(lat, 50) * 1e3) if lat.size else float('nan'),
             'p99_ms': float(np.percentile(lat, 99) * 1e3) if lat.size else float('nan'),
             'rss_mib': edge1[2],
@@ -287,6 +301,15 @@ def _verdict(windows: List[dict]) -> dict:
     if not all(w['matched'] > 0 for w in windows):
         ok = False
         reasons.append('a window without any matched output')
+    lags = [w.get('decision_lag_ms', math.nan) for w in windows]
+    if any(lag == lag for lag in lags):
+        slow = [w['window'] for w, lag in zip(windows, lags)
+                if not lag <= DECISION_LAG_LIMIT_S * 1e3]
+        ok &= not slow
+        reasons.append(f'decisions: the longest wait of an input for its decision '
+                       f'{np.nanmax(lags):.0f} ms (limit {DECISION_LAG_LIMIT_S * 1e3:.0f} ms in '
+                       f'every window): ' + (f'over in {len(slow)} of {len(windows)}' if slow
+                                             else 'they keep up'))
     over = [w['window'] for w in windows if not w['p99_ms'] < GOAL_P99_MS]
     reasons.append(f'goal: p99 below {GOAL_P99_MS:g} ms in every window: '
                    + (f'missed in {len(over)} of {len(windows)} (worst '
@@ -309,14 +332,17 @@ def format_report(r: dict) -> str:
                 if r.get('wave_heading_deg') is None else
                 f'wave_heading_deg {r["wave_heading_deg"]:g}'),
              f'  {"window":>7} {"p50 ms":>7} {"p99 ms":>7} {"rss MiB":>8} {"cpu %":>6} '
-             f'{"joints":>7} {"freqs":>6} {"alerts":>6} {"decisions":>9} {"advice":>6}  '
-             f'levels']
+             f'{"joints":>7} {"freqs":>6} {"alerts":>6} {"decisions":>9} {"advice":>6} '
+             f'{"lag ms":>6}  levels']
     for w in r['windows']:
         advice = '' if w.get('advice') is None else str(w['advice'])
+        lag = w.get('decision_lag_ms', math.nan)
+        lag = '' if lag != lag else f'{lag:.0f}'
         lines.append(f'  {w["start_s"] / scale:>5g}{unit:<2} {w["p50_ms"]:7.2f} '
                      f'{w["p99_ms"]:7.2f} {w["rss_mib"]:8.1f} {w["cpu_share"] * 100:6.0f} '
                      f'{w["joint_states"]:7d} {w["frequencies"]:6d} {w["alerts"]:6d} '
-                     f'{w["decisions"]:9d} {advice:>6}  {",".join(w["alert_levels"])}')
+                     f'{w["decisions"]:9d} {advice:>6} {lag:>6}  '
+                     f'{",".join(w["alert_levels"])}')
     lines.append(f'  total: {tot["joint_states"]} joint states, {tot["spectra"]} spectra, '
                  f'{tot["frequencies"]} frequencies ({tot["matched"]} matched), '
                  f'{tot["alerts"]} alerts {tot["alert_levels"]}')

@@ -22,7 +22,7 @@ import queue
 import threading
 import time
 import traceback
-from typing import Any, Callable, Optional, Tuple
+from typing import Any, Callable, Tuple
 
 from fc_monitor.monitor.core import bounded
 
@@ -64,6 +64,7 @@ class DecisionThread:
         self._thread = threading.Thread(target=self._run, name='fc_monitor_decisions',
                                         daemon=True)
         self._started = False
+        self._stopped = False
 
     def start(self) -> None:
         """Start the thread (events put before are decided first)."""
@@ -75,14 +76,15 @@ class DecisionThread:
         """Events waiting for a decision."""
         return self._queue.qsize()
 
-    def put(self, event: Any, put_time: Optional[float] = None) -> bool:
+    def put(self, event: Any) -> bool:
         """
         Queue ``event``; wait up to :data:`PUT_TIMEOUT_S` for room, else drop and count it.
 
-        ``put_time``: a ``time.monotonic()`` to measure the event's wait from (now if None).
-        Returns whether it was queued.
+        Returns whether it was queued (never after :meth:`stop`).
         """
-        item = (time.monotonic() if put_time is None else put_time, event)
+        if self._stopped:
+            return False
+        item = (time.monotonic(), event)
         try:
             self._queue.put(item, timeout=PUT_TIMEOUT_S)
             return True
@@ -93,14 +95,6 @@ class DecisionThread:
                            f'dropped ({self.dropped} so far)')
             return False
 
-    def put_nowait(self, event: Any) -> bool:
-        """Queue ``event`` if there is room (a request that a later one repeats)."""
-        try:
-            self._queue.put_nowait((time.monotonic(), event))
-            return True
-        except queue.Full:
-            return False
-
     def take_lag(self) -> float:
         """Return the longest an event waited and was decided in since the last call, s."""
         with self._lock:
@@ -109,8 +103,10 @@ class DecisionThread:
 
     def stop(self, timeout_s: float = 10.0) -> bool:
         """Decide what is queued, then stop; return whether the thread ended in time."""
-        if not self._started:
-            return True
+        if self._stopped or not self._started:
+            self._stopped = True
+            return not self._thread.is_alive()
+        self._stopped = True
         end = time.monotonic() + timeout_s
         try:
             self._queue.put((time.monotonic(), _STOP), timeout=timeout_s)
@@ -120,6 +116,7 @@ class DecisionThread:
         return not self._thread.is_alive()
 
     def _run(self) -> None:
+        _name_os_thread(self._thread.name)
         while True:
             put_time, event = self._queue.get()
             if event is _STOP:
@@ -144,3 +141,13 @@ class DecisionThread:
 
 def _last_lines(text: str, n: int = 6) -> str:
     return ' | '.join(line.strip() for line in text.strip().splitlines()[-n:])
+
+
+def _name_os_thread(name: str) -> None:
+    """Name the calling thread for the OS (``top -H``, /proc/PID/task/TID/comm; 15 bytes)."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None)
+        libc.prctl(15, name.encode()[:15] + b'\0', 0, 0, 0)      # PR_SET_NAME
+    except (OSError, AttributeError):
+        pass                        # not Linux: only the name in ps is lost

@@ -50,6 +50,9 @@ def test_quick_soak_bench_reports_per_window_figures_and_a_verdict(fc_monitor):
         assert w['joint_states'] > 0 and w['frequencies'] > 0 and w['matched'] > 0
         assert w['p99_ms'] >= w['p50_ms'] > 0
         assert w['rss_mib'] > 0 and w['cpu_share'] > 0 and w['decisions'] > 0
+        # the node's decisions thread keeps up: the longest wait of an input, from its
+        # inputs status (a tick's max, so never 0 while joint states flow)
+        assert 0.0 < w['decision_lag_ms'] < 1000.0, w
     assert doc['totals']['spectra'] > 0 and doc['totals']['alerts'] > 0
     assert isinstance(doc['pass'], bool) and doc['reasons']
 

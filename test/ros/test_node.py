@@ -1,6 +1,7 @@
 """The live node on a real rclpy graph: frequencies, alerts, bad input, staleness."""
 
 import math
+from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap
@@ -183,6 +184,21 @@ def test_diagnostics_name_hardware_and_group_by_prefix(graph):
     assert all(s.hardware_id == 'mali-ston-crane-barge'
                for a in peer.diagnostics for s in a.status)
     assert all(isinstance(s.level, bytes) for a in peer.diagnostics for s in a.status)
+
+
+def test_the_decisions_run_on_a_thread_of_their_own_and_say_how_they_keep_up(graph):
+    node, peer = graph()
+    assert peer.spin_until(lambda: peer.alerts[-1].level == DiagnosticStatus.ERROR,
+                           publish=lambda: (peer.joint_state(180.0), peer.spectrum(SWELL)))
+    # the executor publishes the frequencies; the alert comes from the decisions thread
+    threads = {p.read_text().strip() for p in Path(f'/proc/{node.pid}/task').glob('*/comm')}
+    assert 'fc_monitor_deci' in threads, threads               # comm: 15 characters
+    assert peer.spin_until(lambda: 'decision_lag_max_s' in peer.values('fc_monitor: inputs'))
+    values = peer.values('fc_monitor: inputs')
+    assert values['decisions_dropped'] == '0' and values['decision_errors'] == '0', values
+    assert 0 <= int(values['decisions_pending']) < 100
+    assert 0.0 <= float(values['decision_lag_max_s']) < 1.0
+    assert peer.status('fc_monitor: inputs').level == DiagnosticStatus.OK
 
 
 def test_sigterm_ends_the_node_cleanly(graph):
