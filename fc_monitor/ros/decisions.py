@@ -12,9 +12,10 @@ holds up a joint state behind it: numpy releases the interpreter lock often enou
 the executor to run meanwhile (a 2 ms modal solve beside a thread scanning headings
 without pause: p99 5 ms instead of 3 ms).
 
-The queue is bounded (:data:`MAX_PENDING`, about 20 s of joint states at 200 Hz). When
-it is full the executor waits up to :data:`PUT_TIMEOUT_S` for room, then drops the input
-and counts it; a decision that raises is logged and counted, and the thread goes on
+The queue is bounded (:data:`MAX_PENDING`, about 20 s of joint states at 200 Hz, and
+:data:`MAX_PENDING_COSTLY` spectra). When it is full the executor waits up to
+:data:`PUT_TIMEOUT_S` for room, then drops the input and counts it (a spectrum beyond
+its share is dropped at once); a decision that raises is logged and counted, and the thread goes on
 with the next input (the monitor keeps its last good state).
 """
 
@@ -28,6 +29,9 @@ from fc_monitor.monitor.core import bounded
 
 #: inputs that may wait for a decision; more wait PUT_TIMEOUT_S, then are dropped
 MAX_PENDING = 4096
+#: ... of which at most this many of one costly kind (a spectrum: up to 64 KiB, and a
+#: new sea's heading scan), beyond which one is dropped at once: 2 MiB of spectra at most
+MAX_PENDING_COSTLY = 32
 #: how long the executor waits for room in a full queue before it drops an input, s
 PUT_TIMEOUT_S = 0.5
 _STOP = object()
@@ -57,6 +61,7 @@ class DecisionThread:
         self._on_error = on_error
         self._queue: 'queue.Queue[Any]' = queue.Queue(maxsize=max_pending)
         self._lock = threading.Lock()
+        self._costly = 0                # costly events queued
         self.dropped = 0
         self.errors = 0
         self.last_error = ''
@@ -76,24 +81,34 @@ class DecisionThread:
         """Events waiting for a decision."""
         return self._queue.qsize()
 
-    def put(self, event: Any) -> bool:
+    def put(self, event: Any, costly: bool = False) -> bool:
         """
         Queue ``event``; wait up to :data:`PUT_TIMEOUT_S` for room, else drop and count it.
 
-        Returns whether it was queued (never after :meth:`stop`).
+        ``costly``: one of the events of which at most :data:`MAX_PENDING_COSTLY` wait
+        (more are dropped at once). Returns whether it was queued (never after
+        :meth:`stop`).
         """
         if self._stopped:
             return False
-        item = (time.monotonic(), event)
-        try:
-            self._queue.put(item, timeout=PUT_TIMEOUT_S)
-            return True
-        except queue.Full:
-            with self._lock:
-                self.dropped += 1
-            self._on_error(f'the decisions fell {MAX_PENDING} inputs behind: an input was '
-                           f'dropped ({self.dropped} so far)')
-            return False
+        with self._lock:
+            full = costly and self._costly >= MAX_PENDING_COSTLY
+            if costly and not full:
+                self._costly += 1
+        if not full:
+            try:
+                self._queue.put((time.monotonic(), costly, event), timeout=PUT_TIMEOUT_S)
+                return True
+            except queue.Full:
+                if costly:
+                    with self._lock:
+                        self._costly -= 1
+        with self._lock:
+            self.dropped += 1
+        what = f'{MAX_PENDING_COSTLY} spectra' if full else f'{MAX_PENDING} inputs'
+        self._on_error(f'the decisions fell {what} behind: an input was dropped '
+                       f'({self.dropped} so far)')
+        return False
 
     def take_lag(self) -> float:
         """Return the longest an event waited and was decided in since the last call, s."""
@@ -109,7 +124,7 @@ class DecisionThread:
         self._stopped = True
         end = time.monotonic() + timeout_s
         try:
-            self._queue.put((time.monotonic(), _STOP), timeout=timeout_s)
+            self._queue.put((time.monotonic(), False, _STOP), timeout=timeout_s)
         except queue.Full:
             return False
         self._thread.join(max(end - time.monotonic(), 0.0))
@@ -118,9 +133,12 @@ class DecisionThread:
     def _run(self) -> None:
         _name_os_thread(self._thread.name)
         while True:
-            put_time, event = self._queue.get()
+            put_time, costly, event = self._queue.get()
             if event is _STOP:
                 return
+            if costly:
+                with self._lock:
+                    self._costly -= 1
             try:
                 self._decide(event)
             except Exception as err:  # noqa: B902 - a decision's failure must not stop them

@@ -207,7 +207,7 @@ class MonitorNode(Node):
             event = (messages.layout_dims(msg), msg.data)
         else:
             event = msg.data
-        self._decisions.put((key, t, event))
+        self._decisions.put((key, t, event), costly=key == 'wave_spectrum')
         self._record(key, data, t[1])      # after the outputs: they wait less
 
     def _on_joint_state(self, msg: JointState, t) -> tuple:
