@@ -31,3 +31,5 @@ fc_monitor:
     error_utilisation: 1.0         # ... that is an error
     utilisation_deadband: 0.05     # utilisation must fall this far below a threshold
     duration_s: 10800.0            # operation duration of the most probable maximum, s (3 h)
+    roll_damping_ratio: 0.05       # barge viscous roll damping, fraction of critical
+                                   # (take it from a roll-decay test; docs/response.md)

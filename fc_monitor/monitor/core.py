@@ -25,7 +25,8 @@ from fc_monitor.monitor.inputs import (JointReading, read_joint_state, read_spec
 from fc_monitor.monitor.response import live_prediction, LiveState
 from fc_monitor.response import (DEFAULT_DURATION_S, has_excitation, ResponsePrediction,
                                  ResponseSettings)
-from fc_monitor.response.predict import format_value, RESPONSE_WHAT, sentence
+from fc_monitor.response.predict import (DEFAULT_ROLL_DAMPING_RATIO, format_value,
+                                         RESPONSE_WHAT, sentence)
 import numpy as np
 
 #: Diagnostic status names; the common prefix groups them in diagnostic_aggregator.
@@ -89,6 +90,8 @@ class MonitorSettings:
     error_utilisation: float = 1.0        # ... that errs (the limit itself)
     utilisation_deadband: float = 0.05    # a level falls below its threshold minus this
     duration_s: float = DEFAULT_DURATION_S   # operation duration of the MPM, s
+    #: the barge's viscous roll damping, fraction of its critical roll damping
+    roll_damping_ratio: float = DEFAULT_ROLL_DAMPING_RATIO
 
     def __post_init__(self) -> None:
         for name in ('warn_utilisation', 'error_utilisation', 'duration_s'):
@@ -106,6 +109,10 @@ class MonitorSettings:
             raise ConfigurationError(
                 f'parameter utilisation_deadband must be >= 0 and below warn_utilisation = '
                 f'{self.warn_utilisation!r}, got {band!r}')
+        ratio = self.roll_damping_ratio
+        if not (isinstance(ratio, (int, float)) and math.isfinite(ratio) and 0.0 <= ratio < 1.0):
+            raise ConfigurationError(f'parameter roll_damping_ratio must be a fraction of '
+                                     f'critical from 0 to below 1, got {ratio!r}')
         heading = self.wave_heading_deg
         if not isinstance(heading, (int, float)) or math.isinf(heading):
             raise ConfigurationError(
@@ -113,10 +120,11 @@ class MonitorSettings:
                 f'relative to the bow, counter-clockwise) or NaN for none, got {heading!r}')
 
     def response_settings(self) -> ResponseSettings:
-        """Return the prediction's settings (duration, WARN utilisation, formulation)."""
+        """Return the prediction's settings (duration, WARN utilisation, roll damping, ...)."""
         return ResponseSettings(duration_s=float(self.duration_s),
                                 warn_utilisation=float(self.warn_utilisation),
-                                formulation=self.formulation)
+                                formulation=self.formulation,
+                                roll_damping_ratio=float(self.roll_damping_ratio))
 
 
 @dataclass(frozen=True)

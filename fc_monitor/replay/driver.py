@@ -157,7 +157,7 @@ def settings_from_parameters(values: Mapping[str, Any],
                        f'{", ".join(FORMULATIONS)}')
     response = {name: _number(values, name) for name in
                 ('wave_heading_deg', 'warn_utilisation', 'error_utilisation',
-                 'utilisation_deadband', 'duration_s') if name in values}
+                 'utilisation_deadband', 'duration_s', 'roll_damping_ratio') if name in values}
     return replace(
         base, thresholds=thresholds, formulation=formulation, **response,
         slew_joint=str(values.get('slew_joint', base.slew_joint)),

@@ -57,6 +57,9 @@ RESPONSE_PARAMETERS = {
                              'the level falls', 0.0, 10.0),
     'duration_s': ('duration of the operation for the most probable maximum, s',
                    1.0, 30.0 * 86400.0),
+    'roll_damping_ratio': ("the barge's viscous roll damping, fraction of its critical roll "
+                           'damping (from a roll-decay test; potential flow alone '
+                           'under-predicts it)', 0.0, 0.9),
 }
 #: parameters every rclpy node declares itself (never "unknown")
 ROS_OWN = frozenset(('use_sim_time', 'start_type_description_service'))

@@ -102,6 +102,23 @@ def test_without_a_heading_it_takes_the_worst_and_says_so(consistent):
     assert new.response is not None and monitor.heading_scans == 2
 
 
+def test_the_roll_damping_parameter_is_the_prediction_s(consistent):
+    rolls = []
+    for ratio in (0.05, 0.10):
+        monitor = monitor_of(consistent, wave_heading_deg=90.0, roll_damping_ratio=ratio)
+        monitor.on_joint_state(0.0, *joints(0.0, 20.0))
+        beam = jonswap(0.3, 9.9, 3.3)
+        update = monitor.on_spectrum(0.5, *spectrum_fields(beam))
+        ref = predict(consistent, Configuration(0.0, 20.0), beam, 90.0,
+                      ResponseSettings(roll_damping_ratio=ratio))
+        roll = update.response.response('barge_roll').mpm
+        assert roll == pytest.approx(ref.response('barge_roll').mpm, rel=1e-4)
+        rolls.append(roll)
+    assert rolls[1] < 0.8 * rolls[0]               # twice the damping: less roll
+    with pytest.raises(ConfigurationError, match='roll_damping_ratio'):
+        MonitorSettings(roll_damping_ratio=1.0)
+
+
 def test_a_wave_direction_overrides_the_parameter_and_bad_ones_are_refused(consistent):
     monitor = monitor_of(consistent, wave_heading_deg=90.0)
     monitor.on_joint_state(0.0, *joints(0.0, 20.0))

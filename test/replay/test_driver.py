@@ -98,7 +98,9 @@ def test_the_node_parameter_file_sets_the_replay_settings(tmp_path):
     settings = settings_from_parameters(read_params_file(REPO / 'config' / 'fc_monitor.yaml'))
     assert settings == MonitorSettings()                  # the file holds the defaults
     changed = settings_from_parameters({'joint_state_max_age_s': 5.0, 'min_hs_m': 0.5,
-                                        'slew_joint': 'turret'})
+                                        'slew_joint': 'turret', 'roll_damping_ratio': 0.1})
+    assert changed.roll_damping_ratio == 0.1
+    assert changed.response_settings().roll_damping_ratio == 0.1
     assert changed.thresholds.configuration_max_age_s == 5.0
     assert changed.thresholds.min_hs_m == 0.5 and changed.slew_joint == 'turret'
 

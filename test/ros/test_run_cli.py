@@ -84,13 +84,15 @@ def test_run_ros_args_reach_the_node_unchanged(started, tmp_path):
 def test_run_config_params_file_and_log_dir_together(started, tmp_path):
     params = tmp_path / 'params.yaml'
     params.write_text('/**:\n  ros__parameters:\n    off_delay_s: 50\n'
-                      '    warn_amplification: 3\n', encoding='utf-8')
+                      '    warn_amplification: 3\n    roll_damping_ratio: 0\n',
+                      encoding='utf-8')
     logs = tmp_path / 'logs'
     node, peer = started('run', '--config', PAPER, '--params-file', params, '--log-dir', logs,
                          '--ros-args', '-r', '__ns:=NS', '-p', 'min_hs_m:=1')
     # integers in the file and on the command line are the doubles they mean
     assert get_parameters(peer, 'off_delay_s', 'warn_amplification', 'min_hs_m',
-                          'model_file', 'log_dir') == [50.0, 3.0, 1.0, str(PAPER), str(logs)]
+                          'roll_damping_ratio', 'model_file', 'log_dir') == [
+        50.0, 3.0, 1.0, 0.0, str(PAPER), str(logs)]
     assert peer.spin_until(lambda: peer.values('fc_monitor: model').get('model_file')
                            == str(PAPER))
     assert list(logs.glob('fc_monitor_*/metadata.yaml')), node.output()
