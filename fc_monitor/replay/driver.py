@@ -9,16 +9,24 @@ have published (:func:`fc_monitor.ros.outputs.update_messages`) goes into a
 decision log of the live format, on the live topic names, with the log time of the
 input or tick that caused it; the inputs are logged as recorded (same bytes, same
 QoS).  Nothing reads a clock, so a replay decides the same way every time.
+
+The advice on limits (:func:`fc_monitor.response.advice.advise_limits`), which the live
+node works out in a process of its own and applies when it arrives (about 0.5 s after
+the alert it completes), is worked out here at once, after the update that asked for it
+(:meth:`~fc_monitor.monitor.core.Monitor.advice_request`), and applied at the same log
+time: the alert of that update is published once, with its advice clause.  ``advice=False``
+(``fc-monitor replay --no-advice``) leaves it out: the same levels, figures and decisions,
+the sentences without the advice.
 """
 
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from builtin_interfaces.msg import Time
 from fc_monitor.assessment import AlarmThresholds, Level
 from fc_monitor.assessment.advice import advise_sentence
-from fc_monitor.errors import LogError
+from fc_monitor.errors import FcMonitorError, LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import CraneModel, FORMULATIONS
 from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
@@ -27,6 +35,7 @@ from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
 from fc_monitor.replay.reader import Bag, BagError, FileStop, TopicRecord
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
+from fc_monitor.response.advice import advise_limits
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
@@ -47,6 +56,14 @@ _CLASSES = {'joint_states': JointState, 'wave_spectrum': Float64MultiArray,
 _OPTION = {'joint_states': 'slew-topic', 'wave_spectrum': 'spectrum-topic'}
 _ALERTING = (Level.WARN, Level.ERROR)
 _NS = 1_000_000_000
+#: advise(model, prediction, spectrum, response_settings) -> LimitAdvice (its
+#: ``sentence``), as :func:`fc_monitor.response.advice.advise_limits`
+LimitAdvisor = Callable[..., Any]
+#: advice requests answered after one update at most (one, unless the advice itself
+#: moves the alert to a new key)
+ADVICE_ROUNDS = 3
+#: failed advice noted one by one up to this many (then counted only)
+MAX_ADVICE_NOTES = 5
 
 
 @dataclass(frozen=True)
@@ -94,6 +111,10 @@ class ReplaySummary:
     compressed_files: Tuple[str, ...] = ()  # whole files zstd-compressed (rosbag2 file mode)
     compressed_messages: int = 0            # messages that were zstd frames (message mode)
     episodes: Tuple[Episode, ...] = ()      # alert episodes (the fleet summary's rows)
+    #: advice on limits: whether it was worked out, how many times, how many failed
+    limit_advice: bool = True
+    advice_computed: int = 0
+    advice_failed: int = 0
 
     @property
     def message_count(self) -> int:
@@ -126,6 +147,9 @@ class ReplaySummary:
             'compression': {'files': list(self.compressed_files),
                             'messages': self.compressed_messages},
             'episodes': [e.as_row() for e in self.episodes],
+            'limit_advice': {'worked_out': self.limit_advice,
+                             'computed': self.advice_computed,
+                             'failed': self.advice_failed},
             'notes': list(self.notes),
         }
 
@@ -296,8 +320,13 @@ class _Run:
 
     def __init__(self, monitor: Monitor, log: Optional[DecisionLog],
                  topics: Dict[str, str], bag_topics: Mapping[str, TopicRecord],
-                 bag_name: str = '') -> None:
+                 bag_name: str = '', limit_advisor: Optional[LimitAdvisor] = None,
+                 notes: Optional[List[str]] = None) -> None:
         self.monitor = monitor
+        self.limit_advisor = limit_advisor     # None: no advice on limits
+        self.notes = [] if notes is None else notes
+        self.advice_computed = 0
+        self.advice_failed = 0
         self.episodes = EpisodeTracker(bag_name)
         self.log = log
         self.topics = topics                   # output key or input role -> topic name
@@ -334,6 +363,8 @@ class _Run:
                     time_ns)
 
     def handle(self, update: Update, time_ns: int, from_input: bool) -> None:
+        if self.limit_advisor is not None:
+            update = self.advise(update, time_ns)
         if update.decision is not None:
             self.decisions += 1
             name = update.decision.level.name
@@ -347,6 +378,39 @@ class _Run:
                 self.record(key, msg, time_ns)
         if update.alert is not None:
             self._alert(update.alert, time_ns)
+
+    def advise(self, update: Update, time_ns: int) -> Update:
+        """
+        Work out the advice on limits the update asks for; return the update with it.
+
+        The live node's order, without its wait: the monitor asks after an update
+        (:meth:`Monitor.advice_request`), the advice is worked out and applied at the
+        same time. An alert the advice changes replaces the update's own (published
+        once, with the advice clause); the decision is the advised one.
+        """
+        t = time_ns * 1e-9
+        for _ in range(ADVICE_ROUNDS):
+            request = self.monitor.advice_request()
+            if request is None:
+                break
+            key, prediction, spectrum, response_settings = request
+            try:
+                advice = self.limit_advisor(self.monitor.model, prediction, spectrum,
+                                            response_settings)
+            except FcMonitorError as err:
+                self.advice_failed += 1
+                if self.advice_failed <= MAX_ADVICE_NOTES:
+                    self.notes.append(
+                        f'the advice on limits at {t - self.start_ns * 1e-9:.1f} s (slew '
+                        f'{prediction.slew_deg:.1f} deg, wire {prediction.wire_length_m:.2f} '
+                        f'm) failed: {err}; the alert goes on without it')
+                break
+            self.advice_computed += 1
+            advised = self.monitor.apply_limit_advice(t, key, advice.sentence)
+            update = replace(
+                update, decision=advised.decision or update.decision,
+                alert=advised.alert if advised.alert is not None else update.alert)
+        return update
 
     def tick(self, time_ns: int) -> None:
         t = time_ns * 1e-9
@@ -410,7 +474,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
            joint_state_topic: Optional[str] = None, spectrum_topic: Optional[str] = None,
            direction_topic: Optional[str] = None, namespace: Optional[str] = None,
            tick_period_s: float = TICK_PERIOD_S,
-           advisor: Any = 'default') -> ReplaySummary:
+           advisor: Any = 'default', advice: bool = True,
+           limit_advisor: Optional[LimitAdvisor] = None) -> ReplaySummary:
     """
     Replay recorded inputs through the monitor; optionally write the decision log.
 
@@ -432,7 +497,16 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     tick_period_s
         Bag time between ticks (the node's ``diagnostics_period_s``), s.
     advisor
-        The advice function; ``'default'``: the node's.
+        The resonance alerts' advice function (a model without wave excitation);
+        ``'default'``: the node's.
+    advice
+        Work out the advice on limits as the live node does (``'default'`` advisor
+        and ``limit_advisor``); False: no advice at all (``--no-advice``: faster, the
+        same levels, figures and decision counts).
+    limit_advisor
+        The advice on limits; default
+        :func:`fc_monitor.response.advice.advise_limits`. A failure
+        (:class:`~fc_monitor.errors.FcMonitorError`) is noted and the replay goes on.
 
     Returns
     -------
@@ -458,9 +532,13 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     settings = replace(settings, joint_state_topic=names['joint_states'],
                        spectrum_topic=names['wave_spectrum'],
                        wave_direction_topic=names['wave_direction'])
-    if advisor == 'default':
+    if not advice:
+        advisor = None
+    elif advisor == 'default':
         advisor = advise_sentence
     monitor = Monitor(model, settings, advisor=advisor)
+    if limit_advisor is None:
+        limit_advisor = advise_limits
     topics = {key: out_.name.replace('~/', ns + 'fc_monitor/') for key, out_ in OUTPUTS.items()}
     roles = {topic: role for role, topic in used.items()}
     topics.update({topic: topic for topic in roles})
@@ -474,7 +552,9 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             p.name for p in bag.paths)})
     elif out is not None:
         notes.append(f'no decision log written to {out}')
-    run = _Run(monitor, log, topics, bag.topics, ', '.join(str(p) for p in bag.paths))
+    run = _Run(monitor, log, topics, bag.topics, ', '.join(str(p) for p in bag.paths),
+               limit_advisor=limit_advisor if advice and monitor.response_enabled else None,
+               notes=notes)
     counts: Dict[str, int] = {}
     rejected: Dict[str, int] = {}
     undecodable: Dict[str, int] = {}
@@ -544,6 +624,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     finally:
         if log is not None:
             log.close()
+    if run.advice_failed > MAX_ADVICE_NOTES:
+        notes.append(f'the advice on limits failed {run.advice_failed} times in all')
     if skipped_ticks:
         notes.append(f'{skipped_ticks} ticks were left out in gaps of the recording longer '
                      f'than {gap_ticks} s (nothing changes there without input)')
@@ -571,4 +653,6 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
         stops=tuple(bag.stops), output_messages=run.written, notes=tuple(notes),
         compressed_files=tuple(compression['files']),
         compressed_messages=compression['messages'],
-        episodes=run.episodes.finish(end_ns))
+        episodes=run.episodes.finish(end_ns),
+        limit_advice=run.limit_advisor is not None, advice_computed=run.advice_computed,
+        advice_failed=run.advice_failed)
