@@ -10,6 +10,10 @@ of a child process replaying a bag of one length and of ten times that length
 rosbag2 compresses it (whole file, and message by message).  The fleet figures replay
 20 bags on a local Dask cluster of 1 and of 2 workers (goal: 2 workers >= 1.6 times
 as fast) and the same 20 bags with ``--jobs 2`` (the Dask overhead per bag).
+
+Every replay here leaves out the advice on limits (``advice=False``, ``fc-monitor replay
+--no-advice``): the figures measure reading, deciding and logging, as they did before
+replay worked the advice out, and stay comparable with the earlier ones.
 """
 
 import json
@@ -29,7 +33,7 @@ import resource, sys, time
 from fc_monitor.model import load_model
 from fc_monitor.replay import replay
 t = time.perf_counter()
-s = replay(sys.argv[1], load_model(), out=sys.argv[2])
+s = replay(sys.argv[1], load_model(), out=sys.argv[2], advice=False)
 seconds = time.perf_counter() - t
 # VmHWM: this process's own peak (ru_maxrss keeps the parent's peak across fork + exec)
 try:
@@ -121,7 +125,8 @@ def fleet_figures(folder: Path, bag_s: float, bags: int = 20,
     model = load_model()
 
     def jobs(name):
-        return fleet.plan(paths, str(folder / name), model, MonitorSettings())
+        return fleet.plan(paths, str(folder / name), model, MonitorSettings(),
+                          advice=False)
 
     def dask_run(workers: int, name: str) -> Dict[str, float]:
         t = time.perf_counter()
@@ -199,11 +204,11 @@ def run(quick: bool = False) -> Dict[str, Any]:
         read = sum(1 for _ in read_ros2_messages(str(bag)))
         reader_s = time.perf_counter() - t
         t = time.perf_counter()
-        summary = replay(bag, model, out=folder / 'out.mcap')
+        summary = replay(bag, model, out=folder / 'out.mcap', advice=False)
         replay_s = time.perf_counter() - t
         zipped = zstd_file(bag, folder / 'short.mcap.zstd')
         t = time.perf_counter()
-        replay(zipped, model, out=folder / 'out_zstd.mcap')
+        replay(zipped, model, out=folder / 'out_zstd.mcap', advice=False)
         replay_zstd_s = time.perf_counter() - t
         long_bag = folder / 'long.mcap'
         write_scenario_bag(bench_scenario(long_s), long_bag)
@@ -232,7 +237,8 @@ def run(quick: bool = False) -> Dict[str, Any]:
                 'simulate_s': simulate_s, 'mcap_ros2_reader_s': reader_s,
                 'replay_s': replay_s, 'replay_messages_per_s': summary.message_count / replay_s,
                 'ratio_to_reader': reader_s / replay_s, 'goal_ratio': 0.5,
-                'decisions': summary.decisions, 'replay_file_zstd_s': replay_zstd_s},
+                'decisions': summary.decisions, 'replay_file_zstd_s': replay_zstd_s,
+                'advice_on_limits': False},
             'memory': {'short_bag_s': short_s, 'long_bag_s': long_s, **memory,
                        'ratio_long_to_short': memory['long']['peak_rss_mib']
                        / memory['short']['peak_rss_mib'], 'goal_ratio': 1.1,
@@ -251,7 +257,8 @@ def format_report(f: Dict[str, Any]) -> str:
         f'{th["bag_bytes"] / 1e6:.1f} MB)' + (' (quick run)' if f['quick'] else ''),
         f'  mcap_ros2.reader alone:  {th["mcap_ros2_reader_s"]:7.2f} s',
         f'  fc-monitor replay:       {th["replay_s"]:7.2f} s '
-        f'({th["replay_messages_per_s"]:.0f} messages/s, decision log written)',
+        f'({th["replay_messages_per_s"]:.0f} messages/s, decision log written, '
+        'no advice on limits: --no-advice)',
         f'  ratio {th["ratio_to_reader"]:.2f} (goal >= {th["goal_ratio"]:g}: '
         f'{verdict[th["ratio_to_reader"] >= th["goal_ratio"]]} it)',
         f'peak resident memory: {mem["short"]["peak_rss_mib"]:.0f} MiB for {mem["short_bag_s"]:g}'

@@ -50,6 +50,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--summary', metavar='FILE.csv',
                    help='write the fleet summary: one row per alert episode of every bag '
                         '(bag, start, end, peak level, mode, sea, slew and wire at the peak)')
+    p.add_argument('--no-advice', action='store_true',
+                   help='do not work out the advice on limits (0.4-0.9 s per WARN or ERROR '
+                        'configuration): faster; the same alert levels, figures and '
+                        'decisions, the sentences without "... brings it within limits"')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
 
@@ -67,7 +71,7 @@ def _positive_int(text: str) -> int:
 def _options(args: argparse.Namespace) -> Dict[str, Any]:
     return {'config': args.config, 'params_file': args.params_file,
             'slew_topic': args.slew_topic, 'spectrum_topic': args.spectrum_topic,
-            'force': args.force}
+            'force': args.force, 'advice': not args.no_advice}
 
 
 def replay_one(bags: List[str], out: Any, options: Dict[str, Any]) -> Dict[str, Any]:
@@ -89,10 +93,12 @@ def replay_one(bags: List[str], out: Any, options: Dict[str, Any]) -> Dict[str, 
     check_topic_options(bag, options)
     if out is None:
         return replay(bag, model, settings, None, joint_state_topic=options['slew_topic'],
-                      spectrum_topic=options['spectrum_topic']).as_dict()
+                      spectrum_topic=options['spectrum_topic'],
+                      advice=options['advice']).as_dict()
     with new_output(out, options['force']) as partial:
         result = replay(bag, model, settings, partial, joint_state_topic=options['slew_topic'],
-                        spectrum_topic=options['spectrum_topic']).as_dict()
+                        spectrum_topic=options['spectrum_topic'],
+                        advice=options['advice']).as_dict()
     result['notes'] = [n.replace(str(partial), str(out)) for n in result['notes']]
     if result['out'] is not None:
         result['out'] = str(out)
@@ -146,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         settings = settings_from_parameters(read_params_file(args.params_file))
     jobs = fleet.plan(args.bags, args.out, model_from(args), settings,
                       joint_state_topic=args.slew_topic, spectrum_topic=args.spectrum_topic,
-                      force=args.force)
+                      force=args.force, advice=not args.no_advice)
     with expect_outputs(job.out for job in jobs if job.out is not None):
         result = fleet.run(jobs, processes=args.jobs, scheduler=args.scheduler,
                            progress=lambda line: print(line, file=sys.stderr, flush=True))

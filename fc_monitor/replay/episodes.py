@@ -2,9 +2,14 @@
 Alert episodes: what a lift engineer sorts to find the near misses of a fleet's bags.
 
 An episode is one stretch of time the operator's alert stood at WARN or ERROR: it
-starts with the first such decision and ends with the first decision back at OK or
-STALE (a STALE alert says nothing about resonance, so it closes the episode too),
-or is still open at the end of the bag.  Its peak is the decision of the highest
+starts with the first such decision and ends with the first decision back at OK, or
+is still open at the end of the bag.  A STALE alert (an input missing: it says nothing
+about the response) interrupts it.  When the alert comes back as the same alarm held
+by its off-delay (a ``clearing`` decision: the condition is gone, the level is not),
+the episode goes on to the decision back at OK, the STALE gap inside it: a held alarm
+is not a new near miss, and its figures (the sea and crane after the gap, below the
+limits) are not an episode's peak.  When it comes back at OK, or alerting afresh (not
+clearing), the episode ended where the STALE began; a fresh alert starts a new one.  Its peak is the decision of the highest
 level, and among those the one with the highest predicted utilisation (where the
 monitor predicts the response) or else the highest effective amplification of the
 critical mode; the sea, the crane and the mode are read at the peak.
@@ -76,6 +81,8 @@ class DecisionPoint:
     strength : float
         What orders decisions of one level: the utilisation, else the critical
         mode's effective amplification (0 when neither).
+    clearing : bool
+        A WARN or ERROR only held by the off-delay (key ``clearing``).
 
     """
 
@@ -89,6 +96,7 @@ class DecisionPoint:
     wire_length_m: Optional[float]
     utilisation: Optional[float]
     strength: float
+    clearing: bool = False
 
     @classmethod
     def from_key_values(cls, time_ns: int, pairs: Iterable[Tuple[str, str]],
@@ -103,8 +111,8 @@ class DecisionPoint:
         pairs
             ``(key, value)`` strings: ``level``, ``slew_deg``, ``wire_length_m``,
             ``hs_m``, ``tp_s``, ``critical_mode``, ``critical_mode_label``,
-            ``mode_<i>_effective_amplification`` and, where present, a heading and a
-            utilisation (:data:`HEADING_KEYS`, :data:`UTILISATION_KEYS`).
+            ``mode_<i>_effective_amplification``, ``clearing`` and, where present, a
+            heading and a utilisation (:data:`HEADING_KEYS`, :data:`UTILISATION_KEYS`).
         level
             The level, when not in the pairs (or to override them).
 
@@ -123,7 +131,8 @@ class DecisionPoint:
                    heading_deg=_first(values, HEADING_KEYS),
                    slew_deg=_number(values.get('slew_deg')),
                    wire_length_m=_number(values.get('wire_length_m')),
-                   utilisation=utilisation, strength=strength)
+                   utilisation=utilisation, strength=strength,
+                   clearing=values.get('clearing') == 'true')
 
 
 @dataclass(frozen=True)
@@ -136,8 +145,9 @@ class Episode:
     bag : str
         The recording (its path as given).
     start_ns, end_ns : int, int or None
-        First decision at WARN or ERROR; first one after it back at OK or STALE
-        (None: still alerting when the bag ends), ns since the epoch.
+        First decision at WARN or ERROR; first one after it back at OK, or the STALE
+        that interrupted it for good (None: still alerting when the bag ends), ns
+        since the epoch.
     last_ns : int
         Last log time of the episode (``end_ns``, or the bag's last message).
     peak : DecisionPoint
@@ -200,6 +210,7 @@ class EpisodeTracker:
         self._done: List[Episode] = []
         self._start: Optional[int] = None
         self._peak: Optional[DecisionPoint] = None
+        self._stale_ns: Optional[int] = None     # a STALE interrupted the episode here
 
     @property
     def in_episode(self) -> bool:
@@ -208,20 +219,32 @@ class EpisodeTracker:
 
     def add(self, point: DecisionPoint) -> None:
         """Take the next decision (in log-time order)."""
+        if self._stale_ns is not None:           # the episode under way was interrupted
+            if point.level == Level.STALE:
+                return
+            if point.level in _ALERTING and point.clearing:
+                self._stale_ns = None            # the same alarm, held: it goes on
+            else:                                # back at OK, or a fresh alert
+                self._close(self._stale_ns, self._stale_ns)
         if point.level in _ALERTING:
             if self._start is None:
                 self._start, self._peak = point.time_ns, point
             elif _stronger(point, self._peak):
                 self._peak = point
         elif self._start is not None:
-            self._close(point.time_ns, point.time_ns)
+            if point.level == Level.STALE:
+                self._stale_ns = point.time_ns
+            else:
+                self._close(point.time_ns, point.time_ns)
 
     def _close(self, end_ns: Optional[int], last_ns: int) -> None:
         self._done.append(Episode(self.bag, self._start, end_ns, last_ns, self._peak))
-        self._start, self._peak = None, None
+        self._start, self._peak, self._stale_ns = None, None, None
 
     def finish(self, last_ns: Optional[int]) -> Tuple[Episode, ...]:
         """Return every episode; one still open ends (``end_ns`` None) at ``last_ns``."""
+        if self._stale_ns is not None:           # interrupted, and the bag ended so
+            self._close(self._stale_ns, self._stale_ns)
         if self._start is not None:
             self._close(None, max(self._start, last_ns if last_ns is not None else 0))
         return tuple(self._done)

@@ -41,6 +41,7 @@ class BagJob:
     settings: MonitorSettings
     joint_state_topic: Optional[str] = None
     spectrum_topic: Optional[str] = None
+    advice: bool = True             # work out the advice on limits (replay --no-advice)
 
 
 def log_name(bag: str) -> str:
@@ -54,12 +55,14 @@ def log_name(bag: str) -> str:
 
 def plan(bags: Sequence[str], out: Optional[str], model: CraneModel,
          settings: MonitorSettings, *, joint_state_topic: Optional[str] = None,
-         spectrum_topic: Optional[str] = None, force: bool = False) -> List[BagJob]:
+         spectrum_topic: Optional[str] = None, force: bool = False,
+         advice: bool = True) -> List[BagJob]:
     """
     Return one job per bag, each with its own decision log ``OUT/<name>.mcap``.
 
     Names that repeat get ``_1``, ``_2``...; paths are made absolute here, on the
     machine that plans, so they must be the same on the workers (a shared mount).
+    ``advice``: each replay works out the advice on limits (False: ``--no-advice``).
 
     Raises
     ------
@@ -93,7 +96,7 @@ def plan(bags: Sequence[str], out: Optional[str], model: CraneModel,
                                'another --out folder')
         jobs.append(BagJob(index, str(Path(bag).absolute()), None if target is None
                            else str(target), model, settings, joint_state_topic,
-                           spectrum_topic))
+                           spectrum_topic, advice))
     return jobs
 
 
@@ -114,7 +117,7 @@ def replay_job(job: BagJob) -> Dict[str, Any]:
     try:
         summary = replay(job.bag, job.model, job.settings, partial,
                          joint_state_topic=job.joint_state_topic,
-                         spectrum_topic=job.spectrum_topic)
+                         spectrum_topic=job.spectrum_topic, advice=job.advice)
     except FcMonitorError as err:
         _remove(partial)
         return {'bags': [job.bag], 'error': str(err)}

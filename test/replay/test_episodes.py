@@ -45,6 +45,25 @@ def test_an_episode_runs_from_the_first_alert_to_the_first_ok_or_stale():
     assert row['mode'] == 'load pendulum, longitudinal' and row['hs_m'] == 2.0
 
 
+def test_a_stale_gap_interrupts_an_episode_a_held_alarm_after_it_goes_on():
+    held = {'clearing': 'true'}
+    # ERROR, STALE gap, the same ERROR back only held by the off-delay, OK: one episode
+    # to the OK, its peak before the gap (not the held alarm's weaker figures)
+    points = [_point(0, Level.ERROR, 5.0), _point(1, Level.STALE), _point(2, Level.STALE),
+              _point(3, Level.ERROR, 0.4, **held), _point(4, Level.OK)]
+    (episode,) = episodes(points, 'lift')
+    assert (episode.start_ns, episode.end_ns) == (T0, T0 + 4 * 10**9)
+    assert episode.peak.time_ns == T0 and episode.peak.strength == 5.0
+    # back at OK after the gap, or a fresh alert: the episode ended where STALE began
+    for after, count in ((_point(3, Level.OK), 1), (_point(3, Level.WARN, 2.0), 2)):
+        found = episodes(points[:3] + [after], 'lift', last_ns=T0 + 9 * 10**9)
+        assert len(found) == count and found[0].end_ns == T0 + 10**9
+    assert [e.start_ns for e in found] == [T0, T0 + 3 * 10**9] and found[1].end_ns is None
+    # the bag ends in the gap
+    (episode,) = episodes(points[:3], 'lift', last_ns=T0 + 9 * 10**9)
+    assert episode.end_ns == T0 + 10**9
+
+
 def test_utilisation_orders_the_peak_and_the_heading_is_kept_where_the_decision_has_them():
     points = [_point(0, Level.WARN, 9.0, utilisation=0.8, heading_deg=30),
               _point(1, Level.WARN, 1.0, utilisation=0.95, heading_deg=45),
@@ -63,7 +82,7 @@ def test_a_replay_gives_the_episodes_its_alert_timeline_shows(model, paper_model
     # the consistent model: the predicted response's utilisation drives the alert, at the
     # bag's wave direction (head seas); the swell bag alerts on the swell, clears, and
     # alerts again to its end once the wire is paid out
-    summary = replay(BAGS / 'swell_on_pendulum.mcap', model)
+    summary = replay(BAGS / 'swell_on_pendulum.mcap', model, advice=False)
     levels = [(a.time_ns, a.level) for a in summary.alerts]
     starts = [t for (t, level), (_, before) in zip(levels[1:], levels)
               if level in (Level.WARN, Level.ERROR) and before not in (Level.WARN, Level.ERROR)]
