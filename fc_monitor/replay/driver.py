@@ -33,9 +33,9 @@ from fc_monitor.monitor.core import Monitor, MonitorSettings, Update
 from fc_monitor.replay.cdr import header_stamp_s, joint_state_fields
 from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
 from fc_monitor.replay.reader import Bag, BagError, FileStop, TopicRecord
+from fc_monitor.response.advice import advise_limits
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
-from fc_monitor.response.advice import advise_limits
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray

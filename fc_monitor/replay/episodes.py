@@ -9,10 +9,11 @@ by its off-delay (a ``clearing`` decision: the condition is gone, the level is n
 the episode goes on to the decision back at OK, the STALE gap inside it: a held alarm
 is not a new near miss, and its figures (the sea and crane after the gap, below the
 limits) are not an episode's peak.  When it comes back at OK, or alerting afresh (not
-clearing), the episode ended where the STALE began; a fresh alert starts a new one.  Its peak is the decision of the highest
-level, and among those the one with the highest predicted utilisation (where the
-monitor predicts the response) or else the highest effective amplification of the
-critical mode; the sea, the crane and the mode are read at the peak.
+clearing), the episode ended where the STALE began; a fresh alert starts a new one.
+Its peak is the decision of the highest level, and among those the one with the
+highest predicted utilisation (where the monitor predicts the response) or else the
+highest effective amplification of the critical mode; the sea, the crane and the mode
+are read at the peak.
 
 Everything here is pure: decisions in (as their ``diagnostic_msgs/KeyValue`` pairs,
 the form the live node, the replay and the decision log share), episodes out.

@@ -69,7 +69,8 @@ def test_jobs_replays_each_bag_to_its_own_output(fc_monitor, tmp_path):
                      '--out', tmp_path / 'fleet', '--json')
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    assert [len(r['alerts']) for r in doc['replays']] == [11, 0]
+    golden = json.loads((BAGS / 'sensor_dropout.expected.json').read_text(encoding='utf-8'))
+    assert [r['alerts'] for r in doc['replays']] == [golden['alerts'], []]
     assert (tmp_path / 'fleet' / 'sensor_dropout.mcap').is_file()
     assert not (tmp_path / 'fleet' / 'talker.mcap').exists()   # nothing decided there
 

@@ -146,22 +146,27 @@ def test_an_external_scheduler_and_worker_give_the_same_summary(serial, fleet_ba
 def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
     # the scenarios' model (their swell is tuned to its 26 s pendulum)
     consistent = CONFIG.with_name('omae2011_consistent.yaml')
+    # (without the advice on limits: the episodes do not depend on it)
     out = fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', BAGS / 'sensor_dropout.mcap',
-                     '--jobs', '1', '--config', consistent, '--summary', tmp_path / 'f.csv')
+                     '--jobs', '1', '--config', consistent, '--summary', tmp_path / 'f.csv',
+                     '--no-advice')
     assert out.returncode == 0, out.stderr
     # the predicted response drives the alert, at the bags' wave direction (head seas):
     # the swell bag alerts on the pendulum and, wire paid out, to its end on the
-    # counter-swing; the dropout bag before its gap and (clearing) after it
-    assert '4 alert episodes in 2 bags:' in out.stdout
+    # counter-swing; the dropout bag once, its STALE gap inside (the held ERROR clearing
+    # after it is the same episode)
+    assert '3 alert episodes in 2 bags:' in out.stdout
     assert ('2024-06-01T08:00:40.000Z to 2024-06-01T08:04:20.000Z  ERROR  load pendulum, '
             'longitudinal  Hs 2.503 m, Tp 26.6 s, heading 0 deg, utilisation 1.16; slew 90.01 '
             'deg, wire 12.837 m') in out.stdout
     assert ('to the end  ERROR  wire-load counter-swing, longitudinal  Hs 0.3 m, Tp 4.99 s, '
             'heading 0 deg, utilisation 1.649') in out.stdout
-    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 5
+    assert ('2024-06-01T10:00:00.000Z to 2024-06-01T10:02:05.000Z  ERROR  wire-load '
+            'counter-swing, longitudinal') in out.stdout
+    assert len((tmp_path / 'f.csv').read_text().splitlines()) == 4
     # one recording (no --jobs): its episodes, in --json too
     doc = json.loads(fc_monitor('replay', BAGS / 'swell_on_pendulum.mcap', '--config',
-                                consistent, '--json').stdout)
+                                consistent, '--json', '--no-advice').stdout)
     assert doc['summary'] == doc['episodes'] and len(doc['summary']) == 2
 
 

@@ -6,7 +6,8 @@ not the bag's, and a best-effort subscription may drop a joint state.  The scena
 holds each configuration still (a slew step with no sensor noise), so every joint
 state of one step gives the same modes; what is compared is the sequence of distinct
 natural-frequency vectors (to 1e-9 rad/s) and of alert levels while inputs flow, and the
-last predicted response (``~/response``) at the wave direction the bag carries.
+last predicted response (``~/response``) at the wave direction the bag carries, and the
+advice on limits in the last alert.
 
 The node runs the default, consistent model, whose alert is the predicted response's
 utilisation. DDS does not order messages across topics, so a spectrum may reach the node
@@ -56,8 +57,13 @@ def _decisions(log, ns):
     return _distinct(freqs, _same_vector), _distinct(levels, lambda a, b: a == b)
 
 
-def _last(log, topic):
-    return [m for name, _, _, _, m in log if name == topic][-1]
+def _last(log, topic, until=None):
+    return [m for name, _, t, _, m in log if name == topic and (until is None or t <= until)][-1]
+
+
+def _last_input(log, ns):
+    return max(t for topic, _, t, _, _ in log
+               if topic in (f'{ns}/crane/joint_states', f'{ns}/wave_spectrum'))
 
 
 @pytest.mark.timeout(120)
@@ -101,11 +107,20 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
     # the last prediction: the bag's wave direction applied by both, the same responses
     # (to the drag linearization's tolerance, 1e-3: the two may have warm-started it from
     # different predictions when the direction and the spectrum crossed on DDS)
+    # (the last alert while inputs flowed: a node slow to stop on a busy machine goes
+    # STALE after the play has ended)
+    advice = []
     for log in (live_log, replay_log):
-        alert = _last(log, f'{ns}/fc_monitor/resonance_alert')
+        alert = _last(log, f'{ns}/fc_monitor/resonance_alert', _last_input(log, ns))
         values = {kv.key: kv.value for kv in alert.values}
         assert values['heading_source'] == f'{ns}/wave_direction', values
         assert alert.message.startswith('Predicted load tilt about y'), alert.message
+        advice.append(alert.message.split('resonates with the sea; ')[-1].split(
+            '; allowable Hs')[0])
+    # the advice on limits: the live node's from its process (the alert said again when
+    # it came) and the replay's, worked out at once, in the same words
+    assert advice[1].endswith(' brings it within limits'), advice
+    assert advice[0] == advice[1]
     live_rows = np.array(_last(live_log, f'{ns}/fc_monitor/response').data).reshape(11, 4)
     replay_rows = np.array(_last(replay_log, f'{ns}/fc_monitor/response').data).reshape(11, 4)
     np.testing.assert_allclose(live_rows, replay_rows, rtol=1e-3, atol=1e-12)

@@ -115,5 +115,5 @@ def test_a_shipped_bag_copied_into_a_folder_without_metadata_is_read(model, tmp_
     folder = tmp_path / 'loose'
     folder.mkdir()
     shutil.copy(BAGS / 'sensor_dropout.mcap', folder / Path('x_0.mcap'))
-    assert replay(folder, model).message_count == replay(BAGS / 'sensor_dropout.mcap',
-                                                         model).message_count
+    assert replay(folder, model, advice=False).message_count == replay(
+        BAGS / 'sensor_dropout.mcap', model, advice=False).message_count
