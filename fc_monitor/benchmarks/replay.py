@@ -13,7 +13,9 @@ as fast) and the same 20 bags with ``--jobs 2`` (the Dask overhead per bag).
 
 Every replay here leaves out the advice on limits (``advice=False``, ``fc-monitor replay
 --no-advice``): the figures measure reading, deciding and logging, as they did before
-replay worked the advice out, and stay comparable with the earlier ones.
+replay worked the advice out, and stay comparable with the earlier ones.  What the
+advice costs is a figure of its own: the shipped bags (``bags/*.mcap``) replayed with it
+and without it (:func:`advice_figures`).
 """
 
 import json
@@ -186,6 +188,44 @@ def fleet_figures(folder: Path, bag_s: float, bags: int = 20,
     return figures
 
 
+#: the shipped scenarios, beside the package
+SHIPPED_BAGS = Path(__file__).resolve().parents[2] / 'bags'
+
+
+def advice_figures(model: Any, bags: Path = SHIPPED_BAGS) -> Dict[str, Any]:
+    """
+    Replay every shipped bag without and with the advice on limits; time both.
+
+    Returns
+    -------
+    dict
+        Per bag (file name): ``no_advice_s``, ``advice_s``, ``advice_computed`` (advice
+        worked out), ``per_advice_s`` (the difference over that count); ``total``.
+        Empty when the bags are not there (an installed package without the repository).
+
+    """
+    from fc_monitor.replay import replay
+
+    figures: Dict[str, Any] = {}
+    for bag in sorted(bags.glob('*.mcap')):
+        t = time.perf_counter()
+        replay(bag, model, advice=False)
+        plain_s = time.perf_counter() - t
+        t = time.perf_counter()
+        summary = replay(bag, model)
+        advice_s = time.perf_counter() - t
+        n = summary.advice_computed
+        figures[bag.name] = {'no_advice_s': plain_s, 'advice_s': advice_s,
+                             'advice_computed': n,
+                             'per_advice_s': (advice_s - plain_s) / n if n else None}
+    total = {key: sum(f[key] for f in figures.values())
+             for key in ('no_advice_s', 'advice_s', 'advice_computed')}
+    total['ratio'] = total['advice_s'] / total['no_advice_s'] if total['no_advice_s'] else None
+    if figures:
+        figures['total'] = total
+    return figures
+
+
 def run(quick: bool = False) -> Dict[str, Any]:
     """Run the replay benchmarks; ``quick``: 6-minute and 1-hour bags instead of 1 h, 10 h."""
     from fc_monitor.model import load_model
@@ -244,6 +284,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
                        / memory['short']['peak_rss_mib'], 'goal_ratio': 1.1,
                        'compressed': compressed},
             'fleet': fleet,
+            'advice': advice_figures(model),
         }
     return figures
 
@@ -271,7 +312,20 @@ def format_report(f: Dict[str, Any]) -> str:
         f'({verdict[c["ratio_long_to_short"] <= mem["goal_ratio"]]} it)'
         for form, c in mem['compressed'].items()
     ] + [f'  the same bag compressed whole (.mcap.zstd): {th["replay_file_zstd_s"]:.2f} s'
-         ] + _format_fleet(f['fleet']))
+         ] + _format_fleet(f['fleet']) + _format_advice(f.get('advice')))
+
+
+def _format_advice(figures: Any) -> list:
+    if not figures:
+        return []
+    total = figures['total']
+    return [f'the shipped bags without / with the advice on limits (fc-monitor replay '
+            f'--no-advice / default): {total["no_advice_s"]:.2f} s / {total["advice_s"]:.2f} s '
+            f'({total["advice_computed"]} advice worked out)'] + [
+        f'  {name}: {b["no_advice_s"]:.2f} s / {b["advice_s"]:.2f} s, {b["advice_computed"]} '
+        f'advice' + ('' if b['per_advice_s'] is None else
+                     f', {b["per_advice_s"]:.2f} s each')
+        for name, b in figures.items() if name != 'total']
 
 
 def _format_fleet(fl: Dict[str, Any]) -> list:

@@ -21,8 +21,9 @@ def add_parser(sub: Any) -> None:
                         'processes on loopback DDS (about 1 min, 15 s with --quick)')
     p.add_argument('--replay', action='store_true',
                    help='instead: bag replay throughput against mcap_ros2.reader and its '
-                        'memory on a 1 h and a 10 h bag (several minutes; --quick: 6 min and '
-                        '1 h bags)')
+                        'memory on a 1 h and a 10 h bag, without the advice on limits '
+                        '(several minutes; --quick: 6 min and 1 h bags), and what the advice '
+                        'adds to replaying the shipped bags')
     p.add_argument('--soak', action='store_true',
                    help='instead: soak of the live node, JointState at 200 Hz and a wave '
                         'spectrum every 5 s for 10 min, reported per minute (--quick: 30 s, '
