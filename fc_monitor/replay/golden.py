@@ -3,7 +3,8 @@ Golden regression files of the shipped scenarios: ``bags/<name>.expected.json``.
 
 Each scenario in ``bags/`` is a description (``<name>.yaml``), the bag simulated
 from it (``<name>.mcap``) and the decisions the monitor takes on that bag
-(``<name>.expected.json``: the alert timeline, decision counts, messages read).
+(``<name>.expected.json``: the alert timeline, with the advice on limits as
+``fc-monitor replay`` works it out, decision counts, messages read).
 The tests replay the bag and compare.  When the monitor is meant to decide
 differently (a new threshold, a better model), regenerate on purpose and review
 the diff::
