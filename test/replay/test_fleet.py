@@ -156,6 +156,7 @@ def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
     # counter-swing; the dropout bag once, its STALE gap inside (the held ERROR clearing
     # after it is the same episode)
     assert '3 alert episodes in 2 bags:' in out.stdout
+    assert 'brings it within limits' not in out.stdout          # --no-advice reached the jobs
     assert ('2024-06-01T08:00:40.000Z to 2024-06-01T08:04:20.000Z  ERROR  load pendulum, '
             'longitudinal  Hs 2.503 m, Tp 26.6 s, heading 0 deg, utilisation 1.16; slew 90.01 '
             'deg, wire 12.837 m') in out.stdout
