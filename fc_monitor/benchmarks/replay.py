@@ -10,6 +10,12 @@ of a child process replaying a bag of one length and of ten times that length
 rosbag2 compresses it (whole file, and message by message).  The fleet figures replay
 20 bags on a local Dask cluster of 1 and of 2 workers (goal: 2 workers >= 1.6 times
 as fast) and the same 20 bags with ``--jobs 2`` (the Dask overhead per bag).
+
+Every replay here leaves out the advice on limits (``advice=False``, ``fc-monitor replay
+--no-advice``): the figures measure reading, deciding and logging, as they did before
+replay worked the advice out, and stay comparable with the earlier ones.  What the
+advice costs is a figure of its own: the shipped bags (``bags/*.mcap``) replayed with it
+and without it (:func:`advice_figures`).
 """
 
 import json
@@ -29,7 +35,7 @@ import resource, sys, time
 from fc_monitor.model import load_model
 from fc_monitor.replay import replay
 t = time.perf_counter()
-s = replay(sys.argv[1], load_model(), out=sys.argv[2])
+s = replay(sys.argv[1], load_model(), out=sys.argv[2], advice=False)
 seconds = time.perf_counter() - t
 # VmHWM: this process's own peak (ru_maxrss keeps the parent's peak across fork + exec)
 try:
@@ -121,7 +127,8 @@ def fleet_figures(folder: Path, bag_s: float, bags: int = 20,
     model = load_model()
 
     def jobs(name):
-        return fleet.plan(paths, str(folder / name), model, MonitorSettings())
+        return fleet.plan(paths, str(folder / name), model, MonitorSettings(),
+                          advice=False)
 
     def dask_run(workers: int, name: str) -> Dict[str, float]:
         t = time.perf_counter()
@@ -181,6 +188,44 @@ def fleet_figures(folder: Path, bag_s: float, bags: int = 20,
     return figures
 
 
+#: the shipped scenarios, beside the package
+SHIPPED_BAGS = Path(__file__).resolve().parents[2] / 'bags'
+
+
+def advice_figures(model: Any, bags: Path = SHIPPED_BAGS) -> Dict[str, Any]:
+    """
+    Replay every shipped bag without and with the advice on limits; time both.
+
+    Returns
+    -------
+    dict
+        Per bag (file name): ``no_advice_s``, ``advice_s``, ``advice_computed`` (advice
+        worked out), ``per_advice_s`` (the difference over that count); ``total``.
+        Empty when the bags are not there (an installed package without the repository).
+
+    """
+    from fc_monitor.replay import replay
+
+    figures: Dict[str, Any] = {}
+    for bag in sorted(bags.glob('*.mcap')):
+        t = time.perf_counter()
+        replay(bag, model, advice=False)
+        plain_s = time.perf_counter() - t
+        t = time.perf_counter()
+        summary = replay(bag, model)
+        advice_s = time.perf_counter() - t
+        n = summary.advice_computed
+        figures[bag.name] = {'no_advice_s': plain_s, 'advice_s': advice_s,
+                             'advice_computed': n,
+                             'per_advice_s': (advice_s - plain_s) / n if n else None}
+    total = {key: sum(f[key] for f in figures.values())
+             for key in ('no_advice_s', 'advice_s', 'advice_computed')}
+    total['ratio'] = total['advice_s'] / total['no_advice_s'] if total['no_advice_s'] else None
+    if figures:
+        figures['total'] = total
+    return figures
+
+
 def run(quick: bool = False) -> Dict[str, Any]:
     """Run the replay benchmarks; ``quick``: 6-minute and 1-hour bags instead of 1 h, 10 h."""
     from fc_monitor.model import load_model
@@ -199,11 +244,11 @@ def run(quick: bool = False) -> Dict[str, Any]:
         read = sum(1 for _ in read_ros2_messages(str(bag)))
         reader_s = time.perf_counter() - t
         t = time.perf_counter()
-        summary = replay(bag, model, out=folder / 'out.mcap')
+        summary = replay(bag, model, out=folder / 'out.mcap', advice=False)
         replay_s = time.perf_counter() - t
         zipped = zstd_file(bag, folder / 'short.mcap.zstd')
         t = time.perf_counter()
-        replay(zipped, model, out=folder / 'out_zstd.mcap')
+        replay(zipped, model, out=folder / 'out_zstd.mcap', advice=False)
         replay_zstd_s = time.perf_counter() - t
         long_bag = folder / 'long.mcap'
         write_scenario_bag(bench_scenario(long_s), long_bag)
@@ -232,12 +277,14 @@ def run(quick: bool = False) -> Dict[str, Any]:
                 'simulate_s': simulate_s, 'mcap_ros2_reader_s': reader_s,
                 'replay_s': replay_s, 'replay_messages_per_s': summary.message_count / replay_s,
                 'ratio_to_reader': reader_s / replay_s, 'goal_ratio': 0.5,
-                'decisions': summary.decisions, 'replay_file_zstd_s': replay_zstd_s},
+                'decisions': summary.decisions, 'replay_file_zstd_s': replay_zstd_s,
+                'advice_on_limits': False},
             'memory': {'short_bag_s': short_s, 'long_bag_s': long_s, **memory,
                        'ratio_long_to_short': memory['long']['peak_rss_mib']
                        / memory['short']['peak_rss_mib'], 'goal_ratio': 1.1,
                        'compressed': compressed},
             'fleet': fleet,
+            'advice': advice_figures(model),
         }
     return figures
 
@@ -251,7 +298,8 @@ def format_report(f: Dict[str, Any]) -> str:
         f'{th["bag_bytes"] / 1e6:.1f} MB)' + (' (quick run)' if f['quick'] else ''),
         f'  mcap_ros2.reader alone:  {th["mcap_ros2_reader_s"]:7.2f} s',
         f'  fc-monitor replay:       {th["replay_s"]:7.2f} s '
-        f'({th["replay_messages_per_s"]:.0f} messages/s, decision log written)',
+        f'({th["replay_messages_per_s"]:.0f} messages/s, decision log written, '
+        'no advice on limits: --no-advice)',
         f'  ratio {th["ratio_to_reader"]:.2f} (goal >= {th["goal_ratio"]:g}: '
         f'{verdict[th["ratio_to_reader"] >= th["goal_ratio"]]} it)',
         f'peak resident memory: {mem["short"]["peak_rss_mib"]:.0f} MiB for {mem["short_bag_s"]:g}'
@@ -264,7 +312,20 @@ def format_report(f: Dict[str, Any]) -> str:
         f'({verdict[c["ratio_long_to_short"] <= mem["goal_ratio"]]} it)'
         for form, c in mem['compressed'].items()
     ] + [f'  the same bag compressed whole (.mcap.zstd): {th["replay_file_zstd_s"]:.2f} s'
-         ] + _format_fleet(f['fleet']))
+         ] + _format_fleet(f['fleet']) + _format_advice(f.get('advice')))
+
+
+def _format_advice(figures: Any) -> list:
+    if not figures:
+        return []
+    total = figures['total']
+    return [f'the shipped bags without / with the advice on limits (fc-monitor replay '
+            f'--no-advice / default): {total["no_advice_s"]:.2f} s / {total["advice_s"]:.2f} s '
+            f'({total["advice_computed"]} advice worked out)'] + [
+        f'  {name}: {b["no_advice_s"]:.2f} s / {b["advice_s"]:.2f} s, {b["advice_computed"]} '
+        f'advice' + ('' if b['per_advice_s'] is None else
+                     f', {b["per_advice_s"]:.2f} s each')
+        for name, b in figures.items() if name != 'total']
 
 
 def _format_fleet(fl: Dict[str, Any]) -> list:
