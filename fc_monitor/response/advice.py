@@ -279,13 +279,20 @@ def advice_sentence(advice: LimitAdvice) -> str:
             texts.append(f'{wires[i]:g}-{wires[j]:g} m')
     if texts:
         parts.append('wire ' + ' or '.join(texts))
-    for name, values, util, current in (
-            ('slew', advice.sector_slew_deg, advice.sector_utilisation, advice.slew_deg),
-            ('waves from', advice.headings_deg, advice.heading_utilisation,
-             advice.heading_deg)):
+    for name, every, values, util, current in (
+            ('slew', 'any slew', advice.sector_slew_deg, advice.sector_utilisation,
+             advice.slew_deg),
+            ('waves from', 'waves from any heading', advice.headings_deg,
+             advice.heading_utilisation, advice.heading_deg)):
         selected = util < 1.0
+        excluded = sector_ranges(values, ~selected, current)
         if selected.all():
-            parts.append(f'any {name}')
+            parts.append(every)
+        elif len(excluded) == 1 and 2 * selected.sum() > selected.size:
+            # most of the circle: say the part that is not ("waves from any heading but
+            # 0 deg", not "waves from 15-345 deg")
+            a, b = excluded[0]
+            parts.append(f'{every} but ' + (f'{a:g} deg' if a == b else f'{a:g}-{b:g} deg'))
         elif selected.any():
             ranges = sector_ranges(values, selected, current)[:MAX_RANGES]
             parts.append(f'{name} ' + ' or '.join(

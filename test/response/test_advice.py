@@ -47,6 +47,32 @@ def test_advice_agrees_with_predictions_and_names_what_clears(synthetic_model):
     assert 'wire' in advice.sentence
 
 
+def test_most_of_the_circle_is_said_as_what_it_is_not():
+    from fc_monitor.response.advice import advice_sentence, LimitAdvice
+    headings = np.arange(0.0, 360.0, 15.0)
+    sectors = np.arange(0.0, 360.0, 5.0)
+
+    def advice(heading_util, sector_util):
+        return LimitAdvice(180.0, 20.0, 0.0, 1.5, sectors, sector_util, np.array([20.0]),
+                           np.array([1.5]), headings, heading_util, '')
+
+    only_head_seas = np.where(headings == 0.0, 1.5, 0.5)
+    stern_sector = np.where(np.abs(sectors - 180.0) <= 10.0, 1.5, 0.5)
+    assert advice_sentence(advice(only_head_seas, np.full(72, 1.5))) == (
+        'waves from any heading but 0 deg brings it within limits')
+    assert advice_sentence(advice(np.full(24, 1.5), stern_sector)) == (
+        'any slew but 170-190 deg brings it within limits')
+    # less than half, or two parts excluded: the parts that are within limits
+    beam = np.where(np.isin(headings, (90.0, 270.0)), 0.5, 1.5)
+    assert advice_sentence(advice(beam, np.full(72, 1.5))) == (
+        'waves from 90 deg or 270 deg brings it within limits')
+    two_out = np.where(np.isin(headings, (0.0, 180.0)), 1.5, 0.5)
+    assert advice_sentence(advice(two_out, np.full(72, 1.5))) == (
+        'waves from 15-165 deg or 195-345 deg brings it within limits')
+    assert advice_sentence(advice(np.full(24, 0.5), np.full(72, 1.5))) == (
+        'waves from any heading brings it within limits')
+
+
 def test_advice_within_limits_says_nothing(synthetic_model):
     cfg, heading = Configuration(150.0), 30.0
     sea = _sea_at(synthetic_model, cfg, heading, 0.5)
