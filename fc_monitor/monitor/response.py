@@ -27,14 +27,14 @@ import math
 from typing import Optional
 
 from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
-from fc_monitor.model.configuration import Configuration, geometry
+from fc_monitor.model.configuration import Configuration
 from fc_monitor.model.matrices import ACTIVE_DOFS
 from fc_monitor.model.modelfile import CraneModel
-from fc_monitor.model.modes import solve_batch
 from fc_monitor.response import check_heading, ResponsePrediction, ResponseSettings, system
-from fc_monitor.response.predict import (allowable_hs, limit_values, max_utilisation,
-                                         prediction_from_core, response_operators, solve_core,
-                                         statistics, WORST_HEADING_STEP_DEG)
+from fc_monitor.response.predict import (allowable_hs, configuration_grid, limit_values,
+                                         max_utilisation, prediction_from_core,
+                                         response_operators, solve_core, statistics,
+                                         WORST_HEADING_STEP_DEG)
 import numpy as np
 
 #: The rival of the last worst heading re-solved on a joint-state recompute, in turn: its
@@ -102,10 +102,7 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
         A heading that is not finite, a configuration the model refuses.
 
     """
-    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
-                   configuration.immersion_m)
-    modes = solve_batch(model, geo, settings.formulation)
-    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    geo, modes, omega = configuration_grid(model, configuration, settings.formulation)
     sigma0 = state.sigma_u                # a fixed number of strips: always the shape
     worst = heading_deg is None
     scans, side = state.scans, state.side % len(RIVALS)

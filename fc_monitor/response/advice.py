@@ -31,7 +31,8 @@ from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import solve_batch
 from fc_monitor.response import system, waves
 from fc_monitor.response.predict import (limit_values, response_operators,
-                                         ResponsePrediction, ResponseSettings, statistics)
+                                         ResponsePrediction, ResponseSettings,
+                                         static_tension_n, statistics)
 import numpy as np
 
 #: Points of the advice's common frequency grid (geometric over the grid's range).
@@ -225,8 +226,7 @@ def _chunk_utilisation(model, slews, lengths, heading, omega, weights, drag_dept
     op, r0 = response_operators(model, geo, asm)
     rao = np.einsum('cnrj,cnj->crn', op, x12) + np.swapaxes(r0, 1, 2)
     _, _, mpm = statistics(rao, omega, weights, settings.duration_s)
-    static = -(geo.G_L[:, 2] + geo.F_LB0[:, 2])
-    limits = limit_values(settings, static)
+    limits = limit_values(settings, static_tension_n(geo))
     util = np.where(np.isfinite(limits), mpm / np.where(np.isfinite(limits), limits, 1.0), 0.0)
     return util.max(axis=1)
 

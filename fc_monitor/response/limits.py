@@ -12,12 +12,12 @@ import math
 from typing import Sequence, Tuple
 
 from fc_monitor.assessment.spectrum import jonswap, summarize
-from fc_monitor.model.configuration import Configuration, geometry
+from fc_monitor.model.configuration import Configuration
 from fc_monitor.model.modelfile import CraneModel
-from fc_monitor.model.modes import solve_batch
 from fc_monitor.response import system, waves
-from fc_monitor.response.predict import (allowable_batch, limit_values, RESPONSE_NAMES,
-                                         response_operators, ResponseSettings)
+from fc_monitor.response.predict import (allowable_batch, configuration_grid, limit_values,
+                                         RESPONSE_NAMES, response_operators, ResponseSettings,
+                                         static_tension_n)
 import numpy as np
 
 #: Peak periods of the diagram, s: every second from 3 to 30 s, the wind seas and
@@ -86,16 +86,12 @@ def limit_diagram(model: CraneModel, configuration: Configuration,
     tps = np.asarray(tp_s, dtype=float)
     if require_barge_excitation:
         waves.require_excitation(model)
-    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
-                   configuration.immersion_m)
-    modes = solve_batch(model, geo, settings.formulation)
-    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    geo, modes, omega = configuration_grid(model, configuration, settings.formulation)
     hs = np.full((len(heads), len(tps)), math.inf)
     names = []
     seas = [jonswap(1.0, float(tp), gamma) for tp in tps]
     weights = np.array([system.spectrum_weights(omega, sea) for sea in seas])   # (t, n)
-    static = -(geo.G_L[0, 2] + geo.F_LB0[0, 2])
-    limits = limit_values(settings, np.array(static))
+    limits = limit_values(settings, static_tension_n(geo)[0])
     extra = system.extra_damping(model, geo, modes, settings.extra_zeta,
                                  settings.roll_damping_ratio)
     for i, h in enumerate(heads):

@@ -250,6 +250,46 @@ def statistics(rao: np.ndarray, omega_rad_s: np.ndarray, weights: np.ndarray,
     return std, tz, mpm
 
 
+def configuration_grid(model: CraneModel, configuration: Configuration,
+                       formulation: str) -> tuple:
+    """
+    Return the geometry, modes and response grid of one configuration.
+
+    Parameters
+    ----------
+    model : CraneModel
+        The model.
+    configuration : Configuration
+        Slew [deg], wire length [m], immersion [m] (from geometry unless given).
+    formulation : str
+        Stiffness form (:data:`fc_monitor.model.FORMULATIONS`).
+
+    Returns
+    -------
+    geo : Geometry
+        The configuration (N = 1).
+    modes : ModeBatch
+        Its natural frequencies and modes.
+    omega_rad_s : ndarray, shape (n,)
+        The response grid (:func:`fc_monitor.response.system.frequency_grid`), rad/s.
+
+    Raises
+    ------
+    ConfigurationError
+        A configuration the model refuses.
+
+    """
+    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
+                   configuration.immersion_m)
+    modes = solve_batch(model, geo, formulation)
+    return geo, modes, system.frequency_grid(model, modes.omega_rad_s[0])
+
+
+def static_tension_n(geo: Geometry) -> np.ndarray:
+    """Return the wire's static tension of each configuration, N: shape (N,)."""
+    return -(geo.G_L[:, 2] + geo.F_LB0[:, 2])
+
+
 def limit_values(settings: ResponseSettings, static_tension_n: np.ndarray) -> np.ndarray:
     """Limits in the responses' units, shape (N, 11); NaN where a response has none."""
     out = np.full(np.shape(static_tension_n) + (11,), np.nan)
@@ -302,8 +342,7 @@ def solve_core(model: CraneModel, geo: Geometry, modes: ModeBatch, omega: np.nda
     op, r0 = response_operators(model, geo, asm)
     rao = (np.einsum('cnrj,cnj->cnr', op, sol.dof_rao) + r0)[0]          # (n, 11)
     std, tz, mpm = statistics(rao.T, omega, weights, settings.duration_s)
-    static = -(geo.G_L[0, 2] + geo.F_LB0[0, 2])
-    limits = limit_values(settings, np.array(static))
+    limits = limit_values(settings, static_tension_n(geo)[0])
     with np.errstate(invalid='ignore'):
         util = mpm / limits
     return Core(geo, modes, asm, sol, rao, weights, std, tz, mpm, limits, util, op, r0, extra)
@@ -344,10 +383,7 @@ def predict(model: CraneModel, configuration: Configuration, spectrum: WaveSpect
         A heading that is not finite, a configuration the model refuses.
 
     """
-    geo = geometry(model, configuration.slew_deg, configuration.wire_length_m,
-                   configuration.immersion_m)
-    modes = solve_batch(model, geo, settings.formulation)
-    omega = system.frequency_grid(model, modes.omega_rad_s[0])
+    geo, modes, omega = configuration_grid(model, configuration, settings.formulation)
     if require_barge_excitation:
         waves.require_excitation(model)
     worst = heading_deg is None
@@ -550,7 +586,7 @@ def prediction_from_core(model: CraneModel, configuration: Configuration, core: 
         tp_s=summary.tp_s, omega_rad_s=core.sol.omega_rad_s, responses=tuple(responses),
         governing=governing, max_utilisation=umax, allowable_hs_m=hs_allow,
         resonant_mode=mode_label, resonant_period_s=mode_period, level=level, message='',
-        static_tension_n=float(-(geo.G_L[0, 2] + geo.F_LB0[0, 2])),
+        static_tension_n=float(static_tension_n(geo)[0]),
         solution=core.sol, spectrum_fraction=inside, settings=settings,
         notes=model_notes(model))
     return replace(pred, message=sentence(pred))
