@@ -232,13 +232,11 @@ def haskind_far_field_errors(omega_rad_s, heading_deg, force, damping,
     b = np.einsum('nii->ni', np.asarray(damping, float))
     implied = np.einsum('nii->ni', haskind_damping(omega_rad_s, heading_deg, force,
                                                    rho_kg_m3, gravity_m_s2))
-    peak = np.abs(b).max(axis=0)                            # (6,)
-    used = np.broadcast_to(peak > 0, b.shape).copy()
+    resolved = None
     if radius_m is not None:
-        used &= resolved_by_headings(omega_rad_s, len(heading_deg), radius_m,
-                                     gravity_m_s2)[:, None]
-    err = np.where(used, (implied - b) / np.where(peak > 0, peak, 1.0), 0.0)
-    return err, used
+        resolved = resolved_by_headings(omega_rad_s, len(heading_deg), radius_m,
+                                        gravity_m_s2)[:, None]
+    return _relative_to_peak(implied - b, np.abs(b).max(axis=0), resolved)
 
 
 def haskind_potential_errors(force, haskind_force) -> Tuple[np.ndarray, np.ndarray]:
@@ -261,8 +259,32 @@ def haskind_potential_errors(force, haskind_force) -> Tuple[np.ndarray, np.ndarr
     """
     x = np.asarray(force, complex)
     diff = np.abs(np.asarray(haskind_force, complex) - x).max(axis=0)   # (n, 6)
-    peak = np.abs(x).max(axis=(0, 1))                                      # (6,)
+    return _relative_to_peak(diff, np.abs(x).max(axis=(0, 1)))
+
+
+def _relative_to_peak(diff: np.ndarray, peak: np.ndarray,
+                      counts: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return ``diff`` as a fraction of each DOF's peak, and where that counts.
+
+    Parameters
+    ----------
+    diff : ndarray, shape (n, 6)
+        A difference per frequency and DOF.
+    peak : ndarray, shape (6,)
+        The DOF's peak over frequency (and heading); a DOF without one does not count.
+    counts : ndarray of bool, shape (n, 1), optional
+        Where else the entries count (frequencies).
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(relative_error, used)``, both shape (n, 6); the error is 0 where not used.
+
+    """
     used = np.broadcast_to(peak > 0, diff.shape).copy()
+    if counts is not None:
+        used &= counts
     return np.where(used, diff / np.where(peak > 0, peak, 1.0), 0.0), used
 
 
