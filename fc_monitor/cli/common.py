@@ -11,12 +11,17 @@ from fc_monitor.model.checks import load_mass_warning
 import numpy as np
 
 
-def add_model_options(parser: argparse.ArgumentParser) -> None:
-    """Add ``--config`` and ``--formulation``, used by every command that solves."""
+def add_config_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--config``, the model file (:func:`model_from` loads it)."""
     parser.add_argument('--config', metavar='PATH',
                         help='model file (YAML); default: the physically consistent '
                              "model, config/omae2011_consistent.yaml (the paper's example: "
                              'config/omae2011_barge.yaml)')
+
+
+def add_model_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--config`` and ``--formulation``, used by every command that solves."""
+    add_config_option(parser)
     parser.add_argument('--formulation', choices=FORMULATIONS, default='paper',
                         help="stiffness: the paper's non-symmetric eqs. 33-38 (default) "
                              'or their symmetric part')
@@ -27,8 +32,19 @@ def add_configuration_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--slew', type=float, default=180.0, metavar='DEG',
                         help='slew angle, deg: 0 = boom over the bow, 90 = over port '
                              '(default 180, over the stern)')
+    add_wire_length_option(parser)
+
+
+def add_wire_length_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--wire-length``: one wire length, m (default: the model's)."""
     parser.add_argument('--wire-length', type=float, metavar='M',
                         help="wire paid out from boom tip to hook, m (default: the model's)")
+
+
+def add_immersion_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--immersion``: the load's immersed length, m (default: from geometry)."""
+    parser.add_argument('--immersion', type=float, metavar='M',
+                        help='immersed length of the load, m (default: from geometry)')
 
 
 #: WARN lines about the models loaded, printed once the command has run: a refused

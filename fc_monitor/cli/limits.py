@@ -9,22 +9,17 @@ is :func:`fc_monitor.response.limits.limit_diagram`; the figure uses
 
 import argparse
 import math
-from pathlib import Path
 from typing import Any, Dict
 
 from fc_monitor.cli.common import boom_direction, print_json
-from fc_monitor.cli.outputs import check_new_output, new_output
+from fc_monitor.cli.outputs import check_new_output, new_output, plot_file
 from fc_monitor.cli.response import add_common_options, response_model, settings_from
 from fc_monitor.model import Configuration
-from fc_monitor.plots import style
 from fc_monitor.response import check_heading
 from fc_monitor.response.limits import (DEFAULT_GAMMA, DEFAULT_HEADINGS_DEG, DEFAULT_TP_S,
                                         limit_diagram, LimitDiagram)
 from fc_monitor.response.predict import RESPONSE_NAMES
 import numpy as np
-
-#: figure formats of --plot (as ``fc-monitor sweep --plot``)
-PLOT_SUFFIXES = ('.png', '.svg')
 
 DESCRIPTION = """\
 Operational limit diagram of one crane configuration: the allowable significant
@@ -48,21 +43,13 @@ def add_parser(sub: Any) -> None:
                         '(default 0 45 90 135 180)')
     p.add_argument('--gamma', type=float, default=DEFAULT_GAMMA, metavar='G',
                    help='JONSWAP peak enhancement of the seas (default 3.3)')
-    p.add_argument('--plot', type=_plot_file, metavar='FILE.png|.svg', required=True,
+    p.add_argument('--plot', type=plot_file, metavar='FILE.png|.svg', required=True,
                    help='write the diagram (PNG or SVG); an existing file is kept unless '
                         '--force is given')
     p.add_argument('--force', action='store_true',
                    help='replace the --plot file if it exists')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(run=run)
-
-
-def _plot_file(text: str) -> str:
-    """Check the suffix of --plot (argparse reports the error in one sentence)."""
-    if Path(text).suffix.lower() not in PLOT_SUFFIXES:
-        raise argparse.ArgumentTypeError(
-            f'{text!r} must end in {" or ".join(PLOT_SUFFIXES)} (the figure format)')
-    return text
 
 
 def run(args: argparse.Namespace) -> int:
@@ -74,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
     model = response_model(args)
     diagram = limit_diagram(model, Configuration(args.slew, args.wire_length), headings,
                             DEFAULT_TP_S, args.gamma, settings)
+    from fc_monitor.plots import style
     with new_output(args.plot, args.force, '--plot') as partial:
         style.save(figure(diagram, model.name), partial)
     if args.json:
@@ -126,6 +114,7 @@ def format_report(d: LimitDiagram, model_name: str, plot: str) -> str:
 
 def figure(d: LimitDiagram, model_name: str):
     """Draw the limit diagram: allowable Hs over Tp, a line per heading, markers by response."""
+    from fc_monitor.plots import style            # matplotlib: only for the commands that draw
     with style.figure_style():
         fig = style.new_figure((1000, 620))
         ax = fig.add_subplot(1, 1, 1)

@@ -9,8 +9,8 @@ import argparse
 import math
 from typing import Any, Dict
 
-from fc_monitor.cli.common import (add_configuration_options, add_model_options, boom_direction,
-                                   model_from, print_json)
+from fc_monitor.cli.common import (add_configuration_options, add_immersion_option,
+                                   add_model_options, boom_direction, model_from, print_json)
 from fc_monitor.model import Configuration, CraneModel, DOF_NAMES, ModalResult, solve
 from fc_monitor.model.frequency_dependent import frequency_dependent_modes
 
@@ -22,8 +22,7 @@ def add_parser(sub: Any) -> None:
                                    'barge + wire + load system at one crane configuration.')
     add_model_options(p)
     add_configuration_options(p)
-    p.add_argument('--immersion', type=float, metavar='M',
-                   help='immersed length of the load, m (default: from geometry)')
+    add_immersion_option(p)
     p.add_argument('--added-mass', choices=('inf', 'frequency-dependent'), default='inf',
                    help='inf: the time-domain A_inf (default, what the monitor uses); '
                         "frequency-dependent: also iterate each mode with the barge's "

@@ -12,15 +12,18 @@ The conventions every command's outputs share, written once (like argparse's err
 - A name given on the command line (a topic, a joint, a namespace) that matches nothing
   in the input is refused by :func:`require_match` in one sentence (exit 2), or said in
   one WARN line by :func:`warn` where an empty answer is legitimate.
+- An output's format is chosen by its suffix, checked while the arguments are parsed
+  (:func:`file_with_suffix`).
 """
 
+import argparse
 import contextlib
 import os
 from pathlib import Path
 import shutil
 import signal
 import sys
-from typing import Iterable, Iterator, List, Optional, Tuple, Union
+from typing import Callable, Iterable, Iterator, List, Optional, Tuple, Union
 
 from fc_monitor.errors import InputError, OutputError
 
@@ -28,6 +31,9 @@ from fc_monitor.errors import InputError, OutputError
 EXIT_INTERRUPTED = 130
 
 _PathLike = Union[str, 'os.PathLike[str]']
+
+#: figure formats of ``--plot`` (``sweep``, ``limits``)
+PLOT_SUFFIXES = ('.png', '.svg')
 
 #: outputs completed by this process, and outputs abandoned (with whether one was there before)
 _completed: List[Path] = []
@@ -39,6 +45,25 @@ def _is_bag_folder(folder: Path) -> bool:
     entries = list(folder.iterdir())
     return all(e.is_file() and (e.name == 'metadata.yaml' or e.suffix == '.mcap')
                for e in entries)
+
+
+def file_with_suffix(suffixes: Tuple[str, ...], what: str) -> Callable[[str], str]:
+    """
+    Return an argparse ``type`` that accepts a file name ending in one of ``suffixes``.
+
+    A name that does not is refused while the arguments are parsed, in one sentence
+    naming the name, the suffixes and ``what`` they choose (e.g. 'the figure format').
+    """
+    def check(text: str) -> str:
+        if Path(text).suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(
+                f'{text!r} must end in {" or ".join(suffixes)} ({what})')
+        return text
+    return check
+
+
+#: the argparse ``type`` of ``--plot``
+plot_file = file_with_suffix(PLOT_SUFFIXES, 'the figure format')
 
 
 def check_new_output(path: _PathLike, force: bool, option: str = '--out') -> Path:

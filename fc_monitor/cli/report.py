@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any, Sequence, Tuple
 
 from fc_monitor.assessment import Level
-from fc_monitor.cli.outputs import check_new_output, new_output, require_match, warn
+from fc_monitor.cli.outputs import (check_new_output, file_with_suffix, new_output,
+                                    require_match, warn)
 from fc_monitor.errors import LogError
 from fc_monitor.log.decisions import read_decisions
 from fc_monitor.monitor.core import MonitorSettings
@@ -36,7 +37,8 @@ def add_parser(sub: Any) -> None:
                    help='the decision log: a bag folder (metadata.yaml and .mcap files) or '
                         'one .mcap file; several: each drawn, and their alert episodes '
                         'counted per mode and sea state in one more figure')
-    p.add_argument('--out', required=True, type=_report_file, metavar='FILE.png|.html',
+    p.add_argument('--out', required=True, metavar='FILE.png|.html',
+                   type=file_with_suffix(REPORT_SUFFIXES, 'the report format'),
                    help='the report to write: a PNG figure, or an HTML page with the figure '
                         'embedded and every alert in a table')
     p.add_argument('--namespace', metavar='NS',
@@ -50,14 +52,6 @@ def add_parser(sub: Any) -> None:
                         f'{defaults.hoist_joint})')
     p.add_argument('--force', action='store_true', help='replace --out if it exists')
     p.set_defaults(run=run)
-
-
-def _report_file(text: str) -> str:
-    """Check the suffix of --out (argparse reports the error in one sentence)."""
-    if Path(text).suffix.lower() not in REPORT_SUFFIXES:
-        raise argparse.ArgumentTypeError(
-            f'{text!r} must end in {" or ".join(REPORT_SUFFIXES)} (the report format)')
-    return text
 
 
 def run(args: argparse.Namespace) -> int:

@@ -16,8 +16,10 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from fc_monitor.assessment import AlarmThresholds, Level, summarize, WaveSpectrum
 from fc_monitor.cli.assess import spectrum_from
-from fc_monitor.cli.common import add_model_options, boom_direction, model_from, print_json
-from fc_monitor.cli.outputs import check_new_output, new_output
+from fc_monitor.cli.common import (add_immersion_option, add_model_options,
+                                   add_wire_length_option, boom_direction, model_from,
+                                   print_json)
+from fc_monitor.cli.outputs import check_new_output, new_output, plot_file
 from fc_monitor.errors import ConfigurationError, SolverError, SpectrumError
 from fc_monitor.model import CraneModel, geometry, solve_batch
 from fc_monitor.model.tracking import MAC_WARNING, Sweep, sweep
@@ -34,8 +36,6 @@ DEFAULT_WIRE_STEP_M = 0.25
 WIRE_PROBE_STEP_M = 0.5
 #: slew of the wire sweep by default, deg (over the stern, as ``fc-monitor modes``)
 DEFAULT_WIRE_SWEEP_SLEW_DEG = 180.0
-#: figure formats of --plot
-PLOT_SUFFIXES = ('.png', '.svg')
 
 
 def add_parser(sub: Any) -> None:
@@ -50,14 +50,12 @@ def add_parser(sub: Any) -> None:
                    help='last slew angle, deg, included (default 360)')
     p.add_argument('--step', type=float, metavar='S',
                    help='slew step, deg, > 0 (default 5)')
-    p.add_argument('--wire-length', type=float, metavar='M',
-                   help="wire paid out from boom tip to hook, m (default: the model's)")
-    p.add_argument('--immersion', type=float, metavar='M',
-                   help='immersed length of the load, m (default: from geometry)')
+    add_wire_length_option(p)
+    add_immersion_option(p)
     out = p.add_mutually_exclusive_group()
     out.add_argument('--json', action='store_true', help='print one JSON object')
     out.add_argument('--csv', action='store_true', help='print CSV, one row per angle')
-    out.add_argument('--plot', type=_plot_file, metavar='FILE.png|.svg',
+    out.add_argument('--plot', type=plot_file, metavar='FILE.png|.svg',
                      help='draw a Campbell diagram into FILE (PNG or SVG) instead of printing')
     plot = p.add_argument_group('Campbell diagram (with --plot)')
     plot.add_argument('--force', action='store_true',
@@ -88,14 +86,6 @@ def add_parser(sub: Any) -> None:
     plot.add_argument('--gamma', type=float, metavar='G',
                       help='JONSWAP peak enhancement, 1 to 7 (default 3.3)')
     p.set_defaults(run=run)
-
-
-def _plot_file(text: str) -> str:
-    """Check the suffix of --plot (argparse reports the error in one sentence)."""
-    if Path(text).suffix.lower() not in PLOT_SUFFIXES:
-        raise argparse.ArgumentTypeError(
-            f'{text!r} must end in {" or ".join(PLOT_SUFFIXES)} (the figure format)')
-    return text
 
 
 def slew_angles(start: float, stop: float, step: float) -> np.ndarray:

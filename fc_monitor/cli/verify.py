@@ -10,7 +10,7 @@ import argparse
 import time
 from typing import Any, Dict, List
 
-from fc_monitor.cli.common import model_from, print_json
+from fc_monitor.cli.common import add_config_option, model_from, print_json
 from fc_monitor.errors import ConfigurationError
 from fc_monitor.verify.compare import (FORMS, SHIFTS, TOLERANCE, Verification, verify)
 from fc_monitor.verify.engine import PRELOADS
@@ -30,8 +30,7 @@ def add_parser(sub: Any) -> None:
                                    'frequencies with the linear model (same masses) per '
                                    'mode, say which stiffness form the engine supports and '
                                    'up to what load tilt the linear frequencies hold.')
-    p.add_argument('--config', metavar='PATH',
-                   help="model file (YAML); default: the package's default model")
+    add_config_option(p)
     p.add_argument('--slew', type=float, nargs='+', default=[90.0, 135.0, 180.0],
                    metavar='DEG', help='slew angles, deg (default 90 135 180)')
     p.add_argument('--wire-length', type=float, nargs='+', metavar='M',
