@@ -3,7 +3,6 @@
 import argparse
 from typing import Any, Dict
 
-from fc_monitor.benchmarks import model as model_bench
 from fc_monitor.cli.common import print_json
 from fc_monitor.response.waves import check_heading
 
@@ -60,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
         figures = node_bench.run(quick=args.quick)
         print_json(figures) if args.json else print(node_bench.format_report(figures))
         return 0
+    from fc_monitor.benchmarks import model as model_bench
     figures = model_bench.run(quick=args.quick, model_path=args.config)
     from fc_monitor.benchmarks import response as response_bench
     figures['response'] = response_bench.run(quick=args.quick)

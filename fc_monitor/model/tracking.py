@@ -19,7 +19,6 @@ from fc_monitor.model.matrices import ACTIVE_DOFS
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import LABELS, ModeBatch, solve_batch
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 #: Below this MAC between consecutive steps a match is doubtful: the step is too
 #: coarse for the modes to be followed (reported in :attr:`Sweep.min_mac`).
@@ -103,6 +102,9 @@ def track(batch: ModeBatch) -> Tuple[np.ndarray, float]:
     # the common case is clear: every mode's best match is a different mode
     best = mac.argmax(axis=2)                                # (N-1, k)
     clear = (np.sort(best, axis=1) == np.arange(k)).all(axis=1)
+    if not clear.all():
+        # scipy.optimize takes about half a second to import: only where it is needed
+        from scipy.optimize import linear_sum_assignment
     for step in np.flatnonzero(~clear):
         rows, cols = linear_sum_assignment(-mac[step])
         best[step, rows] = cols
