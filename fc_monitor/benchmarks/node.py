@@ -47,17 +47,39 @@ RECEIVER = """
 import sys, time, rclpy
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
+from fc_monitor.benchmarks.node import spin_until_sent
 from fc_monitor.ros.outputs import LATCHED
 rclpy.init()
 n = Node('bench_receiver')
 out = []
 n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
                       lambda m: out.append((time.time(), m.data[0])), LATCHED)
-end = time.time() + float(sys.argv[1])
-while time.time() < end:
-    rclpy.spin_once(n, timeout_sec=0.05)
+spin_until_sent(n, lambda: out[-1][0] if out else 0.0, float(sys.argv[1]))
 sys.stdout.write('\\n'.join(f'{t!r} {v!r}' for t, v in out))
 """
+#: a receiver told that everything was sent (its standard input closed) listens on until
+#: no output came for this long, s: a node still working off a backlog is heard to the end
+QUIET_S = 2.0
+
+
+def spin_until_sent(node, last_output, limit_s: float, quiet_s: float = QUIET_S) -> None:
+    """
+    Spin a benchmark's receiver until everything sent has been answered (or ``limit_s``).
+
+    The benchmark closes the receiver's standard input when it has sent its last message
+    and waited a second; from then on the receiver stops as soon as no output came for
+    ``quiet_s`` (``last_output()``: the time of the last one, 0 without one), instead of
+    listening for a fixed time that must allow for the slowest start of the node.
+    """
+    import rclpy
+    import select
+    end = time.time() + limit_s
+    sent = False
+    while time.time() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+        sent = sent or bool(select.select([sys.stdin], [], [], 0.0)[0])
+        if sent and time.time() - last_output() >= quiet_s:
+            break
 
 
 def _proc_stats(pid: int):
@@ -103,8 +125,8 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
             server = NodeProcess(domain_id, None, {}, Path(tmp) / 'out',
                                  command=[sys.executable, '-c', ECHO])
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 8.0)],
-                                    env=loopback_env(domain_id), stdout=subprocess.PIPE,
-                                    text=True)
+                                    env=loopback_env(domain_id), stdin=subprocess.PIPE,
+                                    stdout=subprocess.PIPE, text=True)
         peer = Peer(domain_id, '', name='bench_crane', subscribe=False)
         try:
             pub = peer.joints

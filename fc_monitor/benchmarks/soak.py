@@ -58,6 +58,7 @@ from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64MultiArray
+from fc_monitor.benchmarks.node import spin_until_sent
 from fc_monitor.ros.outputs import LATCHED
 rclpy.init()
 n = Node('soak_receiver')
@@ -79,9 +80,9 @@ def diagnostics(m):
                 if v.key == 'computed':
                     out.append(f'V {time.time()!r} {v.value}')
 n.create_subscription(DiagnosticArray, '/diagnostics', diagnostics, QoSProfile(depth=50))
-end = time.time() + float(sys.argv[1])
-while time.time() < end:
-    rclpy.spin_once(n, timeout_sec=0.05)
+def last_frequencies():
+    return next((float(line.split()[1]) for line in reversed(out) if line[0] == 'F'), 0.0)
+spin_until_sent(n, last_frequencies, float(sys.argv[1]))
 sys.stdout.write('\\n'.join(out))
 """
 
@@ -153,8 +154,8 @@ def run(quick: bool = False, domain_id: int = None,
         server = NodeProcess(domain_id, None, params, Path(tmp) / 'out',
                              ros_args=['--log-level', 'warn'])
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 10.0)],
-                                    env=loopback_env(domain_id), stdout=subprocess.PIPE,
-                                    text=True)
+                                    env=loopback_env(domain_id), stdin=subprocess.PIPE,
+                                    stdout=subprocess.PIPE, text=True)
         peer = Peer(domain_id, '', name='soak_crane', subscribe=False)
         try:
             joints, spectra = peer.joints, peer.spectra
