@@ -61,6 +61,11 @@ def local_cluster(n_workers: int):
         silence_logs=logging.ERROR)
 
 
+#: how long a replay waits for the first worker of a scheduler that has none yet, s (a
+#: cluster just started: its workers register a few seconds after the scheduler is up)
+WORKER_WAIT_S = 60.0
+
+
 def connect(address: str, timeout_s: float = 10.0):
     """Return a Dask client of the scheduler at ``address``."""
     distributed = _distributed()
@@ -98,6 +103,12 @@ def run_on_dask(jobs: Sequence[Any], scheduler: str,
     try:
         client = connect(address)
         try:
+            try:
+                client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+            except (TimeoutError, OSError):
+                raise SchedulerError(
+                    f'--scheduler {address}: no Dask worker joined that scheduler within '
+                    f'{WORKER_WAIT_S:g} s (start one with: dask worker {address})') from None
             workers = len(client.scheduler_info().get('workers', {}))
             if progress is not None:
                 progress(f'replaying {len(jobs)} bags on the Dask cluster at {address} '

@@ -143,6 +143,34 @@ def test_an_external_scheduler_and_worker_give_the_same_summary(serial, fleet_ba
                     proc.wait()
 
 
+@pytest.mark.timeout(120)
+def test_a_scheduler_without_workers_is_waited_for_then_one_sentence(tmp_path, monkeypatch):
+    from fc_monitor.replay import dask_cluster
+    info = tmp_path / 'scheduler.json'
+    scheduler = subprocess.Popen([str(BIN / 'dask'), 'scheduler', '--host', '127.0.0.1',
+                                  '--port', '0', '--no-dashboard', '--scheduler-file',
+                                  str(info)],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV)
+    try:
+        end = time.monotonic() + 60
+        while not info.exists() and time.monotonic() < end:
+            time.sleep(0.1)
+        address = json.loads(info.read_text())['address']
+        monkeypatch.setattr(dask_cluster, 'WORKER_WAIT_S', 1.0)   # 60 s in use
+        with pytest.raises(dask_cluster.SchedulerError) as err:
+            dask_cluster.run_on_dask([], address)
+        assert str(err.value) == (f'--scheduler {address}: no Dask worker joined that '
+                                  f'scheduler within 1 s (start one with: dask worker '
+                                  f'{address})')
+    finally:
+        scheduler.send_signal(signal.SIGINT)
+        try:
+            scheduler.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            scheduler.kill()
+            scheduler.wait()
+
+
 def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
     # the scenarios' model (their swell is tuned to its 26 s pendulum)
     consistent = CONFIG.with_name('omae2011_consistent.yaml')
