@@ -297,7 +297,8 @@ def key_values(decision: Decision) -> tuple[tuple[str, str], ...]:
     critical = decision.critical_mode
     pairs = [
         ('level', decision.level.name),
-        ('time_s', _number(decision.time_s)),
+        # to the millisecond: a receipt time since the epoch in 6 digits was 1.76584e+09
+        ('time_s', f'{decision.time_s:.3f}'),
         ('slew_deg', _number(decision.slew_deg)),
         ('wire_length_m', _number(decision.wire_length_m)),
         ('hs_m', _number(sea.hs_m)),

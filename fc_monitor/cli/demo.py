@@ -90,15 +90,27 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     rclpy.init()
     peer = rclpy.create_node('fc_monitor_demo')
     start: Optional[float] = None
+    start_wall = 0.0                  # the node's clock (wall time) at the scenario's start
     state = {'slew': None}
 
     seen = []
 
     def on_alert(msg: DiagnosticStatus) -> None:
+        # printed at the time the node decided and with the slew it decided on (the
+        # alert's time_s and slew_deg), not when it arrived here: delivery may lag
         seen.append(msg)
-        t = 0.0 if start is None else (time.monotonic() - start) * rate
+        values = {kv.key: kv.value for kv in msg.values}
+        decided, slew_deg = _number(values.get('time_s')), _number(values.get('slew_deg'))
+        if start is None:
+            t = 0.0
+        elif decided is not None:
+            t = max(decided - start_wall, 0.0) * rate
+        else:
+            t = (time.monotonic() - start) * rate
+        if slew_deg is None:
+            slew_deg = state['slew']
         level = ('OK', 'WARN', 'ERROR', 'STALE')[msg.level[0]]
-        slew = '    -' if state['slew'] is None else f'{state["slew"]:5.1f}'
+        slew = '    -' if slew_deg is None else f'{slew_deg:5.1f}'
         print(f'{t:6.1f} s  slew {slew} deg  {level:<5}  {msg.message}', flush=True)
 
     peer.create_subscription(DiagnosticStatus, '/fc_monitor/resonance_alert', on_alert,
@@ -115,7 +127,7 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
             if node.poll() is not None or time.monotonic() > deadline:
                 raise FcMonitorError('the fc_monitor node did not start within 30 s')
             rclpy.spin_once(peer, timeout_sec=0.1)
-        start = time.monotonic()
+        start, start_wall = time.monotonic(), time.time()
         for message in scenario_messages(scenario):
             while True:
                 wait = start + message.time_s / rate - time.monotonic()
@@ -137,3 +149,12 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     finally:
         peer.destroy_node()
         rclpy.try_shutdown()
+
+
+def _number(text: Optional[str]) -> Optional[float]:
+    """Return a key-value's finite number, or None (absent, 'none', 'nan')."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None

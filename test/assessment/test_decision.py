@@ -152,6 +152,7 @@ def test_key_values_are_strings_that_read_back_to_the_record():
     assert pairs['critical_mode'] == str(decision.critical_mode)
     assert pairs['critical_mode_label'] == PAPER_LABELS[decision.critical_mode]
     assert float(pairs['slew_deg']) == 180.0
+    assert pairs['time_s'] == '12.500'
     assert float(pairs['hs_m']) == pytest.approx(decision.spectrum.hs_m, rel=1e-5)
     for i, mode in enumerate(decision.modes):
         assert pairs[f'mode_{i}_label'] == PAPER_LABELS[i]
@@ -159,6 +160,13 @@ def test_key_values_are_strings_that_read_back_to_the_record():
             mode.effective_amplification, rel=1e-5)
         assert float(pairs[f'mode_{i}_omega_rad_s']) == pytest.approx(
             PAPER_OMEGA_RAD_S[i], rel=1e-5)
+
+
+def test_the_decision_time_is_given_to_the_millisecond_also_since_the_epoch():
+    # the node's decisions are at receipt times since the epoch (1.77e9 s)
+    decision, _ = assess(PAPER_OMEGA_RAD_S, ZETA, PAPER_LABELS, _swell_on_the_pendulum(),
+                         THRESHOLDS, None, 1765811234.5678, **CONFIGURATION)
+    assert dict(decision.key_values)['time_s'] == '1765811234.568'
 
 
 def test_the_decision_is_a_frozen_record_and_the_same_inputs_decide_the_same():

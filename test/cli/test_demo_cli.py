@@ -19,11 +19,13 @@ def test_demo_shows_the_swell_alert_and_its_clearing(fc_monitor, tmp_path, rate)
     assert 'load pendulum, longitudinal' in error and 'allowable Hs 2.' in error
     assert 'worst heading' not in out.stdout                 # head seas, as the barge lies
     clearing = next(line for line in lines if 'Clearing' in line)
-    # the printed times are the scenario's at any --rate: cleared 5 s after it began clearing
+    # the printed times are the scenario's at any --rate, when the node decided (not when
+    # the alert arrived: delivery may lag on a busy machine): cleared 5 s after it began
+    # clearing, to the 0.1 s they are printed to
     assert 'Alerts clear 5 s after the metrics fall' in out.stdout
     cleared = [line for line in lines if ' s  slew ' in line][-1]
     cleared_after_s = float(cleared.split()[0]) - float(clearing.split()[0])
-    assert 5.0 <= cleared_after_s <= 5.0 + 2.0 * float(rate) * 0.1 + 1.0, lines
+    assert 5.0 - 0.1 <= cleared_after_s <= 5.0 + 2.0 * float(rate) * 0.1 + 1.0, lines
     runs = list((tmp_path / 'logs').glob('fc_monitor_*'))
     assert len(runs) == 1 and (runs[0] / 'metadata.yaml').is_file()
     assert f'Decision log: {runs[0]}' in out.stdout
