@@ -556,9 +556,12 @@ class Monitor:
         return self._limit_advice_key_of(d, pred)
 
     def _limit_advice_key_of(self, d: Decision, pred: ResponsePrediction) -> tuple:
-        return (round((pred.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-                round(pred.wire_length_m / ADVICE_WIRE_STEP_M), self._sea,
-                pred.heading_deg, d.level)
+        return self._cell(pred.slew_deg, pred.wire_length_m) + (pred.heading_deg, d.level)
+
+    def _cell(self, slew_deg: float, wire_length_m: float) -> tuple:
+        """Return (5 deg slew sector, metre of wire, sea): what advice is worked out per."""
+        return (round((slew_deg % 360.0) / ADVICE_SECTOR_DEG),
+                round(wire_length_m / ADVICE_WIRE_STEP_M), self._sea)
 
     def advice_request(self) -> Optional[tuple]:
         """
@@ -603,9 +606,7 @@ class Monitor:
             return None
         full = heading is None and self._scanned_sea != self._sea
         # the allowable Hs (10 ms) per 5 deg sector and metre of wire in one sea
-        allow_key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-                     round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._sea,
-                     heading, settings)
+        allow_key = self._cell(m.slew_deg, m.wire_length_m) + (heading, settings)
         allowable = None
         if (allow_key == self._allowable_key and self.prediction is not None
                 and math.isfinite(self.prediction.allowable_hs_m)):
@@ -698,9 +699,7 @@ class Monitor:
                 f'utilisation {pred.max_utilisation:.2f}{hs}.{where}')
 
     def _advise(self, m: ModalResult, level: Level, time_s: float) -> Optional[str]:
-        key = (round((m.slew_deg % 360.0) / ADVICE_SECTOR_DEG),
-               round(m.wire_length_m / ADVICE_WIRE_STEP_M), self._sea,
-               self.settings.thresholds, level)
+        key = self._cell(m.slew_deg, m.wire_length_m) + (self.settings.thresholds, level)
         age = time_s - self._advice_time_s
         fresh = self._advice_key is not None and 0.0 <= age <= ADVICE_MAX_AGE_S
         same_level = self._advice_key is not None and self._advice_key[-1] == level
