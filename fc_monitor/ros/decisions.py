@@ -50,16 +50,13 @@ class DecisionThread:
     on_error : callable
         ``on_error(sentence)`` when ``decide`` raised (with its traceback) or an event
         was dropped; called on the thread that saw it.
-    max_pending : int
-        Events that may wait.
 
     """
 
-    def __init__(self, decide: Callable[[Any], None], on_error: Callable[[str], None],
-                 max_pending: int = MAX_PENDING) -> None:
+    def __init__(self, decide: Callable[[Any], None], on_error: Callable[[str], None]) -> None:
         self._decide = decide
         self._on_error = on_error
-        self._queue: 'queue.Queue[Any]' = queue.Queue(maxsize=max_pending)
+        self._queue: 'queue.Queue[Any]' = queue.Queue(maxsize=MAX_PENDING)
         self._lock = threading.Lock()
         self._costly = 0                # costly events queued
         self.dropped = 0
@@ -68,12 +65,10 @@ class DecisionThread:
         self._lag_max_s = 0.0           # since the last :meth:`take_lag`
         self._thread = threading.Thread(target=self._run, name='fc_monitor_decisions',
                                         daemon=True)
-        self._started = False
         self._stopped = False
 
     def start(self) -> None:
         """Start the thread (events put before are decided first)."""
-        self._started = True
         self._thread.start()
 
     @property
@@ -118,7 +113,7 @@ class DecisionThread:
 
     def stop(self, timeout_s: float = 10.0) -> bool:
         """Decide what is queued, then stop; return whether the thread ended in time."""
-        if self._stopped or not self._started:
+        if self._stopped or self._thread.ident is None:      # stopped, or never started
             self._stopped = True
             return not self._thread.is_alive()
         self._stopped = True

@@ -247,7 +247,7 @@ class MonitorNode(Node):
             level, problems, values = data
             pending, dropped, errors = self._decisions.counts()
             problems = list(problems)
-            if self._decisions.last_error:
+            if errors:
                 level = max(level, Level.WARN)
                 problems.append(f'{errors} decision(s) failed, latest: '
                                 f'{self._decisions.last_error}')
