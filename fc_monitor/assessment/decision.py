@@ -322,5 +322,16 @@ def _height(hs_m: float) -> str:
     return f'{hs_m:.2f}' if hs_m < 1.0 else f'{hs_m:.1f}'
 
 
+def key_value_number(text: Optional[str]) -> Optional[float]:
+    """Read a number of :func:`key_values` back: None when absent, empty or not finite."""
+    if text is None or text == '':
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if math.isfinite(value) else None
+
+
 def _number(value: float) -> str:
     return f'{value:.6g}'

@@ -79,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
 def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     """Publish the scenario in real time and print the node's alerts as they come."""
     from diagnostic_msgs.msg import DiagnosticStatus
+    from fc_monitor.assessment.decision import key_value_number
     from fc_monitor.errors import FcMonitorError
     from fc_monitor.ros.messages import spectrum_message
     from fc_monitor.ros.outputs import INPUTS, LATCHED
@@ -100,7 +101,8 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
         # alert's time_s and slew_deg), not when it arrived here: delivery may lag
         seen.append(msg)
         values = {kv.key: kv.value for kv in msg.values}
-        decided, slew_deg = _number(values.get('time_s')), _number(values.get('slew_deg'))
+        decided = key_value_number(values.get('time_s'))
+        slew_deg = key_value_number(values.get('slew_deg'))
         if start is None:
             t = 0.0
         elif decided is not None:
@@ -149,12 +151,3 @@ def _play(scenario, rate: float, node: subprocess.Popen) -> None:
     finally:
         peer.destroy_node()
         rclpy.try_shutdown()
-
-
-def _number(text: Optional[str]) -> Optional[float]:
-    """Return a key-value's finite number, or None (absent, 'none', 'nan')."""
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        return None
-    return value if math.isfinite(value) else None

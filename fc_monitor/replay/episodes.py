@@ -23,10 +23,10 @@ import csv
 from dataclasses import dataclass
 import datetime
 import io
-import math
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import Level
+from fc_monitor.assessment.decision import key_value_number
 
 #: the columns of the fleet summary (CSV and ``--json``), in order
 COLUMNS = ('bag', 'start_utc', 'end_utc', 'duration_s', 'peak_utc', 'peak_level', 'mode',
@@ -39,21 +39,10 @@ _ALERTING = (Level.WARN, Level.ERROR)
 _NS = 1_000_000_000
 
 
-def _number(text: Optional[str]) -> Optional[float]:
-    """Return a key-value's number, None when absent, empty or not finite."""
-    if text is None or text == '':
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        return None
-    return value if math.isfinite(value) else None
-
-
 def _first(values: Mapping[str, str], keys: Sequence[str]) -> Optional[float]:
     for key in keys:
         if key in values:
-            return _number(values[key])
+            return key_value_number(values[key])
     return None
 
 
@@ -124,14 +113,15 @@ class DecisionPoint:
             level = Level[name] if name in Level.__members__ else Level.OK
         utilisation = _first(values, UTILISATION_KEYS)
         critical = values.get('critical_mode', 'none')
-        amplification = _number(values.get(f'mode_{critical}_effective_amplification'))
+        amplification = key_value_number(values.get(f'mode_{critical}_effective_amplification'))
         strength = utilisation if utilisation is not None else (amplification or 0.0)
         return cls(time_ns=int(time_ns), level=Level(level),
                    mode=values.get('critical_mode_label', ''),
-                   hs_m=_number(values.get('hs_m')), tp_s=_number(values.get('tp_s')),
+                   hs_m=key_value_number(values.get('hs_m')),
+                   tp_s=key_value_number(values.get('tp_s')),
                    heading_deg=_first(values, HEADING_KEYS),
-                   slew_deg=_number(values.get('slew_deg')),
-                   wire_length_m=_number(values.get('wire_length_m')),
+                   slew_deg=key_value_number(values.get('slew_deg')),
+                   wire_length_m=key_value_number(values.get('wire_length_m')),
                    utilisation=utilisation, strength=strength,
                    clearing=values.get('clearing') == 'true')
 
