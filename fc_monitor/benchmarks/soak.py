@@ -74,20 +74,16 @@ def level(m):
     return m.level[0] if isinstance(m.level, bytes) else int(m.level)
 n.create_subscription(DiagnosticStatus, '/fc_monitor/resonance_alert',
                       lambda m: out.append(f'A {time.time()!r} {level(m)}'), LATCHED)
+# the node's counts: status -> (key, line tag)
+WATCHED = {'fc_monitor: model': ('recomputes', 'D'),
+           'fc_monitor: inputs': ('decision_lag_max_s', 'L'),
+           'fc_monitor: advice': ('computed', 'V')}
 def diagnostics(m):
     for s in m.status:
-        if s.name == 'fc_monitor: model':
-            for v in s.values:
-                if v.key == 'recomputes':
-                    out.append(f'D {time.time()!r} {v.value}')
-        elif s.name == 'fc_monitor: inputs':
-            for v in s.values:
-                if v.key == 'decision_lag_max_s':
-                    out.append(f'L {time.time()!r} {v.value}')
-        elif s.name == 'fc_monitor: advice':
-            for v in s.values:
-                if v.key == 'computed':
-                    out.append(f'V {time.time()!r} {v.value}')
+        key, tag = WATCHED.get(s.name, (None, None))
+        for v in s.values:
+            if v.key == key:
+                out.append(f'{tag} {time.time()!r} {v.value}')
 n.create_subscription(DiagnosticArray, '/diagnostics', diagnostics, QoSProfile(depth=50))
 def last_frequencies():
     return next((float(line.split()[1]) for line in reversed(out) if line[0] == 'F'), 0.0)
