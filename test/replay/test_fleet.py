@@ -105,20 +105,42 @@ def test_a_local_cluster_survives_a_worker_killed_mid_bag(serial, fleet_bags, tm
     _same_as_serial(json.loads(stdout), (tmp_path / 'fleet.csv').read_text(), logs, serial)
 
 
+def _start_scheduler(info):
+    """Start ``dask scheduler`` on loopback; return it and its address, from ``info``."""
+    scheduler = subprocess.Popen([str(BIN / 'dask'), 'scheduler', '--host', '127.0.0.1',
+                                  '--port', '0', '--no-dashboard', '--scheduler-file',
+                                  str(info)],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV)
+    end = time.monotonic() + 60
+    while not info.exists() and time.monotonic() < end:
+        time.sleep(0.1)
+    try:
+        address = json.loads(info.read_text())['address']
+    except BaseException:
+        _interrupt(scheduler)
+        raise
+    assert address.startswith('tcp://127.0.0.1:')
+    return scheduler, address
+
+
+def _interrupt(proc):
+    """Stop a Dask process with SIGINT (its clean stop), killing it after 20 s."""
+    if proc is not None and proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
 @pytest.mark.timeout(300)
 def test_an_external_scheduler_and_worker_give_the_same_summary(serial, fleet_bags, tmp_path):
     info = tmp_path / 'scheduler.json'
     dask = str(BIN / 'dask')
-    scheduler = subprocess.Popen([dask, 'scheduler', '--host', '127.0.0.1', '--port', '0',
-                                  '--no-dashboard', '--scheduler-file', str(info)],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV)
+    scheduler, address = _start_scheduler(info)
     worker = None
     try:
-        end = time.monotonic() + 60
-        while not info.exists() and time.monotonic() < end:
-            time.sleep(0.1)
-        address = json.loads(info.read_text())['address']
-        assert address.startswith('tcp://127.0.0.1:')
         worker = subprocess.Popen([dask, 'worker', '--scheduler-file', str(info), '--host',
                                    '127.0.0.1', '--nthreads', '1', '--nworkers', '1',
                                    '--no-dashboard'],
@@ -134,28 +156,14 @@ def test_an_external_scheduler_and_worker_give_the_same_summary(serial, fleet_ba
                         serial)
     finally:
         for proc in (worker, scheduler):
-            if proc is not None and proc.poll() is None:
-                proc.send_signal(signal.SIGINT)
-                try:
-                    proc.wait(timeout=20)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
-                    proc.wait()
+            _interrupt(proc)
 
 
 @pytest.mark.timeout(120)
 def test_a_scheduler_without_workers_is_waited_for_then_one_sentence(tmp_path, monkeypatch):
     from fc_monitor.replay import dask_cluster
-    info = tmp_path / 'scheduler.json'
-    scheduler = subprocess.Popen([str(BIN / 'dask'), 'scheduler', '--host', '127.0.0.1',
-                                  '--port', '0', '--no-dashboard', '--scheduler-file',
-                                  str(info)],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV)
+    scheduler, address = _start_scheduler(tmp_path / 'scheduler.json')
     try:
-        end = time.monotonic() + 60
-        while not info.exists() and time.monotonic() < end:
-            time.sleep(0.1)
-        address = json.loads(info.read_text())['address']
         monkeypatch.setattr(dask_cluster, 'WORKER_WAIT_S', 1.0)   # 60 s in use
         with pytest.raises(dask_cluster.SchedulerError) as err:
             dask_cluster.run_on_dask([], address)
@@ -163,12 +171,7 @@ def test_a_scheduler_without_workers_is_waited_for_then_one_sentence(tmp_path, m
                                   f'scheduler within 1 s (start one with: dask worker '
                                   f'{address})')
     finally:
-        scheduler.send_signal(signal.SIGINT)
-        try:
-            scheduler.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            scheduler.kill()
-            scheduler.wait()
+        _interrupt(scheduler)
 
 
 def test_the_fleet_summary_is_printed_for_people(fc_monitor, tmp_path):
