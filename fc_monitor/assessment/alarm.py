@@ -291,7 +291,7 @@ def update_alarm(state: AlarmState, rising_level: int, holding_level: int, time_
     else:
         since_s, clearing_to = state.clearing_since_s, max(state.clearing_to,
                                                            Level(holding_level))
-    if now_s - since_s < thresholds.off_delay_s:
+    if now_s < since_s + thresholds.off_delay_s:         # alarm_release_s: the same sum
         return AlarmState(level=current, alarm_level=current, clearing_since_s=since_s,
                           clearing_to=clearing_to, time_s=now_s)
     if holding_level < clearing_to:
@@ -299,6 +299,19 @@ def update_alarm(state: AlarmState, rising_level: int, holding_level: int, time_
         return AlarmState(level=clearing_to, alarm_level=clearing_to, clearing_since_s=now_s,
                           clearing_to=Level(holding_level), time_s=now_s)
     return _settled(clearing_to, now_s)
+
+
+def alarm_release_s(state: AlarmState, thresholds: AlarmThresholds) -> Optional[float]:
+    """
+    Return when the off-delay of a level held while clearing ends, s (None: none held).
+
+    An assessment at this time or later lets the level fall (:func:`update_alarm`
+    compares with this very sum, so an assessment made at it releases, whatever the
+    rounding of the times).
+    """
+    if state.clearing_since_s is None:
+        return None
+    return state.clearing_since_s + thresholds.off_delay_s
 
 
 def _settled(level: Level, time_s: float) -> AlarmState:

@@ -340,12 +340,19 @@ def _verdict(windows: List[dict]) -> dict:
     p99 = [w['p99_ms'] for w in windows]
     head = float(np.nanmedian(p99[:third])) if any(x == x for x in p99[:third]) else math.nan
     tail = float(np.nanmedian(p99[-third:])) if any(x == x for x in p99[-third:]) else math.nan
-    good = tail == tail and (tail <= P99_FACTOR * head or tail < P99_CEILING_MS)
-    ok &= good
-    reasons.append(f'p99 latency: median of the last third {tail:.2f} ms, of the first '
-                   f'third {head:.2f} ms (limit {P99_FACTOR:g} x, or under '
-                   f'{P99_CEILING_MS:g} ms): ' + ('no growth' if good else 'GROWS'))
     matching = any(w['matched'] > 0 for w in windows)      # none with jitter: not matched
+    if matching:
+        good = tail == tail and (tail <= P99_FACTOR * head or tail < P99_CEILING_MS)
+        ok &= good
+        reasons.append(f'p99 latency: median of the last third {tail:.2f} ms, of the first '
+                       f'third {head:.2f} ms (limit {P99_FACTOR:g} x, or under '
+                       f'{P99_CEILING_MS:g} ms): ' + ('no growth' if good else 'GROWS'))
+    else:
+        # a jittering slew is another configuration in every joint state: an output cannot
+        # be matched to the one behind it by its value, so there is no latency to trend
+        # (the decisions' own wait and the new sea's time to the alert stand for it below)
+        reasons.append('p99 latency: not measured (a jittering slew: outputs are not matched '
+                       'to their joint states)')
     if matching and not all(w['matched'] > 0 for w in windows):
         ok = False
         reasons.append('a window without any matched output')

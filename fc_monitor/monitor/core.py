@@ -20,11 +20,11 @@ caches (:mod:`~fc_monitor.monitor.advice_cache`) and the status texts
 
 from dataclasses import dataclass, replace
 import math
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Callable, List, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import (AlarmState, assess, Decision, Level, WaveSpectrum,
                                    with_advice)
-from fc_monitor.assessment.alarm import update_alarm
+from fc_monitor.assessment.alarm import alarm_release_s, update_alarm
 from fc_monitor.assessment.decision import assessment_metrics, is_clearing, key_values
 from fc_monitor.assessment.directional import DirectionalSea
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
@@ -161,6 +161,21 @@ class ModeTracker:
         return True, modes
 
 
+#: at most this many reassessments due at once (a decision, a hold's end, a held alert)
+MAX_FLUSHES = 3
+
+
+def flush_all(monitor: 'Monitor', time_s: float) -> List[Update]:
+    """Return what :meth:`Monitor.flush` makes due by ``time_s``, in time order."""
+    out: List[Update] = []
+    for _ in range(MAX_FLUSHES):
+        update = monitor.flush(time_s)
+        if update is None:
+            break
+        out.append(update)
+    return out
+
+
 class Monitor:
     """
     The resonance monitor's state and decisions, with time passed in.
@@ -232,6 +247,8 @@ class Monitor:
         self._next_sea: Optional[DirectionalSea] = None
         self._next_heading: Optional[float] = None
         self._settings_waiting = False
+        #: the end of an off-delay last assessed at (so that it is assessed there once)
+        self._released_s: Optional[float] = None
 
     @property
     def modes(self) -> Optional[ModalResult]:
@@ -250,34 +267,62 @@ class Monitor:
 
     @property
     def due_s(self) -> Optional[float]:
-        """Return when a decision that waits, or an alert held back, is due (None: none)."""
-        dues = [d for d in (self.schedule.due_s, self.gate.due_s) if d is not None]
+        """
+        Return when a decision that waits, an alert held back or a hold's end is due.
+
+        None: nothing is due. The end of an off-delay (a level held while clearing) is
+        due too: the level falls at exactly that time, live and in replay, not at
+        whichever tick or input comes next (the node's ticks and replay's are at other
+        times).
+        """
+        dues = [d for d in (self.schedule.due_s, self.gate.due_s, self._release_s())
+                if d is not None]
         return min(dues) if dues else None
+
+    def _release_s(self) -> Optional[float]:
+        """Return when the alert's off-delay ends (None: no level is held clearing)."""
+        alarm = self._alarm
+        if alarm is None or alarm.clearing_since_s is None or alarm.level == Level.STALE:
+            return None
+        release = alarm_release_s(alarm, self.settings.thresholds)
+        latest = self.ledger.latest_s
+        if release == self._released_s or (latest is not None and release < latest):
+            return None                   # assessed there already (or not in the future)
+        return release
 
     # -- inputs ---------------------------------------------------------------------
 
     def flush(self, time_s: float) -> Optional[Update]:
         """
-        Make the decision that waits if it is due by ``time_s``; return it (or None).
+        Make the earliest decision or reassessment due by ``time_s``; return it (or None).
 
-        The decision is made at its due time, not at ``time_s``: adapters call this
-        before they hand over an input or a tick of that time, so that the decision
-        covers exactly the inputs received before the due time, live and in replay. An
-        alert held back by its interval (:mod:`~fc_monitor.monitor.alert_gate`) is due
-        the same way: the monitor reassesses at its due time and publishes it.
+        It is made at its due time, not at ``time_s``: adapters call this (until it
+        returns None: :func:`flush_all`) before they hand over an input or a tick of that
+        time, so that a decision covers exactly the inputs received before its due time,
+        live and in replay. An alert held back by its interval
+        (:mod:`~fc_monitor.monitor.alert_gate`) and the end of an off-delay are due the
+        same way: the monitor reassesses at that time and publishes what it says.
         """
         latest = self.ledger.latest_s
         if latest is not None and time_s < latest:
             self._see_time(time_s)              # the clock stepped back: rewind first
-        if self.schedule.is_due(time_s):
-            due = float(self.schedule.due_s)
-            self._see_time(due)
+        # the earliest of what is due first (an adapter calls again until None: the
+        # others follow in time order, each at its own time)
+        dues = [(d, k) for k, d in enumerate((self.schedule.due_s, self._release_s(),
+                                              self.gate.due_s))
+                if d is not None and time_s + TIME_RESOLUTION_S >= d]
+        if not dues:
+            return None
+        due, kind = min(dues)
+        due = float(due)
+        self._see_time(due)
+        if kind == 0:                           # the decision that waited
             return self._decide(due)
-        held = self.gate.due_s
-        if held is not None and time_s + TIME_RESOLUTION_S >= held:
-            self._see_time(held)                # an alert held back by its interval:
-            return replace(self._assess(held), decision=None)   # said, not a decision
-        return None
+        if kind == 1:                           # the off-delay ends: the level falls now
+            self._released_s = due
+            return self._assess(due)
+        # an alert held back by its interval: said, not a decision
+        return replace(self._assess(due), decision=None)
 
     def on_joint_state(self, time_s: float, names: Sequence[str],
                        positions: Sequence[float], stamp_s: Optional[float] = None) -> Update:

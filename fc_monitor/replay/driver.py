@@ -31,7 +31,7 @@ from fc_monitor.log import DecisionLog
 from fc_monitor.log.reader import Bag, FileStop, TopicRecord
 from fc_monitor.model import CraneModel
 from fc_monitor.monitor.advice_cache import LIMITS
-from fc_monitor.monitor.core import Monitor, Update
+from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.settings import (BY_NAME, logged_value, MonitorSettings, node_fqn,
                                          read_params_file, settings_from_values)
 from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
@@ -362,8 +362,7 @@ class _Run:
 
     def flush(self, time_ns: int) -> None:
         """Make the decision that waits if it is due by ``time_ns``, at its due time."""
-        update = self.monitor.flush(time_ns * 1e-9)
-        if update is not None:
+        for update in flush_all(self.monitor, time_ns * 1e-9):   # each at its due time
             self.handle(update, round(update.time_s * 1e9), True)
 
     def tick(self, time_ns: int) -> None:

@@ -45,7 +45,7 @@ from fc_monitor.errors import FcMonitorError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import load_model
 from fc_monitor.model.checks import load_mass_warning
-from fc_monitor.monitor.core import Monitor, Update
+from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.measured import MeasuredSettings, MeasuredState, with_drift
 from fc_monitor.monitor.settings import (BY_NAME, check_value, MonitorSettings, resolve,
                                          settings_from_values)
@@ -376,8 +376,7 @@ class MonitorNode(Node):
         if kind in ('imu', 'imu_refused', 'window'):
             self._decide_measured(kind, t, data, raw)     # the monitor's decisions untouched
             return
-        flushed = monitor.flush(t[0])          # the decision that waited, at its due time
-        if flushed is not None:
+        for flushed in flush_all(monitor, t[0]):     # what waited, each at its due time
             self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
         if kind == 'joint_states':
             kind, data = self._joint_state(raw, t)

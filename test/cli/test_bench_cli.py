@@ -6,6 +6,7 @@ tests.
 """
 
 import json
+import math
 
 import pytest
 
@@ -89,3 +90,16 @@ def test_quick_window_bench_reports_its_figures_and_baselines(fc_monitor):
     assert doc['direct_solve_median_s'] > 0 and doc['direct_pairs'] == 241 * doc[
         'configurations']
     assert doc['best']['headings'] == 24 and doc['best']['seconds'] > 0
+
+
+def test_the_soak_verdict_of_a_jittering_stream_says_its_latency_is_not_measured():
+    from fc_monitor.benchmarks.soak import _verdict
+    windows = [{'window': k, 'rss_mib': 100.0, 'p99_ms': math.nan, 'matched': 0,
+                'decision_lag_ms': 300.0, 'sea_to_alert_ms': 400.0, 'spectra': 1}
+               for k in range(6)]
+    verdict = _verdict(windows)
+    assert verdict['pass'] is True and verdict['goal_met'] is True, verdict
+    assert any('not measured' in r for r in verdict['reasons'])
+    assert not any('GROWS' in r for r in verdict['reasons'])
+    windows[-1] = {**windows[-1], 'rss_mib': 150.0}          # memory still counts
+    assert _verdict(windows)['pass'] is False

@@ -115,3 +115,38 @@ def test_a_reading_that_jitters_back_within_the_deadband_is_not_recomputed(paper
     monitor.on_joint_state(0.05, ['slew'], [math.radians(91.0)])        # waits for 0.1 s
     monitor.on_joint_state(0.07, ['slew'], [math.radians(90.2)])        # back: newest
     assert monitor.flush(0.1).modes is None and monitor.recomputes == 1
+
+
+def test_a_held_level_falls_at_its_off_delay_whatever_the_ticks(paper_model):
+    """
+    The end of an off-delay is due like a decision: the level falls at that time exactly.
+
+    The live node's ticks and replay's are at other times (a timer against a grid of log
+    time); the level must not fall at whichever of them comes first after the hold.
+    """
+    from fc_monitor.monitor.core import flush_all
+
+    def run(tick_phase_s):
+        monitor = Monitor(paper_model, with_thresholds(MonitorSettings(), off_delay_s=1.0))
+        updates = []
+        next_tick = tick_phase_s
+        for i in range(int(50.0 * 6.0)):         # joint states at 50 Hz within the deadband
+            t = i / 50.0
+            while next_tick <= t:                 # the node's 1 s timer, at its own phase
+                updates += flush_all(monitor, next_tick) + [monitor.tick(next_tick)]
+                next_tick += 1.0
+            updates += flush_all(monitor, t)
+            updates.append(monitor.on_joint_state(t, ['slew'], [math.radians(90.0)]))
+            if i == 0:
+                updates.append(monitor.on_spectrum(t, *spectrum_fields(DANGER)))
+            if i == 50:                            # the swell is gone at 1 s
+                updates.append(monitor.on_spectrum(t, *spectrum_fields(CALM)))
+        return [(u.time_s, u.alert.level) for u in updates if u.alert is not None]
+
+    plain = run(0.0)
+    assert plain[0][1] == Level.ERROR, plain
+    falls = [t for (t, level), (_, before) in zip(plain[1:], plain) if level < before]
+    # the calm sea at 1 s starts the hold; it ends 1 s later, at 2 s: not at a tick
+    assert falls and falls[0] == pytest.approx(2.0, abs=1e-9), plain
+    for phase in (0.013, 0.39, 0.7071):
+        assert run(phase) == plain, phase

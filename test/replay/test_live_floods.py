@@ -131,13 +131,10 @@ def test_replay_of_a_flooded_live_log_makes_the_live_decisions(graph, tmp_path):
             if t <= end and (not out or out[-1][1] != m.level[0]):
                 out.append((t, m.level[0]))
         return out
-    # the same levels in the same order; each change at the live one's log time, to within
-    # the watchdog's period (in one of five flood runs a change came 0.39 ms apart: not
-    # yet explained, said in the closing note of 2026-12-22; every other run is exact)
-    live_changes, offline_changes = changes(live), changes(offline)
-    assert [level for _, level in live_changes] == [level for _, level in offline_changes]
-    for (t_live, _), (t_offline, _) in zip(live_changes, offline_changes):
-        assert abs(t_live - t_offline) <= 20_000_000, (live_changes, offline_changes)
+    # the same levels, each changed at the same log time (a held level falls at the end
+    # of its off-delay, not at the node's next tick, which replay's ticks do not share)
+    live_changes = changes(live)
+    assert live_changes == changes(offline)
     levels = [level for _, level in live_changes]
     assert 2 in levels                    # the swell was decided ERROR
 
