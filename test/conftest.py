@@ -17,7 +17,8 @@ import sys
 import time
 
 from fc_monitor.model import load_model
-from fc_monitor.ros.harness import next_graph, NodeProcess, Peer
+from fc_monitor.ros.harness import (DOMAIN_SPAN_ENV, next_graph, NodeProcess, Peer,
+                                    worker_domains)
 import pytest
 import yaml
 
@@ -25,6 +26,15 @@ import yaml
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
 os.environ.setdefault('ROS_DOMAIN_ID', str(20 + os.getpid() % 70))
+# pytest -n (make test): each worker has its own share of the DDS domains, so that two
+# tests running at once never share one (a node of one would answer the other's peer on
+# /diagnostics); the graphs of a worker step through its share (harness.next_graph)
+_WORKER = os.environ.get('PYTEST_XDIST_WORKER', '')
+if _WORKER.startswith('gw'):
+    _first, _span = worker_domains(_WORKER,
+                                   int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')))
+    os.environ['ROS_DOMAIN_ID'] = str(_first)
+    os.environ[DOMAIN_SPAN_ENV] = str(_span)
 
 # the tests that stop a command with Ctrl-C (SIGINT) need it to reach the command: a
 # shell that starts the tests in the background (`make test &`, nohup) ignores SIGINT in

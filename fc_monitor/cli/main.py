@@ -9,14 +9,12 @@ traceback.
 
 import argparse
 import difflib
+import importlib
 import re
 import sys
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 from fc_monitor import __version__
-from fc_monitor.cli import (assess, bench, demo, hydro, modes, play, recover, replay, report,
-                            run, simulate, sweep)
-from fc_monitor.cli import limits, response, verify, view, window
 from fc_monitor.cli.common import print_model_warnings
 from fc_monitor.cli.outputs import (EXIT_INTERRUPTED, interruption_note,
                                     raise_keyboard_interrupt_on_sigterm)
@@ -63,17 +61,44 @@ def unrecognized(parser: argparse.ArgumentParser, extras: List[str]) -> str:
     return message
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the parser of ``fc-monitor`` and its sub-commands."""
+#: the sub-commands in the order ``--help`` lists them; each is the module
+#: ``fc_monitor.cli.<name>`` with ``add_parser(sub)``
+COMMANDS = ('modes', 'sweep', 'assess', 'run', 'demo', 'recover', 'hydro', 'bench', 'replay',
+            'play', 'simulate', 'report', 'response', 'limits', 'verify', 'view', 'window')
+
+
+def command_of(argv: Sequence[str]) -> Optional[str]:
+    """Return the sub-command ``argv`` asks for (None: none, or ``--help`` of them all)."""
+    for word in argv:
+        if word in ('-h', '--help'):
+            return None
+        if not word.startswith('-'):
+            return word if word in COMMANDS else None
+    return None
+
+
+def build_parser(argv: Optional[Sequence[str]] = None) -> argparse.ArgumentParser:
+    """
+    Return the parser of ``fc-monitor`` and its sub-commands.
+
+    Only the module of the command ``argv`` asks for is imported (each command starts in
+    the time its own imports take, not all of them); the other commands are there by
+    name, for argparse's choices. Without ``argv``, or without a command in it
+    (``--help``, a misspelt one), every module is imported, so that the list says what
+    each does.
+    """
     parser = _Parser(
         prog='fc-monitor',
         description='Onboard resonance monitor for floating cranes (OMAE2011-49303 model).')
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     sub.required = True
-    for module in (modes, sweep, assess, run, demo, recover, hydro, bench, replay, play,
-                   simulate, report, response, limits, verify, view, window):
-        module.add_parser(sub)
+    wanted = None if argv is None else command_of(argv)
+    for name in COMMANDS:
+        if wanted is None or name == wanted:
+            importlib.import_module(f'fc_monitor.cli.{name}').add_parser(sub)
+        else:
+            sub.add_parser(name)              # its name only: another command was asked for
     parser._commands = dict(sub.choices)
     for command in sub.choices.values():
         command._commands = {}
@@ -82,7 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[List[str]] = None) -> int:
     """Run ``fc-monitor`` with ``argv`` (default: the process arguments)."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser(argv).parse_args(argv)
     if args.command != 'run':               # the node handles its own signals
         raise_keyboard_interrupt_on_sigterm()
     try:

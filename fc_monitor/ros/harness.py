@@ -18,7 +18,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 _GRAPHS = itertools.count()
 
@@ -35,18 +35,41 @@ def loopback_only() -> None:
     os.environ.pop('ROS_STATIC_PEERS', None)
 
 
+#: the DDS domains the graphs use: 1 to this
+DOMAINS = 100
+#: the environment variable that gives a process a share of them: ``ROS_DOMAIN_ID`` and
+#: the next (this many - 1) domains (a test worker of ``pytest -n``; test/conftest.py)
+DOMAIN_SPAN_ENV = 'FC_MONITOR_DOMAIN_SPAN'
+
+
+def worker_domains(worker: str, workers: int) -> Tuple[int, int]:
+    """
+    Return the first DDS domain and the span of a ``pytest -n`` worker's share of them.
+
+    ``worker``: its name (``gw0``, ``gw1``, ...); ``workers``: how many there are. The
+    shares of the workers do not overlap, and all lie within 1 to :data:`DOMAINS`.
+    """
+    span = DOMAINS // max(workers, 1)
+    return 1 + int(worker[2:]) * span, span
+
+
 def next_graph(base: Optional[int] = None):
     """
     Return a DDS domain and a namespace for one node process and its peer.
 
     The domain (from ``ROS_DOMAIN_ID``, stepped for each graph) keeps this graph
     apart from others on the machine; the namespace (unique to this process) keeps
-    it apart even if another run picked the same domain.
+    it apart even if another run picked the same domain. With :data:`DOMAIN_SPAN_ENV`
+    set, the graphs step through the domains after ``ROS_DOMAIN_ID`` within that span
+    only (a test worker's share: no other worker's graph is ever on them).
     """
     k = next(_GRAPHS)
     if base is None:
         base = int(os.environ.get('ROS_DOMAIN_ID', '30'))
-    return 1 + (base + 7 * k) % 100, f'/t{os.getpid()}_{k}'
+    span = int(os.environ.get(DOMAIN_SPAN_ENV, '0') or 0)
+    if span > 1:
+        return base + 1 + k % (span - 1), f'/t{os.getpid()}_{k}'
+    return 1 + (base + 7 * k) % DOMAINS, f'/t{os.getpid()}_{k}'
 
 
 def node_command(parameters: Mapping[str, Any] = {}, namespace: Optional[str] = None,

@@ -38,3 +38,26 @@ def test_a_command_that_does_not_draw_loads_no_plotting_or_optimizer(fc_monitor,
     assert out.returncode == 0, out.stderr
     loaded = [line for line in out.stderr.splitlines() if line.startswith('loaded:')]
     assert loaded == ['loaded: '], out.stderr
+
+
+@pytest.mark.timeout(60)
+def test_a_command_imports_no_other_commands_module(fc_monitor):
+    """``fc-monitor modes`` builds its own parser: the other commands are names only."""
+    from fc_monitor.cli.main import COMMANDS
+    others = [f'fc_monitor.cli.{name}' for name in COMMANDS if name != 'modes']
+    probe = (
+        'import atexit, sys\n'
+        f'others = {others!r}\n'
+        "atexit.register(lambda: sys.stderr.write('commands: ' + ' '.join(\n"
+        '    m for m in others if m in sys.modules) + "\\n"))\n'
+        'from fc_monitor.cli.main import main\n'
+        'sys.exit(main())\n')
+    out = fc_monitor('modes', '--config', PAPER, python_prefix=probe)
+    assert out.returncode == 0, out.stderr
+    assert [line for line in out.stderr.splitlines() if line.startswith('commands:')] == [
+        'commands: '], out.stderr
+    # and every command is still there, by name and with its help, for --help
+    listed = fc_monitor('--help')
+    assert listed.returncode == 0
+    for name in COMMANDS:
+        assert f'    {name} ' in listed.stdout, name
