@@ -13,8 +13,9 @@ with the failed ones and the fleet's alert episodes, whatever ran them: ``--jobs
 and any Dask cluster give the same object.
 """
 
+import contextlib
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence
 
 from fc_monitor.errors import LogError
 from fc_monitor.model import CraneModel
@@ -107,6 +108,28 @@ def _leave_interrupts_to_the_parent() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+@contextlib.contextmanager
+def _interrupts_ignored_by_new_processes() -> Iterator[None]:
+    """
+    Start processes here that ignore Ctrl-C from their first instruction on.
+
+    A pool's process that gets SIGINT while Python starts it (before its initializer
+    runs) prints a traceback of its own; an ignored signal stays ignored across exec, so
+    the processes started while this holds never see it (the parent stops them). A
+    Ctrl-C in these few milliseconds of the parent's is lost, not misreported.
+    """
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        yield                                    # signals are the main thread's to set
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_processes(jobs: Sequence[BagJob], processes: int) -> List[Dict[str, Any]]:
     """Replay the jobs ``processes`` at a time in fresh local processes (``--jobs N``)."""
     import concurrent.futures
@@ -117,7 +140,9 @@ def run_processes(jobs: Sequence[BagJob], processes: int) -> List[Dict[str, Any]
                                                 initializer=_leave_interrupts_to_the_parent
                                                 ) as pool:
         try:
-            return list(pool.map(replay_job, jobs))
+            with _interrupts_ignored_by_new_processes():
+                futures = [pool.submit(replay_job, job) for job in jobs]   # they start here
+            return [future.result() for future in futures]
         except BaseException:
             # Ctrl-C or SIGTERM: no bag is begun or finished after it (the pool's
             # processes are this process's only multiprocessing children)
