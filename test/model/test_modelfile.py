@@ -54,7 +54,14 @@ def _set(d, key, value):
         d[last] = value
 
 
-_DELETE = object()
+class _Deleted:
+    """The key is taken out of the file (a stable name in the test's id: pytest -n)."""
+
+    def __repr__(self) -> str:
+        return '<deleted>'
+
+
+_DELETE = _Deleted()
 _BAD_MASS = [[1.0 if i == j else 0.0 for j in range(6)] for i in range(6)]
 _ASYMMETRIC = [row[:] for row in _BAD_MASS]
 _ASYMMETRIC[0][4] = 0.5
