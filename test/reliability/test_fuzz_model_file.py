@@ -72,6 +72,8 @@ def edited_models(draw):
             old = parent[key]
         except (KeyError, IndexError, TypeError):
             continue                                 # an earlier edit removed it
+        if not isinstance(parent, (dict, list)):
+            continue                    # an earlier edit made it a string: indexed, not edited
         if edit == 'remove':
             if isinstance(parent, list):
                 parent.pop(key)
