@@ -51,13 +51,14 @@ RECEIVER = """
 import sys, time, rclpy
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-from fc_monitor.benchmarks.node import spin_until_sent
+from fc_monitor.benchmarks.node import say_when_heard, spin_until_sent
 from fc_monitor.ros.outputs import LATCHED
 rclpy.init()
 n = Node('bench_receiver')
 out = []
-n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
-                      lambda m: out.append((time.time(), m.data[0])), LATCHED)
+sub = n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
+                            lambda m: out.append((time.time(), m.data[0])), LATCHED)
+say_when_heard(n, sub)
 spin_until_sent(n, lambda: out[-1][0] if out else 0.0, float(sys.argv[1]))
 sys.stdout.write('\\n'.join(f'{t!r} {v!r}' for t, v in out))
 """
@@ -72,6 +73,42 @@ VIEW_GOAL_MS = 0.5
 #: a receiver told that everything was sent (its standard input closed) listens on until
 #: no output came for this long, s: a node still working off a backlog is heard to the end
 QUIET_S = 2.0
+
+
+#: the line a receiver prints once its subscription has matched the node's publisher
+READY = 'ready'
+#: how long a receiver may take to hear the node under test, s
+HEAR_LIMIT_S = 30.0
+
+
+def say_when_heard(node, subscription, limit_s: float = HEAR_LIMIT_S) -> None:
+    """
+    Spin a receiver until ``subscription`` has matched a publisher, then print :data:`READY`.
+
+    The benchmark waits for that line (:func:`wait_until_heard`) instead of a fixed time
+    for discovery, which a loaded machine may need more of (none of the node's outputs
+    were then heard at all).
+    """
+    import rclpy
+    end = time.time() + limit_s
+    while subscription.get_publisher_count() < 1 and time.time() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    sys.stdout.write(READY + '\n')
+    sys.stdout.flush()
+
+
+def wait_until_heard(receiver: subprocess.Popen, limit_s: float = HEAR_LIMIT_S + 5.0) -> None:
+    """Wait for a receiver's :data:`READY` line (its standard output, text mode)."""
+    import select
+    end = time.time() + limit_s
+    while time.time() < end:
+        if select.select([receiver.stdout], [], [], 0.1)[0]:
+            line = receiver.stdout.readline()
+            if line.strip() == READY:
+                return
+            if not line:
+                raise RuntimeError('the receiver ended before it heard the node')
+    raise RuntimeError(f'the receiver did not hear the node within {limit_s:g} s')
 
 
 def spin_until_sent(node, last_output, limit_s: float, quiet_s: float = QUIET_S) -> None:
@@ -165,7 +202,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
                                     stall=kind == 'node_view_stalled')
                 if not client.wait_for(lambda: client.of('subscribed'), 20.0):
                     raise RuntimeError(f'the view client did not subscribe: {client.events}')
-            time.sleep(2.0)                   # the receiver has discovered the server too
+            wait_until_heard(receiver)        # the receiver has discovered the server too
             # a warm-up, not measured: the first recomputes (and the view's first frames to
             # its client) carry one-time costs; slews outside the measured ones
             for k in range(int(WARM_UP_S * rate_hz)):
@@ -199,7 +236,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
         server.stop(timeout_s=20.0)
     keys = _keys(kind, slews_deg)
     received = [(float(t), keys.get(float(v))) for t, v in
-                (line.split() for line in out.splitlines() if line.strip())]
+                (line.split() for line in out.splitlines() if line.strip() not in ('', READY))]
     received = [(t, i) for t, i in received if i is not None]     # not the warm-up's
     latencies = []
     pending = list(sent)

@@ -34,7 +34,7 @@ import tempfile
 import time
 from typing import Dict, List, Optional
 
-from fc_monitor.benchmarks.node import _proc_stats, caller_domain
+from fc_monitor.benchmarks.node import _proc_stats, caller_domain, wait_until_heard
 from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
 import numpy as np
 
@@ -70,13 +70,14 @@ from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64MultiArray
-from fc_monitor.benchmarks.node import spin_until_sent
+from fc_monitor.benchmarks.node import say_when_heard, spin_until_sent
 from fc_monitor.ros.outputs import LATCHED
 rclpy.init()
 n = Node('soak_receiver')
 out = []
-n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
-                      lambda m: out.append(f'F {time.time()!r} {m.data[0]!r}'), LATCHED)
+heard = n.create_subscription(Float64MultiArray, '/fc_monitor/natural_frequencies',
+                              lambda m: out.append(f'F {time.time()!r} {m.data[0]!r}'),
+                              LATCHED)
 def level(m):
     return m.level[0] if isinstance(m.level, bytes) else int(m.level)
 def alert(m):
@@ -96,6 +97,7 @@ def diagnostics(m):
 n.create_subscription(DiagnosticArray, '/diagnostics', diagnostics, QoSProfile(depth=50))
 def last_frequencies():
     return next((float(line.split()[1]) for line in reversed(out) if line[0] == 'F'), 0.0)
+say_when_heard(n, heard)
 spin_until_sent(n, last_frequencies, float(sys.argv[1]))
 sys.stdout.write('\\n'.join(out))
 """
@@ -184,7 +186,7 @@ def run(quick: bool = False, domain_id: int = None,
                 if time.time() > deadline:
                     raise RuntimeError('the node did not subscribe')
                 time.sleep(0.05)
-            time.sleep(2.0)                   # the receiver has discovered the node too
+            wait_until_heard(receiver)        # the receiver has discovered the node too
             start = time.time()
             samples.append((start, *_proc_stats(server.pid)))
             n = int(duration_s * rate_hz)

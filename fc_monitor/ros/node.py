@@ -85,6 +85,10 @@ UNDECIDED_STATUS = 'fc_monitor: undecided'
 #: alert itself (STALE, "decisions N s behind"), s
 WATCH_PERIOD_S = 0.02
 LAG_ALERT_S = 2.0
+#: how long a thread holds the interpreter before another that waits may run, s (Python's
+#: default is 5 ms): the executor hands each input to the decisions thread, which must
+#: not wait a whole default interval for it (the node's p99 latency, issue 20)
+SWITCH_INTERVAL_S = 0.0005
 #: a console line of one kind (an alert, a decision's failure, the log's trouble) is
 #: printed at most this often, s; what it says is in /diagnostics and the log all along
 CONSOLE_PERIOD_S = 1.0
@@ -778,6 +782,7 @@ def main(args: Optional[List[str]] = None) -> int:
               file=sys.stderr)
         return 2
     node = None
+    sys.setswitchinterval(SWITCH_INTERVAL_S)        # before any thread of the node starts
     try:
         node = MonitorNode(warnings=warnings)
         node.start_monitoring()
