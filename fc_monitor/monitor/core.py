@@ -24,9 +24,10 @@ from typing import Callable, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import (AlarmState, assess, Decision, Level, WaveSpectrum,
                                    with_advice)
-from fc_monitor.assessment.alarm import update_alarm
+from fc_monitor.assessment.alarm import seconds_text, update_alarm
 from fc_monitor.assessment.decision import assessment_metrics, is_clearing, key_values
 from fc_monitor.assessment.directional import DirectionalSea
+from fc_monitor.assessment.spectrum import summarize
 from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, SolverError
 from fc_monitor.model import Configuration, CraneModel, ModalResult, solve
 from fc_monitor.monitor.advice_cache import (ADVICE_MAX_AGE_S, ADVICE_MIN_INTERVAL_S,
@@ -45,8 +46,9 @@ from fc_monitor.monitor.schedule import (CONFIGURATION, DecisionSchedule, SEA,
                                          TIME_RESOLUTION_S)
 from fc_monitor.monitor.settings import MonitorSettings
 from fc_monitor.monitor.status import (BASIS_RESONANCE, BASIS_UTILISATION, inputs_status,
-                                       model_status, Status, STATUS_INPUTS, STATUS_MODEL,
-                                       STATUS_RESONANCE, Transport, waiting_for)
+                                       model_status, SEA_ESTIMATED, SEA_MEASURED, Status,
+                                       STATUS_INPUTS, STATUS_MODEL, STATUS_RESONANCE,
+                                       Transport, waiting_for)
 from fc_monitor.response import has_excitation, ResponsePrediction
 from fc_monitor.response.predict import (clearing_sentence, held_sentence,
                                          level_of_utilisation, prediction_sentence)
@@ -66,6 +68,8 @@ Advisor = Callable[..., Optional[str]]
 #: share of the WARN utilisation (below it the alert does not show it), and again only
 #: per advice cell (5 deg of slew, 1 m of wire, one sea) and heading.
 ALLOWABLE_FROM_SHARE = 0.5
+#: what the measured motions add to the alert (issue 24) is cut to this many characters
+MAX_MODEL_CHECK_CHARS = 400
 
 
 @dataclass(frozen=True)
@@ -232,6 +236,14 @@ class Monitor:
         self._next_sea: Optional[DirectionalSea] = None
         self._next_heading: Optional[float] = None
         self._settings_waiting = False
+        # issue 24 (docs/measured.md): the sea of the wave inputs, the sea estimated from
+        # the barge's motion (``~/estimated_sea``, used when no wave spectrum is fresh), which
+        # of the two :attr:`spectrum` is, and the clause of the drift and the calibration
+        self._wave: Tuple[Optional[WaveSpectrum], Optional[DirectionalSea]] = (None, None)
+        self.estimated: Optional[WaveSpectrum] = None
+        self.estimated_time_s: Optional[float] = None
+        self.sea_source = SEA_MEASURED
+        self.model_check = ''
 
     @property
     def modes(self) -> Optional[ModalResult]:
@@ -345,8 +357,8 @@ class Monitor:
         revived = self._was_stale(name, time_s)
         self.ledger.take(name, time_s)
         pending = self._next_spectrum is not None
-        latest = self._next_spectrum if pending else self.spectrum
-        latest_sea = self._next_sea if pending else self.sea
+        latest = self._next_spectrum if pending else self._wave[0]
+        latest_sea = self._next_sea if pending else self._wave[1]
         if not (_same_sea(spectrum, latest) and _same_directions(sea, latest_sea)):
             self._next_spectrum, self._next_sea = spectrum, sea
             if self.schedule.want(SEA, time_s):
@@ -373,6 +385,43 @@ class Monitor:
             if self.schedule.want(SEA, time_s):
                 return self._decide(time_s, SEA)
         return self._fresh(time_s, early, False)
+
+    def on_estimated_sea(self, time_s: float, dims: Sequence[Tuple[str, int, int]],
+                         data: Sequence[float], topic: str = '~/estimated_sea') -> Update:
+        """
+        Take the sea estimated from the barge's motion (issue 24), at ``time_s``.
+
+        The wave_spectrum layout (``~/estimated_sea``: the node's window worker, or its
+        log in replay). It is the sea of the decisions while no wave spectrum (or
+        partitions) is fresh: a fresh spectrum always wins.
+        """
+        early = self._before_input(time_s)
+        try:
+            spectrum = read_spectrum(dims, data, topic)
+        except InputError as err:
+            base = early if early is not None else Update(time_s)
+            return replace(base, rejected=bounded(str(err)), log_rejection=True)
+        self.estimated, self.estimated_time_s = spectrum, time_s
+        if self._wave_fresh(time_s):
+            return early or Update(time_s)     # the wave spectrum is the sea: nothing new
+        if self.schedule.want(SEA, time_s):
+            return self._decide(time_s, SEA)
+        return early or Update(time_s)
+
+    def on_model_check(self, time_s: float, clause: str) -> Update:
+        """
+        Take what the measured motions add to the alert (issue 24), at ``time_s``.
+
+        ``clause``: the drift of an identified period and the measured roll damping in use
+        ('' none; :meth:`fc_monitor.monitor.measured.MeasuredState.alert_clause`), said in
+        the alert's sentence from the next assessment, which is made now.
+        """
+        early = self._before_input(time_s)
+        clause = str(clause)[:MAX_MODEL_CHECK_CHARS]
+        if clause == self.model_check:
+            return early or Update(time_s)
+        self.model_check = clause
+        return self._assess(time_s)
 
     def tick(self, time_s: float) -> Update:
         """Reassess at ``time_s`` with no new input: staleness and off-delays move on."""
@@ -442,7 +491,8 @@ class Monitor:
         """Return the ``fc_monitor: resonance``, ``inputs`` and ``model`` statuses."""
         hw = self.model.hardware_id
         s = self.settings
-        waiting = waiting_for(self.ledger, s.joint_state_topic, s.spectrum_topic)
+        waiting = waiting_for(self.ledger, s.joint_state_topic, s.spectrum_topic,
+                              sea_estimated=self.estimated is not None)
         if self.decision is None:
             resonance = Status(Level.STALE, STATUS_RESONANCE,
                                f'Waiting for {" and ".join(waiting)}.' if waiting else
@@ -452,7 +502,7 @@ class Monitor:
                                hw, self.decision.key_values)
         heading = self.heading() if self.response_enabled else None
         inputs = inputs_status(self.ledger, s.thresholds, time_s, waiting, heading,
-                               self.transport, hw)
+                               self.transport, hw, sea_source=self._sea_source_text(time_s))
         basis = BASIS_UTILISATION if self.response_enabled else BASIS_RESONANCE
         model = model_status(
             self.model, self.modes, s.formulation, basis,
@@ -463,6 +513,16 @@ class Monitor:
                     ('decisions', str(self.decisions))),
             config_warnings=self.config_warnings)
         return resonance, inputs, model
+
+    def _sea_source_text(self, time_s: float) -> str:
+        """Return which sea the decisions use, for the inputs status ('' no estimate yet)."""
+        if self.estimated is None:
+            return ''
+        if self.sea_source != SEA_ESTIMATED:
+            return SEA_MEASURED
+        summary = summarize(self.estimated)
+        return (f'{SEA_ESTIMATED} (Hs {summary.hs_m:.2g} m, Tp {summary.tp_s:.3g} s, '
+                f'{seconds_text(time_s - self.estimated_time_s)} old)')
 
     def heading(self) -> Tuple[Optional[float], str]:
         """Return the heading the prediction uses [deg] (None: worst) and where it is from."""
@@ -577,11 +637,10 @@ class Monitor:
                 self.model_error = self._tracker.error
             self._next_reading = None
         if self._next_spectrum is not None:
-            if not (_same_sea(self._next_spectrum, self.spectrum)
-                    and _same_directions(self._next_sea, self.sea)):
-                self._sea += 1
-            self.spectrum, self._next_spectrum = self._next_spectrum, None
-            self.sea, self._next_sea = self._next_sea, None
+            if not (_same_sea(self._next_spectrum, self._wave[0])
+                    and _same_directions(self._next_sea, self._wave[1])):
+                self._wave = (self._next_spectrum, self._next_sea)   # a new sea (counted
+            self._next_spectrum = self._next_sea = None             # in _choose_sea)
         if self._next_heading is not None:
             self._heading_msg, self._next_heading = self._next_heading, None
         self._settings_waiting = False
@@ -590,6 +649,7 @@ class Monitor:
         return self._assess(time_s, modes=modes)
 
     def _assess(self, time_s: float, modes: Optional[ModalResult] = None) -> Update:
+        self._choose_sea(time_s)
         if self.modes is None or self.spectrum is None:
             return Update(time_s, modes=modes)
         m, t = self.modes, self.settings.thresholds
@@ -605,7 +665,7 @@ class Monitor:
                 omega, zeta, labels, self.spectrum, t,
                 self._resonance_alarm if self.response_enabled else self._alarm, time_s,
                 slew_deg=m.slew_deg, wire_length_m=m.wire_length_m,
-                spectrum_time_s=self.ledger.sea_time_s(),
+                spectrum_time_s=self._sea_time_s(),
                 configuration_time_s=self.ledger.last_time_s('joint_states'),
                 metrics=self._metrics)
         except FcMonitorError as err:           # e.g. a time that is not finite
@@ -633,6 +693,49 @@ class Monitor:
                            is_clearing(decision)):
             alert = self.alert(time_s)
         return Update(time_s, modes=modes, decision=decision, alert=alert, response=predicted)
+
+    def _wave_fresh(self, time_s: float) -> bool:
+        """Say whether the wave inputs' sea is fresh at ``time_s`` (issue 24)."""
+        wave_s = self.ledger.sea_time_s()
+        return (self._wave[0] is not None and wave_s is not None
+                and time_s - wave_s <= self.settings.thresholds.spectrum_max_age_s)
+
+    def _choose_sea(self, time_s: float) -> None:
+        """
+        Make :attr:`spectrum` the wave inputs' sea when fresh, else the estimated one.
+
+        The sea estimated from the barge's motion stands in while it is fresh (the same age
+        limit, ``spectrum_max_age_s``) or newer than the wave inputs' (it is then STALE in
+        its turn). Another sea than before is counted as a new one (``_sea``).
+        """
+        limit = self.settings.thresholds.spectrum_max_age_s
+        wave_s = self.ledger.sea_time_s()
+        chosen, source = self._wave, SEA_MEASURED
+        if self.estimated is not None and not self._wave_fresh(time_s) and (
+                time_s - self.estimated_time_s <= limit or wave_s is None
+                or self.estimated_time_s > wave_s):
+            chosen, source = (self.estimated, None), SEA_ESTIMATED
+        if chosen[0] is not self.spectrum or chosen[1] is not self.sea:
+            self._sea += 1
+        self.spectrum, self.sea = chosen
+        self.sea_source = source
+
+    def _sea_time_s(self) -> Optional[float]:
+        """Return when the sea in use was taken (the estimated one's time, or the inputs')."""
+        if self.sea_source == SEA_ESTIMATED:
+            return self.estimated_time_s
+        return self.ledger.sea_time_s()
+
+    def _measured_clauses(self) -> Tuple[str, ...]:
+        """Return the alert's clauses of the measured motions (issue 24), or ()."""
+        clauses = []
+        if self.sea_source == SEA_ESTIMATED and self.spectrum is not None:
+            summary = summarize(self.spectrum)
+            clauses.append(f'sea estimated from barge motion (Hs {summary.hs_m:.2g} m, '
+                           f'Tp {summary.tp_s:.3g} s; no wave spectrum is fresh)')
+        if self.model_check:
+            clauses.append(self.model_check)
+        return tuple(clauses)
 
     def _limit_advice_key(self) -> Optional[LimitAdviceKey]:
         d, pred = self.decision, self.prediction
@@ -726,6 +829,8 @@ class Monitor:
                   else f'{pred.resonant_period_s:.6g}')]
         if pred.sea:                              # a sea from several directions: which
             extra.append(('sea', pred.sea))
+        if self.estimated is not None or self.model_check:        # issue 24
+            extra += [('sea_source', self.sea_source), ('model_check', self.model_check)]
         for r in pred.responses:
             extra += [(f'response_{r.name}_mpm', f'{r.mpm:.6g}'),
                       (f'response_{r.name}_utilisation',
@@ -738,18 +843,19 @@ class Monitor:
         if decision.level == Level.STALE:
             return f'Assessment stale: {"; ".join(decision.stale_inputs)}.'
         s = self.settings
+        clauses = self._measured_clauses()
         if is_clearing(decision):
             return clearing_sentence(pred, Level(decision.level), decision.holding_level,
-                                     decision.off_delay_s)
+                                     decision.off_delay_s, clauses)
         if decision.level > rising:              # within the deadband of its threshold
             return held_sentence(pred, Level(decision.level), s.warn_utilisation,
                                  s.error_utilisation, s.utilisation_deadband,
-                                 decision.off_delay_s)
+                                 decision.off_delay_s, clauses)
         advice = ''
         if decision.level in (Level.WARN, Level.ERROR):
             advice = self.limit_advice.sentence_for(
                 self._limit_advice_key_of(decision, pred))
-        return prediction_sentence(pred, Level(decision.level), advice)
+        return prediction_sentence(pred, Level(decision.level), advice, clauses)
 
     def _resonance_advice_key(self) -> Optional[ResonanceAdviceKey]:
         d, m = self.decision, self.modes

@@ -40,6 +40,8 @@ from fc_monitor.monitor.status import Status
 from fc_monitor.response import RESPONSE_NAMES
 
 STATUS_MEASURED = 'fc_monitor: measured'
+#: the key of ``fc_monitor: measured`` that holds the alert's clause (replay reads it)
+ALERT_CLAUSE_KEY = 'alert_clause'
 #: an identified roll damping ratio is held to this at most (the parameter's range)
 MAX_CALIBRATED_RATIO = 0.9
 
@@ -161,6 +163,22 @@ class MeasuredState:
         """Return the roll damping ratio the response should use (the assumed, or measured)."""
         return assumed_ratio if self.calibrated_ratio is None else self.calibrated_ratio
 
+    def alert_clause(self) -> str:
+        """
+        Return what the alert says of the measured motions: the drift, the calibration.
+
+        "measured barge roll period 10.6 s, model 9.9 s: check the load and the barge's
+        loading; roll damping ratio 0.056 measured from the barge" ('' neither). The node
+        hands it to :meth:`fc_monitor.monitor.core.Monitor.on_model_check` after each
+        window (and it is logged in ``fc_monitor: measured``, key ``alert_clause``, which
+        replay applies).
+        """
+        parts = [d.clause() for d in self.drift.active()]
+        if self.calibrated_ratio is not None:
+            parts.append(f'roll damping ratio {self.calibrated_ratio:.3g} measured from the '
+                         f'barge')
+        return '; '.join(parts)
+
     def forget(self) -> None:
         """Forget the drift (the configuration or the model changed under the windows)."""
         self.drift.reset()
@@ -213,6 +231,8 @@ class MeasuredState:
         values.append(('roll_damping_source', s.roll_damping_source))
         if self.calibrated_ratio is not None:
             values.append(('roll_damping_ratio_used', f'{self.calibrated_ratio:.3g}'))
+        if r is not None:
+            values.append((ALERT_CLAUSE_KEY, self.alert_clause()))
         if self.last_barge_s is None:
             return Status(Level.STALE, STATUS_MEASURED, 'Measured motions: no barge IMU yet.',
                           hardware_id, tuple(values))

@@ -24,6 +24,11 @@ REJECTION_WARN_S = 60.0
 #: What the alert is driven by (key ``alert_basis`` of the alert and the model status).
 BASIS_UTILISATION = 'predicted response utilisation'
 BASIS_RESONANCE = 'resonance metrics (the model file has no wave excitation data)'
+#: Which sea the decisions use (key ``sea_source`` of the alert and the inputs status,
+#: issue 24): the wave inputs', or the one estimated from the barge's motion (the
+#: ship as a wave buoy, docs/measured.md) while no wave spectrum is fresh.
+SEA_MEASURED = 'wave spectrum'
+SEA_ESTIMATED = 'sea estimated from barge motion'
 
 
 @dataclass(frozen=True)
@@ -53,29 +58,44 @@ class Transport:
                    tuple((k, bounded(v)) for k, v in values[:32]))
 
 
-def waiting_for(ledger: InputLedger, joint_state_topic: str, spectrum_topic: str) -> list:
-    """Return what the monitor still waits for (phrases), before its first decision."""
+def waiting_for(ledger: InputLedger, joint_state_topic: str, spectrum_topic: str,
+                sea_estimated: bool = False) -> list:
+    """
+    Return what the monitor still waits for (phrases), before its first decision.
+
+    ``sea_estimated``: a sea estimated from the barge's motion stands in for the spectrum.
+    """
     waiting = []
     if ledger.last_time_s('joint_states') is None:
         waiting.append(f'crane joint states on {joint_state_topic}')
-    if ledger.sea_time_s() is None:
+    if ledger.sea_time_s() is None and not sea_estimated:
         waiting.append(f'a wave spectrum on {spectrum_topic}')
     return waiting
 
 
 def inputs_status(ledger: InputLedger, thresholds: AlarmThresholds, time_s: float,
                   waiting: Sequence[str], heading: Optional[Tuple[Optional[float], str]],
-                  transport: Transport, hardware_id: str) -> Status:
+                  transport: Transport, hardware_id: str, sea_source: str = '') -> Status:
     """
     Return ``fc_monitor: inputs``: the inputs' ages, counts, refusals and transport.
 
     ``heading``: (heading deg or None for the worst, its source) when the monitor
     predicts a response (the wave direction is then an input too), else None.
+    ``sea_source``: which sea the decisions use, once a sea estimated from the barge's
+    motion has come ('' before): :data:`SEA_MEASURED`, or a phrase that starts with
+    :data:`SEA_ESTIMATED`; a stale wave spectrum is then a WARN, not STALE (the estimate
+    stands in).
     """
     t = thresholds
     values = []
     problems = []
     level = Level.OK
+    estimated = sea_source.startswith(SEA_ESTIMATED)
+    stale_sea = Level.WARN if estimated else Level.STALE
+    if sea_source:
+        values.append(('sea_source', sea_source))
+        if estimated:
+            problems.append(f'{sea_source} in use: no wave spectrum is fresh')
     partitions = ledger.stats['wave_partitions'].received > 0
     # with partitions too, the sea is as old as the newest of the two (checked below)
     inputs = [('joint_states', t.configuration_max_age_s),
@@ -85,7 +105,7 @@ def inputs_status(ledger: InputLedger, thresholds: AlarmThresholds, time_s: floa
         sea_age = time_s - ledger.sea_time_s()
         values.append(('sea_age_s', f'{sea_age:.3g}'))
         if sea_age > t.spectrum_max_age_s:
-            level = Level.STALE
+            level = max(level, stale_sea)
             problems.append(f'the sea (wave spectrum or partitions) {seconds_text(sea_age)} '
                             f'old (limit {seconds_text(t.spectrum_max_age_s)})')
     if heading is not None:                 # optional, no age limit (held)
@@ -103,7 +123,7 @@ def inputs_status(ledger: InputLedger, thresholds: AlarmThresholds, time_s: floa
                    (f'{name}_max_age_s', 'none' if limit_s is None else f'{limit_s:g}'),
                    (f'{name}_last_rejection', stats.last_rejection)]
         if age is not None and limit_s is not None and age > limit_s:
-            level = Level.STALE
+            level = max(level, stale_sea if name == 'wave_spectrum' else Level.STALE)
             problems.append(f'{words} {seconds_text(age)} old (limit {seconds_text(limit_s)})')
         if (stats.last_rejection_time_s is not None
                 and 0.0 <= time_s - stats.last_rejection_time_s <= REJECTION_WARN_S):

@@ -228,8 +228,15 @@ def _reason_to_skip(record: TopicRecord, conflict: Optional[str], used: Dict[str
         return 'service events are not an input of the monitor (not decoded)'
     if not type_name or record.schema_encoding not in ('ros2msg', 'ros2idl'):
         return 'no ros2msg schema: cannot be decoded, not an input of the monitor'
+    if any(name.endswith('/' + topic) for topic in MEASURED_TOPICS):
+        return ('the logged result of a window of the IMUs: applied at its log time, '
+                'not used as an input')
     if name == OUTPUTS['diagnostics'].name or '/fc_monitor/' in name:
         return 'an output of the monitor (the replay decides anew)'
+    if type_name == 'sensor_msgs/msg/Imu':
+        return ('an IMU of the measured motions: its windows are not worked out again; '
+                'their logged results (fc_monitor/measured, fc_monitor/estimated_sea) are '
+                'applied at their log times')
     for role, (default, role_type) in ROLES.items():
         if type_name == role_type and wanted[role] is None and role in _OPTION:
             return f'a {type_name} topic, not {default} (use it with --{_OPTION[role]})'
@@ -384,6 +391,12 @@ class _Run:
 #: the live node logs its parameters on ``<ns>fc_monitor/parameters`` as a
 #: DiagnosticStatus: message ``start`` (its start values) or ``changed`` (a change)
 PARAMETERS_TOPIC = 'fc_monitor/parameters'
+#: issue 24: the live node logs each IMU window's result on ``<ns>fc_monitor/measured``
+#: (``fc_monitor: measured``, its ``alert_clause``) and ``<ns>fc_monitor/estimated_sea``
+#: (the sea from the barge's motion) and hands both to the monitor at that log time; the
+#: windows are worked out in a worker whose results arrive when they are done, so replay
+#: applies the logged results at their log times (docs/measured.md)
+MEASURED_TOPICS = ('fc_monitor/measured', 'fc_monitor/estimated_sea')
 
 
 def _apply_parameters(monitor: Monitor, data: bytes, time_ns: int,
@@ -408,6 +421,28 @@ def _apply_parameters(monitor: Monitor, data: bytes, time_ns: int,
         notes.append(f'a logged parameter change could not be applied: {err}')
         return nothing
     return monitor.update_settings(settings, time_ns * 1e-9) or nothing
+
+
+def _apply_measured(monitor: Monitor, topic: str, data: bytes, time_ns: int,
+                    notes: List[str]) -> Update:
+    """Apply a logged IMU window's result (``~/measured`` or ``~/estimated_sea``)."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from fc_monitor.monitor.measured import ALERT_CLAUSE_KEY
+    t = time_ns * 1e-9
+    nothing = Update(t)
+    estimated = topic.endswith('/' + MEASURED_TOPICS[1])
+    try:
+        msg = deserialize_message(data, Float64MultiArray if estimated else DiagnosticStatus)
+    except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
+        notes.append(f'{topic}: a message does not deserialize ({type(err).__name__}); '
+                     'skipped')
+        return nothing
+    if estimated:
+        return monitor.on_estimated_sea(t, messages.layout_dims(msg), msg.data, topic)
+    clause = [kv.value for kv in msg.values if kv.key == ALERT_CLAUSE_KEY]
+    if not clause:
+        return nothing                     # no window's result in it (a failure, say)
+    return monitor.on_model_check(t, clause[0])
 
 
 def open_output(out: Union[str, Path], custom_data: Mapping[str, str]) -> DecisionLog:
@@ -517,6 +552,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     topics = {key: out_.name.replace('~/', ns + 'fc_monitor/') for key, out_ in OUTPUTS.items()}
     roles = {topic: role for role, topic in used.items()}
     topics.update({topic: topic for topic in roles})
+    measured = {ns + name for name in MEASURED_TOPICS} & set(bag.topics)    # issue 24
+    topics.update({topic: topic for topic in measured})
     if not used:
         notes.append("none of the monitor's inputs (" + ', '.join(
             f'{d} ({t})' for d, t in ROLES.values()) + ') is in the bag: nothing to decide')
@@ -568,6 +605,11 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             run.flush(m.log_time_ns)
             if m.topic == ns + PARAMETERS_TOPIC:
                 run.handle(_apply_parameters(monitor, m.data, m.log_time_ns, notes),
+                           m.log_time_ns, True)
+                continue
+            if m.topic in measured:
+                run.record(m.topic, m.data, m.log_time_ns)     # a replay of it has it too
+                run.handle(_apply_measured(monitor, m.topic, m.data, m.log_time_ns, notes),
                            m.log_time_ns, True)
                 continue
             role = roles.get(m.topic)

@@ -13,7 +13,7 @@ is the Hs at which the largest utilisation is 1.
 from dataclasses import dataclass, field, replace
 import difflib
 import math
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 from fc_monitor.assessment.alarm import Level
 from fc_monitor.assessment.spectrum import summarize, WaveSpectrum
@@ -887,13 +887,24 @@ def _within(pred: ResponsePrediction) -> str:
     return f'{hours:g} h' if hours >= 1.0 else f'{pred.duration_s:g} s'
 
 
-def sentence(pred: ResponsePrediction, advice: str = '') -> str:
+def basis_text(clauses: Sequence[str] = ()) -> str:
+    """
+    Return '; clause; clause' of what the prediction rests on, or '' (none).
+
+    The clauses of the measured motions (docs/measured.md): the sea estimated from the
+    barge's motion, the measured roll damping, a drift of an identified period off the
+    model's; each sentence of a prediction puts them before its full stop.
+    """
+    return ''.join(f'; {c}' for c in clauses if c)
+
+
+def sentence(pred: ResponsePrediction, advice: str = '', clauses: Sequence[str] = ()) -> str:
     """
     Return the WARN or ERROR sentence: predicted figure, limit, mode, advice, allowable Hs.
 
     ``advice``: what brings it within limits (:func:`fc_monitor.response.advice.
-    advice_sentence`), '' for none. Without the heading clause (:func:`prediction_sentence`
-    adds it).
+    advice_sentence`), '' for none; ``clauses``: what the prediction rests on
+    (:func:`basis_text`). Without the heading clause (:func:`prediction_sentence` adds it).
     """
     if pred.governing is None:
         return 'No response has a limit.'
@@ -904,7 +915,7 @@ def sentence(pred: ResponsePrediction, advice: str = '') -> str:
         head += f'; {beyond}'
     if advice:
         head += f'; {advice}'
-    return f'{head}; allowable Hs {hs_text(pred.allowable_hs_m)}.'
+    return f'{head}; allowable Hs {hs_text(pred.allowable_hs_m)}{basis_text(clauses)}.'
 
 
 def mode_clause(pred: ResponsePrediction) -> str:
@@ -928,35 +939,37 @@ def mode_clause(pred: ResponsePrediction) -> str:
     return f"driven by the waves, mostly through {mode}, {where} the sea's energetic band"
 
 
-def prediction_sentence(pred: ResponsePrediction, level: Level, advice: str = '') -> str:
+def prediction_sentence(pred: ResponsePrediction, level: Level, advice: str = '',
+                        clauses: Sequence[str] = ()) -> str:
     """
     Return the operator's sentence of a prediction at ``level``: the same in every command.
 
     OK: "Within limits: predicted ... within 3 h, utilisation 0.43; allowable Hs 0.97 m.";
     WARN and ERROR: :func:`sentence` with ``advice``; then, when the heading was not
-    given, which heading was assumed.
+    given, which heading was assumed. ``clauses``: what the prediction rests on
+    (:func:`basis_text`), before the full stop in every state.
     """
     if pred.governing is None:
-        return 'No predicted response has a limit.'
+        return f'No predicted response has a limit{basis_text(clauses)}.'
     if level in (Level.WARN, Level.ERROR):
-        return sentence(pred, advice) + heading_clause(pred)
+        return sentence(pred, advice, clauses) + heading_clause(pred)
     hs = '' if not math.isfinite(pred.allowable_hs_m) else \
         f'; allowable Hs {hs_text(pred.allowable_hs_m)}'
     return (f'Within limits: {figure_text(pred)} within {_within(pred)}, utilisation '
-            f'{pred.max_utilisation:.2f}{hs}.{heading_clause(pred)}')
+            f'{pred.max_utilisation:.2f}{hs}{basis_text(clauses)}.{heading_clause(pred)}')
 
 
 def clearing_sentence(pred: ResponsePrediction, level: Level, to_level: Level,
-                      off_delay_s: float) -> str:
+                      off_delay_s: float, clauses: Sequence[str] = ()) -> str:
     """Return the sentence of a level that falls once the off-delay has run: "Clearing"."""
     to = '' if to_level == Level.OK else f' to {to_level.name}'
     return (f'Clearing{to}: {figure_text(pred)}, utilisation {pred.max_utilisation:.2f}; '
-            f'{level.name} held until it has stayed low for {off_delay_s:g} s.'
-            f'{heading_clause(pred)}')
+            f'{level.name} held until it has stayed low for {off_delay_s:g} s'
+            f'{basis_text(clauses)}.{heading_clause(pred)}')
 
 
 def held_sentence(pred: ResponsePrediction, level: Level, warn: float, error: float,
-                  deadband: float, off_delay_s: float) -> str:
+                  deadband: float, off_delay_s: float, clauses: Sequence[str] = ()) -> str:
     """
     Return the sentence of a level held by its deadband: below its threshold, not by enough.
 
@@ -967,4 +980,4 @@ def held_sentence(pred: ResponsePrediction, level: Level, warn: float, error: fl
     return (f'{level.name} held: {figure_text(pred)}, utilisation '
             f'{pred.max_utilisation:.2f}, within {deadband:g} of the {level.name} threshold '
             f'{threshold:g}; it clears once below {threshold - deadband:.3g} for '
-            f'{off_delay_s:g} s.{heading_clause(pred)}')
+            f'{off_delay_s:g} s{basis_text(clauses)}.{heading_clause(pred)}')

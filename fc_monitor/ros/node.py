@@ -462,13 +462,7 @@ class MonitorNode(Node):
                 state.apply(result, failed)
                 changed = True
             if changed:
-                self._calibrate(t)
-                self._publish_measured('measured', self._measured_message(t[0]), t)
-                sea = state.result.sea if state.result is not None else None
-                if sea is not None and sea.spectrum is not None:
-                    self._publish_measured('estimated_sea', messages.spectrum_message(
-                        sea.spectrum.omega_rad_s, sea.spectrum.s_m2s_rad), t)
-                self._diagnostics_due = True
+                self._window_into_monitor(t)
         if self._windows is not None:
             request = state.request(t[0], self.monitor.modes,
                                     self.monitor.settings.roll_damping_ratio,
@@ -479,6 +473,31 @@ class MonitorNode(Node):
             self._diagnostics_due = False
             now = self._now()
             self._publish('diagnostics', self._diagnostics(max(now, t)[0]), max(now, t))
+
+    def _window_into_monitor(self, t) -> None:
+        """
+        Log a window's result and hand it to the monitor, in the order replay applies it.
+
+        The roll damping change (``~/parameters``), ``~/measured`` (its ``alert_clause``:
+        the drift and the calibration in the alert) and ``~/estimated_sea`` (the sea when
+        no spectrum is fresh), each logged at ``t`` and then taken by the monitor at ``t``.
+        """
+        state, monitor = self._measured, self.monitor
+        flushed = monitor.flush(t[0])          # the decision that waited, as replay does
+        if flushed is not None:
+            self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
+        self._calibrate(t)
+        self._publish_measured('measured', self._measured_message(t[0]), t)
+        if state.result is not None:
+            self._handle(monitor.on_model_check(t[0], state.alert_clause()), t, 'measured')
+        sea = state.result.sea if state.result is not None else None
+        if sea is not None and sea.spectrum is not None:
+            msg = messages.spectrum_message(sea.spectrum.omega_rad_s, sea.spectrum.s_m2s_rad)
+            self._publish_measured('estimated_sea', msg, t)
+            self._handle(monitor.on_estimated_sea(t[0], messages.layout_dims(msg), msg.data,
+                                                  self.topics['estimated_sea']),
+                         t, 'estimated_sea')
+        self._diagnostics_due = True
 
     def _calibrate(self, t) -> None:
         """Use the identified roll damping (roll_damping_source measured); log it."""
