@@ -20,7 +20,10 @@ input time, which the adapter works out where it likes
   :func:`with_drift` turns into a WARN of ``fc_monitor: model`` (the model no longer
   describes the barge).
 
-Nothing here changes the alert by itself. With ``roll_damping_source: measured`` the
+Nothing here changes the alert by itself: the node hands the monitor
+:meth:`MeasuredState.alert_clause` (the drift and the calibration, said in the alert's
+sentence) and the estimated sea after each window, logged first (replay applies them
+from the log). With ``roll_damping_source: measured`` the
 identified roll damping ratio, once its standard deviation is below
 ``roll_damping_max_std``, is what :meth:`MeasuredState.calibrated` gives the node for
 the response's ``roll_damping_ratio`` (the node logs the change).

@@ -28,7 +28,10 @@ Measured motions (issue 24, docs/measured.md): ``barge/imu`` and ``load/imu``
 into :class:`fc_monitor.monitor.measured.MeasuredState` (never touching the monitor's
 decisions), and each full window is identified in a second worker process of the same
 kind; ``~/measured`` and ``fc_monitor: measured`` say what it found, a drift is a WARN
-in ``fc_monitor: model``.
+in ``fc_monitor: model``. Each window's result is logged and then handed to the monitor
+at that log time, as replay applies it (:meth:`MonitorNode._window_into_monitor`): the
+drift and the measured roll damping in the alert's sentence, the sea estimated from the
+barge's motion while no wave spectrum is fresh.
 """
 
 from dataclasses import replace
