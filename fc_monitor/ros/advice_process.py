@@ -51,6 +51,12 @@ PARENT_CHECK_S = 0.5
 NICENESS = 10
 
 _MODEL: Any = None                      # the worker's copy of the node's model
+#: held while a worker is spawned with its task's variables in ``os.environ``: the spawn
+#: start method gives a child the parent's environment of that moment and takes no env
+#: of its own (multiprocessing.util.spawnv_passfds), so the variables are set for the
+#: spawn only; the lock keeps two workers (the advice's and the windows') from being
+#: spawned at once, each with the other's environment
+_SPAWN_LOCK = threading.Lock()
 
 
 def _start_worker(model: Any, parent_pid: int) -> None:
@@ -232,16 +238,18 @@ class AdviceProcess:
         self._pool = pool
         # the worker starts now (not at the first alert) and says who it is; it is
         # spawned with the environment of this moment, the task's variables added
-        saved = {k: os.environ.get(k) for k in self._environment}
-        os.environ.update(self._environment)
-        try:
-            pool.submit(os.getpid).add_done_callback(lambda f, p=pool: self._started(p, f))
-        finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+        with _SPAWN_LOCK:
+            saved = {k: os.environ.get(k) for k in self._environment}
+            os.environ.update(self._environment)
+            try:    # ProcessPoolExecutor spawns its worker within submit, on this thread
+                pool.submit(os.getpid).add_done_callback(
+                    lambda f, p=pool: self._started(p, f))
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
 
     def _started(self, pool: ProcessPoolExecutor, future: Future) -> None:
         if pool is self._pool and not future.cancelled() and future.exception() is None:
