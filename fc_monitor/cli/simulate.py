@@ -4,7 +4,8 @@
 The scenario file (YAML, see ``fc_monitor/replay/scenario_file.py`` and ``bags/``)
 says how the crane slews and hoists, the sea states over time (JONSWAP), sensor
 noise and message rates; the bag holds the joint states and wave spectra a crane
-and a wave radar would have published, as ``ros2 bag record`` writes them.
+and a wave radar would have published, as ``ros2 bag record`` writes them, and with
+``truth:`` the IMUs of a true crane that differs from the model (``--config``).
 """
 
 import argparse
@@ -12,7 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from fc_monitor.cli.common import print_json
+from fc_monitor.cli.common import add_config_option, model_from, print_json
 from fc_monitor.cli.outputs import new_output
 
 
@@ -29,6 +30,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--force', action='store_true',
                    help='replace FILE.mcap (or the bag folder) if it exists')
     p.add_argument('--json', action='store_true', help='print one JSON object')
+    add_config_option(p)      # the model a scenario's truth: differs from (its IMUs)
     p.set_defaults(run=run)
 
 
@@ -38,8 +40,9 @@ def run(args: argparse.Namespace) -> int:
     from fc_monitor.replay.simulate import write_scenario_bag
 
     scenario = load_scenario(args.scenario)
+    model = model_from(args) if 'truth' in scenario.extra else None
     with new_output(args.out, args.force) as partial:
-        result = write_scenario_bag(scenario, partial)
+        result = write_scenario_bag(scenario, partial, model=model)
     result = replace(result, path=Path(args.out))
     if args.json:
         print_json({'scenario': scenario.name, 'out': str(result.path),

@@ -19,6 +19,15 @@ A file says what the crane and the sea do and how the sensors report it::
     joint_state_gaps: [[100, 110]]             # (from s, to s): the crane sends nothing
     topics: {joint_states: /crane/joint_states, wave_spectrum: /wave_spectrum,
              wave_direction: /wave_direction}  # (the last only when seas have a heading)
+    truth: {load_mass_kg: 60000}               # issue 24: a true crane that differs from
+    imu: {rate_hz: 4, barge_position_m: [10, -5, 4], barge_yaw_deg: 30, load: true}
+    #                                            the model, and the IMUs it gives
+
+With ``truth:`` (any of :data:`TRUTH_KEYS`, ``{}``: the model itself) the bag also holds
+the ``sensor_msgs/Imu`` of the barge (``/barge/imu``) and, with ``imu: {load: true}``, of
+the load (``/load/imu``) of that true crane (:mod:`fc_monitor.measured.truth`), one
+Gaussian record per sea state; the seas need a heading, and the crane one configuration
+(the truth is a linear system of one configuration).
 
 Every error names the file, the key, the value and what was expected.
 """
@@ -29,7 +38,8 @@ from pathlib import Path
 from typing import Any, Dict, List, Tuple, Union
 
 from fc_monitor.assessment.sea_state import check_sea_state
-from fc_monitor.errors import FcMonitorError, SpectrumError
+from fc_monitor.errors import ConfigurationError, FcMonitorError, SpectrumError
+from fc_monitor.measured.truth import Truth
 from fc_monitor.scenario import Scenario, SeaState
 import yaml
 
@@ -37,12 +47,22 @@ import yaml
 DEFAULT_START_UTC = '2024-06-01T08:00:00Z'
 DEFAULT_TOPICS = {'joint_states': '/crane/joint_states', 'wave_spectrum': '/wave_spectrum'}
 #: the topics a file may name (wave_direction: recorded when the seas have a heading)
-TOPIC_KEYS = ('joint_states', 'wave_spectrum', 'wave_direction')
+TOPIC_KEYS = ('joint_states', 'wave_spectrum', 'wave_direction', 'barge_imu', 'load_imu')
 DEFAULT_DIRECTION_TOPIC = '/wave_direction'
+#: the IMUs' topics (with ``truth:``; the load's with ``imu: {load: true}``)
+DEFAULT_IMU_TOPICS = {'barge_imu': '/barge/imu', 'load_imu': '/load/imu'}
+#: what ``truth:`` may say of the true crane (:class:`fc_monitor.measured.truth.Truth`)
+TRUTH_KEYS = ('load_mass_kg', 'roll_damping_ratio', 'wire_length_m', 'load_gust_force_n')
+#: what ``imu:`` may say of the IMUs, and its defaults
+IMU_DEFAULTS = {'rate_hz': 4.0, 'barge_position_m': (0.0, 0.0, 0.0), 'barge_yaw_deg': 0.0,
+                'load': False, 'load_position_m': (0.0, 0.0, 0.0)}
+#: the IMU samples a scenario may hold (each is a message of some 350 bytes)
+MAX_IMU_SAMPLES = 1_000_000
 
 _REQUIRED = ('name', 'duration_s', 'slew_deg', 'wire_length_m', 'seas')
 _OPTIONAL = ('description', 'start_time_utc', 'joint_state_rate_hz', 'spectrum_period_s',
-             'slew_noise_deg', 'wire_noise_m', 'seed', 'joint_state_gaps', 'topics')
+             'slew_noise_deg', 'wire_noise_m', 'seed', 'joint_state_gaps', 'topics',
+             'truth', 'imu')
 _SEA_KEYS = ('start_s', 'hs_m', 'tp_s', 'gamma', 'heading_deg')
 #: A sea's heading (waves from, deg relative to the bow, counter-clockwise) lies within
 #: one turn either way.
@@ -184,7 +204,7 @@ def scenario_from_dict(data: Any, source: str = 'scenario') -> Scenario:
     given = data.get('topics') or {}
     if not isinstance(given, dict) or set(given) - set(TOPIC_KEYS):
         raise ScenarioError(f'{source}: topics is {given!r}; expected a mapping with '
-                            f'joint_states, wave_spectrum and/or wave_direction')
+                            f'{", ".join(TOPIC_KEYS)}')
     for key, topic in given.items():
         if not isinstance(topic, str) or not topic.startswith('/') or ' ' in topic:
             raise ScenarioError(f'{source}: topics.{key} is {topic!r}; expected an absolute '
@@ -206,6 +226,16 @@ def scenario_from_dict(data: Any, source: str = 'scenario') -> Scenario:
     start_ns = (when - epoch) // datetime.timedelta(microseconds=1) * 1000
     if start_ns < 0:
         raise ScenarioError(f'{source}: start_time_utc {start!r} is before 1970')
+    truth, imu = _truth_and_imu(data, source, duration, sea_states)
+    if truth is None:
+        for key in DEFAULT_IMU_TOPICS:
+            topics.pop(key, None)
+    else:
+        topics.setdefault('barge_imu', DEFAULT_IMU_TOPICS['barge_imu'])
+        if imu['load']:
+            topics.setdefault('load_imu', DEFAULT_IMU_TOPICS['load_imu'])
+        else:
+            topics.pop('load_imu', None)
     description = data.get('description', '')
     if not isinstance(description, str):
         raise ScenarioError(f'{source}: description is {description!r}; expected a string')
@@ -225,7 +255,61 @@ def scenario_from_dict(data: Any, source: str = 'scenario') -> Scenario:
                                    0.0)),
         seed=int(_number(f'{source}: seed', data.get('seed', 0), 0, integer=True)),
         description=description.strip(),
-        extra={'start_time_ns': start_ns, 'joint_state_gaps': tuple(gaps), 'topics': topics})
+        extra={'start_time_ns': start_ns, 'joint_state_gaps': tuple(gaps), 'topics': topics,
+               **({} if truth is None else {'truth': truth, 'imu': imu})})
+
+
+def _truth_and_imu(data: Dict[str, Any], source: str, duration_s: float,
+                   seas: List[SeaState]) -> Tuple[Any, Dict[str, Any]]:
+    """Return the ``truth:`` (a Truth, or None without it) and the ``imu:`` settings."""
+    if 'truth' not in data:
+        if 'imu' in data:
+            raise ScenarioError(f'{source}: imu is given without truth; the IMUs measure a '
+                                'true crane (truth: {} for the model itself)')
+        return None, {}
+    given = data['truth'] if data['truth'] is not None else {}
+    if not isinstance(given, dict) or set(given) - set(TRUTH_KEYS):
+        raise ScenarioError(f'{source}: truth is {given!r}; expected a mapping with '
+                            f'{", ".join(TRUTH_KEYS)} (any of them)')
+    values = {k: float(_number(f'{source}: truth.{k}', v)) for k, v in given.items()}
+    try:
+        truth = Truth(**values)
+    except ConfigurationError as err:
+        raise ScenarioError(f'{source}: {err}') from None
+    imu = dict(IMU_DEFAULTS)
+    given = data.get('imu') or {}
+    if not isinstance(given, dict) or set(given) - set(IMU_DEFAULTS):
+        raise ScenarioError(f'{source}: imu is {given!r}; expected a mapping with '
+                            f'{", ".join(IMU_DEFAULTS)}')
+    for key, value in given.items():
+        where = f'{source}: imu.{key}'
+        if key == 'load':
+            if not isinstance(value, bool):
+                raise ScenarioError(f'{where} is {value!r}; expected true or false')
+            imu[key] = value
+        elif key.endswith('_position_m'):
+            if not isinstance(value, list) or len(value) != 3:
+                raise ScenarioError(f'{where} is {value!r}; expected [x, y, z] in m from '
+                                    "the body's centre of gravity")
+            imu[key] = tuple(float(_number(where, v)) for v in value)
+        else:
+            imu[key] = float(_number(where, value, positive=key == 'rate_hz'))
+    if not imu['rate_hz'] <= 100.0:
+        raise ScenarioError(f'{source}: imu.rate_hz is {imu["rate_hz"]:g}; expected at most '
+                            '100 Hz')
+    if duration_s * imu['rate_hz'] > MAX_IMU_SAMPLES:
+        raise ScenarioError(f'{source}: {duration_s:g} s of IMU at {imu["rate_hz"]:g} Hz is '
+                            f'more than {MAX_IMU_SAMPLES} samples')
+    if any(sea.heading_deg is None for sea in seas):
+        raise ScenarioError(f'{source}: truth needs a heading_deg for every sea state (the '
+                            'true crane is driven by waves from a direction)')
+    for key in ('slew_deg', 'wire_length_m'):
+        values = {v for _, v in _pairs(f'{source}: {key}', data[key], duration_s)}
+        if len(values) > 1:
+            raise ScenarioError(f'{source}: with truth, {key} must hold one value (the true '
+                                f'crane is simulated in one configuration), not '
+                                f'{min(values):g} to {max(values):g}')
+    return truth, imu
 
 
 def load_scenario(path: Union[str, Path]) -> Scenario:
