@@ -45,6 +45,8 @@ from fc_monitor.response import RESPONSE_NAMES
 STATUS_MEASURED = 'fc_monitor: measured'
 #: the key of ``fc_monitor: measured`` that holds the alert's clause (replay reads it)
 ALERT_CLAUSE_KEY = 'alert_clause'
+#: the load's window goes with the barge's when they share all but this many bins (4 s)
+MAX_LOAD_OFFSET_BINS = 8
 #: an identified roll damping ratio is held to this at most (the parameter's range)
 MAX_CALIBRATED_RATIO = 0.9
 
@@ -134,10 +136,16 @@ class MeasuredState:
         load = None
         if self.load.full and self.last_load_s is not None and self._fresh(
                 self.last_load_s, time_s):
+            # the bins both windows hold: the two IMUs' latest samples arrive in either
+            # order (DDS orders no topics), so the load's window may end (or start) a bin
+            # or two off the barge's; the barge's is cut to the common bins
             load_start, bins = self.load.samples()
             first = int(round((start - load_start) * WINDOW_RATE_HZ))
-            if first >= 0 and first + len(barge) <= len(bins):
-                load = bins[first:first + len(barge), :2]
+            skip, low = max(0, -first), max(0, first)
+            n = min(len(barge) - skip, len(bins) - low)
+            if n >= len(barge) - MAX_LOAD_OFFSET_BINS:
+                start += skip / WINDOW_RATE_HZ
+                barge, load = barge[skip:skip + n], bins[low:low + n, :2]
         self._asked_s = time_s
         self._key += 1
         self._pending = self._key

@@ -94,3 +94,23 @@ def test_roll_damping_calibration_only_when_measured_and_certain(source, std, us
     state = MeasuredState(MeasuredSettings(window_s=60.0, roll_damping_source=source), G)
     state.apply(_result(1, 60.0, 10.1, roll_ratio=0.031, roll_std=std))
     assert state.calibrated(0.05) == pytest.approx(used)
+
+
+@pytest.mark.parametrize('load_end_s, bins_cut', [(70.0, 0), (69.5, 1), (68.5, 3), (66.0, 8),
+                                                   (65.0, None)])
+def test_a_load_window_a_few_bins_behind_goes_with_the_barge_window_cut(modes, load_end_s,
+                                                                         bins_cut):
+    """The load's latest sample not yet in (DDS orders no topics): both cut to common bins."""
+    state = MeasuredState(MeasuredSettings(window_s=60.0, update_period_s=10.0,
+                                           imu_max_age_s=10.0), G)
+    _feed(state, 'barge_imu', 0.0, 70.0)
+    _feed(state, 'load_imu', 5.0, load_end_s)
+    full = len(state.barge.samples()[1])
+    req = state.request(70.0, modes, 0.05, '')
+    if bins_cut is None:                   # over 4 s behind: the barge's window alone
+        assert req.load is None and len(req.barge) == full
+        return
+    assert req.load is not None and req.load.shape == (len(req.barge), 2)
+    assert len(req.barge) == full - bins_cut
+    assert req.end_s == pytest.approx(state.barge.samples()[0] + len(req.barge) / 2.0,
+                                      abs=1e-9)
