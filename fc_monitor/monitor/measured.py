@@ -134,11 +134,11 @@ class MeasuredState:
             return None
         start, barge = self.barge.samples()
         load = None
-        if self.load.full and self.last_load_s is not None and self._fresh(
-                self.last_load_s, time_s):
+        if self.last_load_s is not None and self._fresh(self.last_load_s, time_s):
             # the bins both windows hold: the two IMUs' latest samples arrive in either
             # order (DDS orders no topics), so the load's window may end (or start) a bin
-            # or two off the barge's; the barge's is cut to the common bins
+            # or two off the barge's, or not be full yet when the barge's is; both are
+            # cut to the bins they share
             load_start, bins = self.load.samples()
             first = int(round((start - load_start) * WINDOW_RATE_HZ))
             skip, low = max(0, -first), max(0, first)

@@ -114,3 +114,13 @@ def test_a_load_window_a_few_bins_behind_goes_with_the_barge_window_cut(modes, l
     assert len(req.barge) == full - bins_cut
     assert req.end_s == pytest.approx(state.barge.samples()[0] + len(req.barge) / 2.0,
                                       abs=1e-9)
+
+
+def test_a_load_window_a_bin_short_of_full_goes_with_the_first_barge_window(modes):
+    """Both IMUs from 0 s; the barge's window is due before the load's last sample came."""
+    state = MeasuredState(MeasuredSettings(window_s=60.0, update_period_s=10.0), G)
+    _feed(state, 'barge_imu', 0.0, 60.0)
+    _feed(state, 'load_imu', 0.0, 59.5)
+    assert state.barge.full and not state.load.full
+    req = state.request(60.0, modes, 0.05, '')
+    assert req.load is not None and req.load.shape == (len(req.barge), 2)
