@@ -96,10 +96,12 @@ def test_roll_damping_calibration_only_when_measured_and_certain(source, std, us
     assert state.calibrated(0.05) == pytest.approx(used)
 
 
-@pytest.mark.parametrize('load_end_s, bins_cut', [(70.0, 0), (69.5, 1), (68.5, 3), (66.0, 8),
-                                                   (65.0, None)])
-def test_a_load_window_a_few_bins_behind_goes_with_the_barge_window_cut(modes, load_end_s,
-                                                                         bins_cut):
+CUTS = [(70.0, 0), (69.5, 1), (68.5, 3), (66.0, 8), (65.0, None)]
+
+
+@pytest.mark.parametrize('load_end_s, bins_cut', CUTS)
+def test_a_load_window_a_few_bins_behind_goes_with_the_barge_window_cut(
+        modes, load_end_s, bins_cut):
     """The load's latest sample not yet in (DDS orders no topics): both cut to common bins."""
     state = MeasuredState(MeasuredSettings(window_s=60.0, update_period_s=10.0,
                                            imu_max_age_s=10.0), G)
