@@ -150,3 +150,25 @@ def test_play_loops_until_interrupted(processes):
     doc = json.loads(stdout)
     assert doc['passes'] >= 2 and list(doc['published']) == ['/wave_spectrum']
     assert doc['published']['/wave_spectrum'] >= 2 * SPECTRA
+
+
+def test_simulate_with_truth_writes_imus_and_refuses_a_crane_that_cannot_stand(
+        fc_monitor, tmp_path):
+    """truth: the IMUs' counts in the JSON; a true crane that is unstable: exit 2, one sentence."""
+    lift = ('name: true crane\nduration_s: 60\nslew_deg: [[0, 180]]\n'
+            'wire_length_m: [[0, 12.837]]\njoint_state_rate_hz: 1\nspectrum_period_s: 30\n'
+            'seas: [{start_s: 0, hs_m: 1.0, tp_s: 8.0, heading_deg: 135}]\n'
+            'imu: {rate_hz: 4, load: true}\n')
+    good = tmp_path / 'truth.yaml'
+    good.write_text(lift + 'truth: {roll_damping_ratio: 0.025}\n', encoding='utf-8')
+    out = fc_monitor('simulate', good, '--out', tmp_path / 't.mcap', '--json',
+                     '--config', REPO / 'config' / 'omae2011_consistent.yaml')
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc['messages']['/barge/imu'] == doc['messages']['/load/imu'] == 240
+    heavy = tmp_path / 'heavy.yaml'
+    heavy.write_text(lift + 'truth: {load_mass_kg: 60000}\n', encoding='utf-8')
+    out = fc_monitor('simulate', heavy, '--out', tmp_path / 'h.mcap')
+    assert out.returncode == 2, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and 'statically unstable' in out.stderr
+    assert not (tmp_path / 'h.mcap').exists()
