@@ -20,7 +20,10 @@ input time, which the adapter works out where it likes
   :func:`with_drift` turns into a WARN of ``fc_monitor: model`` (the model no longer
   describes the barge).
 
-Nothing here changes the alert by itself. With ``roll_damping_source: measured`` the
+Nothing here changes the alert by itself: the node hands the monitor
+:meth:`MeasuredState.alert_clause` (the drift and the calibration, said in the alert's
+sentence) and the estimated sea after each window, logged first (replay applies them
+from the log). With ``roll_damping_source: measured`` the
 identified roll damping ratio, once its standard deviation is below
 ``roll_damping_max_std``, is what :meth:`MeasuredState.calibrated` gives the node for
 the response's ``roll_damping_ratio`` (the node logs the change).
@@ -40,6 +43,10 @@ from fc_monitor.monitor.status import Status
 from fc_monitor.response import RESPONSE_NAMES
 
 STATUS_MEASURED = 'fc_monitor: measured'
+#: the key of ``fc_monitor: measured`` that holds the alert's clause (replay reads it)
+ALERT_CLAUSE_KEY = 'alert_clause'
+#: the load's window goes with the barge's when they share all but this many bins (4 s)
+MAX_LOAD_OFFSET_BINS = 8
 #: an identified roll damping ratio is held to this at most (the parameter's range)
 MAX_CALIBRATED_RATIO = 0.9
 
@@ -127,12 +134,18 @@ class MeasuredState:
             return None
         start, barge = self.barge.samples()
         load = None
-        if self.load.full and self.last_load_s is not None and self._fresh(
-                self.last_load_s, time_s):
+        if self.last_load_s is not None and self._fresh(self.last_load_s, time_s):
+            # the bins both windows hold: the two IMUs' latest samples arrive in either
+            # order (DDS orders no topics), so the load's window may end (or start) a bin
+            # or two off the barge's, or not be full yet when the barge's is; both are
+            # cut to the bins they share
             load_start, bins = self.load.samples()
             first = int(round((start - load_start) * WINDOW_RATE_HZ))
-            if first >= 0 and first + len(barge) <= len(bins):
-                load = bins[first:first + len(barge), :2]
+            skip, low = max(0, -first), max(0, first)
+            n = min(len(barge) - skip, len(bins) - low)
+            if n >= len(barge) - MAX_LOAD_OFFSET_BINS:
+                start += skip / WINDOW_RATE_HZ
+                barge, load = barge[skip:skip + n], bins[low:low + n, :2]
         self._asked_s = time_s
         self._key += 1
         self._pending = self._key
@@ -160,6 +173,22 @@ class MeasuredState:
     def calibrated(self, assumed_ratio: float) -> float:
         """Return the roll damping ratio the response should use (the assumed, or measured)."""
         return assumed_ratio if self.calibrated_ratio is None else self.calibrated_ratio
+
+    def alert_clause(self) -> str:
+        """
+        Return what the alert says of the measured motions: the drift, the calibration.
+
+        "measured barge roll period 10.6 s, model 9.9 s: check the load and the barge's
+        loading; roll damping ratio 0.056 measured from the barge" ('' neither). The node
+        hands it to :meth:`fc_monitor.monitor.core.Monitor.on_model_check` after each
+        window (and it is logged in ``fc_monitor: measured``, key ``alert_clause``, which
+        replay applies).
+        """
+        parts = [d.clause() for d in self.drift.active()]
+        if self.calibrated_ratio is not None:
+            parts.append(f'roll damping ratio {self.calibrated_ratio:.3g} measured from the '
+                         f'barge')
+        return '; '.join(parts)
 
     def forget(self) -> None:
         """Forget the drift (the configuration or the model changed under the windows)."""
@@ -213,6 +242,8 @@ class MeasuredState:
         values.append(('roll_damping_source', s.roll_damping_source))
         if self.calibrated_ratio is not None:
             values.append(('roll_damping_ratio_used', f'{self.calibrated_ratio:.3g}'))
+        if r is not None:
+            values.append((ALERT_CLAUSE_KEY, self.alert_clause()))
         if self.last_barge_s is None:
             return Status(Level.STALE, STATUS_MEASURED, 'Measured motions: no barge IMU yet.',
                           hardware_id, tuple(values))
