@@ -30,15 +30,20 @@ $(NPM_STAMP): $(VIEW_CLIENT)/package.json $(VIEW_CLIENT)/package-lock.json
 	npm ci --prefix $(VIEW_CLIENT) --no-audit --no-fund --ignore-scripts --loglevel=error
 	touch $@
 
+# on two cores at once (pytest-xdist: each worker its own DDS domains, test/conftest.py),
+# numpy's BLAS on one thread per process: two workers of two busy-waiting BLAS threads
+# each on two cores made a numerical test five times slower
+TEST_WORKERS ?= 2
+ONE_BLAS_THREAD := OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 test: venv
-	$(BIN)/python -m pytest
+	$(ONE_BLAS_THREAD) $(BIN)/python -m pytest -n $(TEST_WORKERS)
 	@$(MAKE) --no-print-directory portable
 
 # the fast tier, while changing code: every test but those that start DDS (marker dds)
 # or take more than 2 s on a quiet machine (slow; pytest.ini); about 3 minutes on a quiet
 # 2-core machine. make test runs everything: it is what the README and CI run
 check: venv
-	$(BIN)/python -m pytest -m "not dds and not slow"
+	$(ONE_BLAS_THREAD) $(BIN)/python -m pytest -n $(TEST_WORKERS) -m "not dds and not slow"
 
 # the tests that compare with numbers computed on another machine (the golden decisions
 # and bags, live == replay) once more on numpy's next lower SIMD path of this CPU
@@ -50,7 +55,8 @@ portable: venv
 	    echo "numpy runs its baseline SIMD path only here: no lower path to check"; \
 	else \
 	    echo "again on numpy's lower SIMD path: NPY_DISABLE_CPU_FEATURES='$$groups'"; \
-	    NPY_DISABLE_CPU_FEATURES="$$groups" $(BIN)/python -m pytest -q $(PORTABLE_TESTS); \
+	    NPY_DISABLE_CPU_FEATURES="$$groups" $(ONE_BLAS_THREAD) $(BIN)/python -m pytest -q \
+	        -n $(TEST_WORKERS) $(PORTABLE_TESTS); \
 	fi
 
 # the paper's two boom positions (its Tables 1 and 2, from its model file as printed), then
