@@ -56,6 +56,10 @@ fc_monitor:
     # node's limits over the plan's (nested as limits: {tip_x: 1.5}, or limits.tip_x: 1.5);
     # unset (NaN): the plan's, else the default shown
     plan_file: ''                  # lift plan (YAML); empty: none
+    # the weather window of wave_forecast (docs/planning.md): the bow's compass heading,
+    # deg clockwise from north (unset, NaN: the worst heading at every forecast time)
+    # barge_heading_deg: .nan
+    forecast_max_age_s: 43200.0    # a forecast whose first time is older: window STALE, s
     # limits.barge_heave: .nan   # no limit by default
     # limits.barge_roll: .nan   # no limit by default
     # limits.barge_pitch: .nan   # no limit by default

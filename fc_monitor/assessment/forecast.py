@@ -51,9 +51,13 @@ class Forecast:
 
 
 def forecast_of_rows(rows: Sequence[Tuple[int, float, SeaPartition]],
-                     source: str = 'forecast') -> Forecast:
+                     source: str = 'forecast', unit: str = 'line') -> Forecast:
     """
     Return the forecast of rows (line, time_s, partition): rows of one time are one sea state.
+
+    The one set of checks of a forecast, whoever read it: the CSV file of ``fc-monitor
+    window`` (``unit`` 'line': its lines named) and the node's ``wave_forecast`` message
+    (:func:`fc_monitor.monitor.inputs.read_wave_forecast`, ``unit`` 'row').
 
     Raises
     ------
@@ -69,7 +73,7 @@ def forecast_of_rows(rows: Sequence[Tuple[int, float, SeaPartition]],
                             'partition per time)')
     states = []
     for line, time_s, part in rows:
-        where = f'{source} line {line}'
+        where = f'{source} {unit} {line}'
         if not math.isfinite(time_s):
             raise SpectrumError(f'{where}: the time is not a finite time')
         for name, value in (('hs_m', part.hs_m), ('tp_s', part.tp_s), ('gamma', part.gamma)):
@@ -91,11 +95,37 @@ def forecast_of_rows(rows: Sequence[Tuple[int, float, SeaPartition]],
             raise SpectrumError(f'{where}: more than {MAX_FORECAST_STATES} forecast times')
     span = states[-1][1] - states[0][1]
     if span > MAX_FORECAST_SPAN_S + 1e-6:
-        raise SpectrumError(f'{source} line {states[-1][0]}: the forecast spans '
+        raise SpectrumError(f'{source} {unit} {states[-1][0]}: the forecast spans '
                             f'{span / 86400.0:.3g} days; at most '
                             f'{MAX_FORECAST_SPAN_S / 86400.0:g} days are read')
     return Forecast(tuple(ForecastState(t, tuple(parts), line) for line, t, parts in states),
                     source)
+
+
+def utc_text(time_s: float) -> str:
+    """
+    Return a time (s since the Unix epoch) as ISO 8601 UTC: '2026-12-22T06:00:00Z'.
+
+    Whole seconds (a fraction is cut off, as ``strftime`` does), by the proleptic
+    Gregorian calendar's arithmetic (days from civil, H. Hinnant), without a clock.
+    """
+    y, mo, d, h, mi, s = utc_fields(time_s)
+    return f'{y:04d}-{mo:02d}-{d:02d}T{h:02d}:{mi:02d}:{s:02d}Z'
+
+
+def utc_fields(time_s: float) -> Tuple[int, int, int, int, int, int]:
+    """Return (year, month, day, hour, minute, second) of a time, s since the epoch, UTC."""
+    days, second = divmod(int(math.floor(time_s)), 86400)
+    z = days + 719468
+    era = z // 146097
+    doe = z - era * 146097
+    yoe = (doe - doe // 1460 + doe // 36524 - doe // 146096) // 365
+    doy = doe - (365 * yoe + yoe // 4 - yoe // 100)
+    mp = (5 * doy + 2) // 153
+    day = doy - (153 * mp + 2) // 5 + 1
+    month = mp + 3 if mp < 10 else mp - 9
+    year = yoe + era * 400 + (month <= 2)
+    return year, month, day, second // 3600, second // 60 % 60, second % 60
 
 
 def relative_partitions(partitions: Sequence[SeaPartition],

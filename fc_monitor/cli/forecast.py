@@ -23,8 +23,10 @@ import math
 from typing import Dict, List, Tuple
 
 from fc_monitor.assessment.directional import SeaPartition
-from fc_monitor.assessment.forecast import Forecast, forecast_of_rows
+from fc_monitor.assessment.forecast import Forecast, forecast_of_rows, utc_text
 from fc_monitor.errors import read_small_text, SpectrumError
+
+__all__ = ['COLUMNS', 'parse_utc', 'read_forecast_csv', 'utc_text']
 
 #: The columns of a forecast file: the first three are required.
 COLUMNS = ('time_utc', 'hs_m', 'tp_s', 'gamma', 'from_deg', 'spreading_s')
@@ -54,11 +56,6 @@ def parse_utc(text: str, what: str) -> float:
     if moment.tzinfo is None:
         moment = moment.replace(tzinfo=timezone.utc)
     return moment.timestamp()
-
-
-def utc_text(time_s: float) -> str:
-    """Return a time (s since the epoch) as ISO 8601 UTC: '2026-12-22T06:00:00Z'."""
-    return datetime.fromtimestamp(time_s, tz=timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ')
 
 
 def _header(names: List[str], where: str) -> Dict[str, int]:

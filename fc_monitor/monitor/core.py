@@ -232,6 +232,9 @@ class Monitor:
         self._next_sea: Optional[DirectionalSea] = None
         self._next_heading: Optional[float] = None
         self._settings_waiting = False
+        #: the weather window's sentence (issue 23; the adapter's :meth:`apply_weather`):
+        #: the alert's last sentence, '' for none
+        self.weather_sentence = ''
 
     @property
     def modes(self) -> Optional[ModalResult]:
@@ -507,6 +510,14 @@ class Monitor:
             return Update(time_s)
         return self._assess(time_s)
 
+    def apply_weather(self, time_s: float, sentence: str) -> Update:
+        """Take the weather window's sentence (issue 23): the alert ends with it from now."""
+        if sentence == self.weather_sentence:
+            return Update(time_s)
+        self._see_time(time_s)
+        self.weather_sentence = sentence
+        return self._assess(time_s)
+
     def apply_limit_advice(self, time_s: float, key: AdviceKey, advice: str) -> Update:
         """Take the advice for ``key`` (:meth:`apply_advice`, by its older name)."""
         return self.apply_advice(time_s, key, advice)
@@ -626,6 +637,8 @@ class Monitor:
                 f'resonance metrics ({self.response_error or "no prediction yet"})'
             decision = replace(decision, key_values=decision.key_values + (
                 ('alert_basis', basis),))
+        if self.weather_sentence:                # issue 23: the weather window's sentence
+            decision = replace(decision, message=f'{decision.message} {self.weather_sentence}')
         self._alarm = alarm
         self.decision = decision
         alert = None

@@ -15,6 +15,7 @@ from typing import Optional, Sequence, Tuple
 from fc_monitor.assessment.directional import (check_partition, DirectionalSea,
                                                MAX_DIRECTIONS, MAX_PARTITIONS,
                                                sea_of_partitions, sea_of_spectrum, SeaPartition)
+from fc_monitor.assessment.forecast import Forecast, forecast_of_rows
 from fc_monitor.assessment.spectrum import LAYOUT_HZ, LAYOUT_OMEGA, MAX_BINS, WaveSpectrum
 from fc_monitor.errors import InputError, SpectrumError
 import numpy as np
@@ -339,5 +340,65 @@ def read_directional_spectrum(dims: Sequence[Tuple[str, int, int]], data: Sequen
         density = density / (2.0 * np.pi) * (180.0 / np.pi)
     try:
         return sea_of_spectrum(frequency, heads, density, source)
+    except SpectrumError as err:
+        raise InputError(str(err)) from err
+
+
+#: ``wave_forecast``: the columns of each row (dim[1].label), in order.
+FORECAST_COLUMNS = 't_unix_s,hs_m,tp_s,gamma,from_deg,spreading_s'
+#: At most this many rows (partitions at times) in one ``wave_forecast`` message: 10 days
+#: hourly with 16 partitions a time is 3840 (4096 rows are 192 KiB of data, within the
+#: node's 256 KiB a message).
+MAX_FORECAST_ROWS = 4096
+
+
+def read_wave_forecast(dims: Sequence[Tuple[str, int, int]], data: Sequence[float],
+                       source: str = 'wave_forecast') -> Forecast:
+    """
+    Read a wave forecast from a ``Float64MultiArray``: rows of time, Hs, Tp, gamma, from, s.
+
+    Parameters
+    ----------
+    dims : sequence of (label, size, stride)
+        dim[0] = (any label, e.g. 'row', R, 6 R), dim[1] = (:data:`FORECAST_COLUMNS`, 6, 6).
+    data : sequence of float
+        R rows of ``t_unix_s`` (s since the Unix epoch, UTC), ``hs_m`` (m), ``tp_s`` (s),
+        ``gamma`` (NaN: 3.3), ``from_deg`` (the compass direction the waves come FROM, deg
+        clockwise from true north, as the CSV of ``fc-monitor window``; NaN: not known),
+        ``spreading_s`` (cos-2s exponent; NaN or 0: long-crested). The rows of one time
+        are the partitions of that sea state, on consecutive rows; times increase.
+    source : str
+        Where the message came from, named in errors.
+
+    Raises
+    ------
+    InputError
+        A layout that is not this one, a data length that does not match it, more than
+        :data:`MAX_FORECAST_ROWS` rows, or a row refused by the checks every forecast goes
+        through (:func:`fc_monitor.assessment.forecast.forecast_of_rows`: a time that is
+        not finite or goes back, Hs or Tp not above 0, a partition out of range, more than
+        16 partitions a time, more than 10 days), its row named (from 0).
+
+    """
+    if len(data) == 0:
+        raise InputError(f'{source}: empty forecast message')
+    if len(dims) != 2 or dims[1][0] != FORECAST_COLUMNS or int(dims[1][1]) != 6:
+        shown = ', '.join(f'{quoted(d[0], 40)} size {d[1]}' for d in list(dims)[:3])
+        raise InputError(f"{source}: layout [{shown}] is not ['row', size R] and "
+                         f'[{FORECAST_COLUMNS!r}, size 6]')
+    if len(dims[0][0]) > MAX_NAME_CHARS:
+        raise InputError(f'{source}: layout dim[0] label has {len(dims[0][0])} characters, '
+                         f'more than {MAX_NAME_CHARS}')
+    rows = int(dims[0][1])
+    if not 1 <= rows <= MAX_FORECAST_ROWS:
+        raise InputError(f'{source}: {rows} rows; expected 1 to {MAX_FORECAST_ROWS}')
+    if len(data) != 6 * rows:
+        raise InputError(f'{source}: data has {len(data)} values; the layout says {rows} x 6')
+    values = np.asarray(data, dtype=float).reshape(rows, 6)
+    parts = [(i, time_s, SeaPartition(hs, tp, 3.3 if math.isnan(gamma) else gamma, heading,
+                                      0.0 if math.isnan(spread) else spread))
+             for i, (time_s, hs, tp, gamma, heading, spread) in enumerate(values.tolist())]
+    try:
+        return forecast_of_rows(parts, source, unit='row')
     except SpectrumError as err:
         raise InputError(str(err)) from err

@@ -118,6 +118,11 @@ class MonitorSettings:
     #: reads it when ``plan_file`` is given)
     plan_file: str = ''
     plan: Optional[LiftPlan] = None
+    #: the weather window (issue 23): the bow's compass heading, deg (NaN: the worst
+    #: heading at every forecast time), and the age of a forecast (now - its first
+    #: time) past which its window is STALE, s
+    barge_heading_deg: float = math.nan
+    forecast_max_age_s: float = 43200.0
 
     def __post_init__(self) -> None:
         for name in ('warn_utilisation', 'error_utilisation', 'duration_s',
@@ -281,6 +286,16 @@ PARAMETERS: Tuple[Parameter, ...] = (
               "lift plan (YAML, docs/response.md): the operation's limits and duration_s "
               '(which then replaces duration_s); empty: none', runtime=True,
               setting='plan_file'),
+    Parameter('barge_heading_deg', DOUBLE, math.nan, 'deg',
+              "the barge's heading for the weather window of wave_forecast: the bow's compass "
+              'direction, deg clockwise from true north (fc-monitor window --heading)',
+              -MAX_DIRECTION_TURNS * 360.0, MAX_DIRECTION_TURNS * 360.0, runtime=True,
+              nan_means='none: the worst heading at every forecast time',
+              setting='barge_heading_deg'),
+    Parameter('forecast_max_age_s', DOUBLE, _DEFAULTS.forecast_max_age_s, 's',
+              'a wave_forecast whose first time is more than this behind the time makes the '
+              'weather window STALE (so does one whose times are all past)', 600.0,
+              10.0 * 86400.0, runtime=True, setting='forecast_max_age_s'),
 ) + tuple(
     Parameter(f'limits.{name}', DOUBLE, math.nan, '' if name == 'wire_tension' else unit,
               f"limit on the most probable maximum of {name}; over the plan's"

@@ -80,6 +80,12 @@ def work_window(request: Any) -> Any:
     return work_out_window(request, _MODEL)
 
 
+def work_weather(request: Any) -> Any:
+    """Run in the worker: the weather window of a forecast (issue 23, a WeatherWindow)."""
+    from fc_monitor.monitor.weather import work_out_weather
+    return work_out_weather(request, _MODEL)
+
+
 @dataclass
 class _Job:
     key: Any
@@ -108,14 +114,19 @@ class AdviceProcess:
     environment : dict, optional
         Variables the worker starts with (``OPENBLAS_NUM_THREADS``: numpy reads it as
         it loads, before any initializer could set it).
+    timeout_s : float, optional
+        A computation running longer is taken for hung (default :data:`TIMEOUT_S`; the
+        weather window of 10 days takes 2.6-5 s, longer niced on a busy computer).
 
     """
 
     def __init__(self, model: Any, notify: Callable[[], None],
                  warn: Callable[[str], None] = lambda text: None,
                  task: Callable[[Any], Any] = _advise,
-                 environment: Optional[dict] = None) -> None:
+                 environment: Optional[dict] = None,
+                 timeout_s: float = TIMEOUT_S) -> None:
         self._task = task
+        self._timeout_s = timeout_s
         self._environment = dict(environment or {})
         self._model = model
         self._notify = notify
@@ -184,12 +195,14 @@ class AdviceProcess:
         return out
 
     def check(self) -> None:
-        """Replace a worker whose computation has run longer than :data:`TIMEOUT_S`."""
+        """Replace a worker whose computation has run longer than its timeout."""
         job = self._running
-        if job is None or self._closed or time.monotonic() - job.started_s <= TIMEOUT_S:
+        if (job is None or self._closed
+                or time.monotonic() - job.started_s <= self._timeout_s):
             return
         self._running = None
-        self._restart(f'the advice process {self.pid} computed longer than {TIMEOUT_S:g} s')
+        self._restart(f'the advice process {self.pid} computed longer than '
+                      f'{self._timeout_s:g} s')
         self.failed += 1
         if self._next is not None:
             job, self._next = self._next, None

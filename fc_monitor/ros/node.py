@@ -41,17 +41,19 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from fc_monitor.assessment import Level
 from fc_monitor.assessment.advice import advise_sentence
-from fc_monitor.errors import FcMonitorError
+from fc_monitor.errors import FcMonitorError, InputError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import load_model
 from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.monitor.core import Monitor, Update
+from fc_monitor.monitor.inputs import read_wave_forecast
 from fc_monitor.monitor.measured import MeasuredSettings, MeasuredState, with_drift
 from fc_monitor.monitor.settings import (BY_NAME, check_value, MonitorSettings, resolve,
                                          settings_from_values)
+from fc_monitor.monitor.weather import WeatherState
 from fc_monitor.response import has_excitation
 from fc_monitor.ros import messages, outputs, parameters
-from fc_monitor.ros.advice_process import AdviceProcess, work_window
+from fc_monitor.ros.advice_process import AdviceProcess, work_weather, work_window
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
 from fc_monitor.ros.decisions import DecisionThread, STOP_TIMEOUT_S
 from fc_monitor.ros.log_writer import LogWriter
@@ -96,6 +98,9 @@ MAX_IMU_BYTES = 4096
 #: spin, 4 x the CPU time on a loaded machine; BENCHMARKS.md)
 ONE_BLAS_THREAD = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1',
                    'MKL_NUM_THREADS': '1'}
+#: the weather window of a 10-day forecast takes 2.6-5 s; niced on a busy computer it may
+#: take several times that: a computation longer than this is taken for hung, s
+WEATHER_TIMEOUT_S = 120.0
 _LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
                 DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
 
@@ -171,6 +176,7 @@ class MonitorNode(Node):
         self._advice = AdviceProcess(self._model, notify=self._advice_guard.trigger,
                                      warn=self._advice_warning)
         self._start_measured()
+        self._start_weather()
         self.log = self._open_log()
         # the timer runs on the steady clock: a ROS clock that steps back (NTP, /clock)
         # does not stop /diagnostics and the staleness check
@@ -239,6 +245,80 @@ class MonitorNode(Node):
                                           warn=self._advice_warning, task=work_window,
                                           environment=ONE_BLAS_THREAD)
 
+    # -- the weather window (issue 23) ----------------------------------------------
+
+    def _start_weather(self) -> None:
+        """Make ``~/weather_window`` and the guard of the windows' results (worker: later)."""
+        self._weather = WeatherState(self.topics['wave_forecast'],
+                                     self.get_parameter('forecast_max_age_s').value)
+        self._weather_pub = self.create_publisher(DiagnosticStatus, '~/weather_window',
+                                                  outputs.LATCHED)
+        self.topics['weather_window'] = self._weather_pub.topic_name
+        self._weather_said: Any = None            # the status last published
+        self._weather_worker: Optional[AdviceProcess] = None     # at the first forecast
+        self._weather_guard = self.create_guard_condition(
+            lambda: self._decisions.put(('weather', self._now(), None, None)))
+
+    def _decide_weather(self, kind: str, t, data, raw) -> None:
+        """Take a forecast, a refusal or a worked-out window (decisions thread)."""
+        state = self._weather
+        if kind == 'weather':
+            for key, window, failed in self._weather_worker.take():
+                state.apply(key, window, failed)
+        else:
+            if raw is not None:
+                self._record('wave_forecast', raw, t[1])
+            try:
+                if kind == 'reject':
+                    raise InputError(data[1])
+                forecast = read_wave_forecast(*data, self.topics['wave_forecast'])
+                if not has_excitation(self._model):
+                    raise InputError(f'{self.topics["wave_forecast"]}: the model '
+                                     f'{self._model.name} has no wave excitation data: no '
+                                     'weather window (docs/planning.md)')
+            except InputError as err:
+                state.refuse(str(err))
+                self.get_logger().warning(f'rejected a wave_forecast message: {err}; the last '
+                                          'good forecast stays', throttle_duration_sec=60.0)
+            else:
+                state.on_forecast(t[0], forecast)
+        self._follow_weather(t)
+        if self._diagnostics_due:
+            self._diagnostics_due = False
+            now = max(self._now(), t)
+            self._publish('diagnostics', self._diagnostics(now[0]), now)
+
+    def _follow_weather(self, t) -> None:
+        """Ask for the window the forecast or settings want; publish what it says now."""
+        state, settings = self._weather, self.monitor.settings
+        state.max_age_s = settings.forecast_max_age_s
+        request = state.request(settings.plan, settings.response_settings(),
+                                settings.barge_heading_deg)
+        if request is not None:
+            if self._weather_worker is None:
+                self._weather_worker = AdviceProcess(
+                    self._model, notify=self._weather_guard.trigger, warn=self._advice_warning,
+                    task=work_weather, environment=ONE_BLAS_THREAD, timeout_s=WEATHER_TIMEOUT_S)
+            self._weather_worker.submit(request)
+        elif self._weather_worker is not None:
+            self._weather_worker.check()
+        if state.forecasts == 0 and state.refused == 0:
+            return                                # nothing has come: nothing to say
+        status = state.status(t[0], self._model.hardware_id, settings.plan)
+        said = (status.level, status.message, status.values)
+        if said != self._weather_said:
+            self._weather_said = said
+            msg = messages.status_message(status)
+            try:
+                self._weather_pub.publish(msg)
+            except Exception:  # noqa: B902 - rcl's error once the context is shut down
+                if self.context.ok():
+                    raise
+            self._record('weather_window', msg, t[1])     # replay applies it at this time
+            self._diagnostics_due = True
+        sentence = status.message if state.forecasts else ''
+        self._handle(self.monitor.apply_weather(t[0], sentence), t, None)
+
     def _guard_clock(self) -> None:
         """
         Refuse a /clock message no clock can take (negative seconds, nanoseconds past 1e9).
@@ -306,13 +386,13 @@ class MonitorNode(Node):
             reason = f'{topic}: a message does not deserialize ({type(err).__name__})'
             self._decisions.put(('reject', t, (key, reason), data))
             return
-        if key in ('wave_spectrum', 'wave_partitions'):
+        if key in ('wave_spectrum', 'wave_partitions', 'wave_forecast'):
             event = (messages.layout_dims(msg), msg.data)
         else:
             event = msg.data
         # logged by the decisions once taken: an input dropped here is never logged
         self._decisions.put((key, t, event, data),
-                            costly=key in ('wave_spectrum', 'wave_partitions'))
+                            costly=key in ('wave_spectrum', 'wave_partitions', 'wave_forecast'))
         if self._view is not None:         # issue 25: the operator's view (never blocks)
             self._view.offer(key, msg, t[1])
 
@@ -376,6 +456,10 @@ class MonitorNode(Node):
         if kind in ('imu', 'imu_refused', 'window'):
             self._decide_measured(kind, t, data, raw)     # the monitor's decisions untouched
             return
+        if kind in ('wave_forecast', 'weather') or (kind == 'reject'
+                                                    and data[0] == 'wave_forecast'):
+            self._decide_weather(kind, t, data, raw)      # issue 23
+            return
         flushed = monitor.flush(t[0])          # the decision that waited, at its due time
         if flushed is not None:
             self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
@@ -429,6 +513,8 @@ class MonitorNode(Node):
             self._diagnostics_due = True
         elif kind == 'diagnostics':
             self._diagnostics_due = True
+        if kind in ('tick', 'settings'):
+            self._follow_weather(t)        # issue 23: a window that ends, goes STALE
         if self._diagnostics_due:
             self._diagnostics_due = False
             now = self._now()
@@ -560,6 +646,8 @@ class MonitorNode(Node):
             self._advice.close()
         if self._windows is not None:
             self._windows.close()
+        if self._weather_worker is not None:      # issue 23
+            self._weather_worker.close()
         if self._view is not None:         # issue 25
             self._view.close()
         super().destroy_node()
@@ -575,6 +663,8 @@ class MonitorNode(Node):
             extra += (self._advice.status(hw),)
         if self._view is not None:         # issue 25: fc_monitor: view
             extra += (self._view.status(hw),)
+        if self._weather_said is not None:      # issue 23: once a forecast has come
+            extra += (self._weather.status(time_s, hw, self.monitor.settings.plan),)
         state = self._measured
         if state.last_barge_s is None and not any(state.refused.values()):
             return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra)
@@ -649,7 +739,7 @@ class MonitorNode(Node):
     def _type_and_qos(self, key: str, topic: str):
         if key in OUTPUTS:
             return OUTPUTS[key].type_name, OUTPUTS[key].qos
-        if key in ('parameters', 'undecided', 'measured'):
+        if key in ('parameters', 'undecided', 'measured', 'weather_window'):
             return 'diagnostic_msgs/msg/DiagnosticStatus', outputs.LATCHED
         if key == 'estimated_sea':
             return 'std_msgs/msg/Float64MultiArray', outputs.LATCHED

@@ -64,6 +64,10 @@ INPUTS = {
                              QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                                         reliability=ReliabilityPolicy.RELIABLE,
                                         durability=DurabilityPolicy.VOLATILE)),
+    # issue 23: a forecast comes every few hours; the latest is latched (its publisher
+    # is transient_local, so that a node started later has it)
+    'wave_forecast': Topic('wave_forecast', Float64MultiArray, 'std_msgs/msg/Float64MultiArray',
+                           LATCHED),
 }
 
 
