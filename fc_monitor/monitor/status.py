@@ -48,9 +48,10 @@ class Transport:
     @classmethod
     def bounded(cls, level: Level, problems: Sequence[str],
                 values: Sequence[Tuple[str, str]]) -> 'Transport':
-        """Return the report with at most 8 problems and 32 values, each cut short."""
+        """Return the report with at most 8 problems and 48 values, each cut short."""
+        # (48: six per input, five inputs with wave_forecast, and the decisions' own)
         return cls(level, tuple(bounded(p) for p in problems[:8]),
-                   tuple((k, bounded(v)) for k, v in values[:32]))
+                   tuple((k, bounded(v)) for k, v in values[:48]))
 
 
 def waiting_for(ledger: InputLedger, joint_state_topic: str, spectrum_topic: str) -> list:

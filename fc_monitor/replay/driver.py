@@ -228,6 +228,9 @@ def _reason_to_skip(record: TopicRecord, conflict: Optional[str], used: Dict[str
         return 'service events are not an input of the monitor (not decoded)'
     if not type_name or record.schema_encoding not in ('ros2msg', 'ros2idl'):
         return 'no ros2msg schema: cannot be decoded, not an input of the monitor'
+    if name.endswith('/' + WEATHER_TOPIC):
+        return ('the weather window the live node worked out (issue 23): applied at its '
+                'log time, not worked out anew')
     if name == OUTPUTS['diagnostics'].name or '/fc_monitor/' in name:
         return 'an output of the monitor (the replay decides anew)'
     for role, (default, role_type) in ROLES.items():
@@ -381,6 +384,23 @@ class _Run:
             self.episodes.add(DecisionPoint.from_key_values(time_ns, status.values, level))
 
 
+#: the live node logs the weather window of its forecast (issue 23) on
+#: ``<ns>fc_monitor/weather_window``; replay applies it at its log time (its worker's
+#: result, 2.6-5 s after the forecast live), so that the alerts say the same
+WEATHER_TOPIC = 'fc_monitor/weather_window'
+
+
+def _weather_sentence(data: bytes) -> Optional[str]:
+    """Return the alert's weather sentence of a logged ``~/weather_window`` (None: unread)."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    try:
+        status = deserialize_message(data, DiagnosticStatus)
+    except Exception:  # noqa: B902 - any CDR the deserializer refuses
+        return None
+    state = {kv.key: kv.value for kv in status.values}.get('state')
+    return '' if state == 'waiting' else str(status.message)
+
+
 #: the live node logs its parameters on ``<ns>fc_monitor/parameters`` as a
 #: DiagnosticStatus: message ``start`` (its start values) or ``changed`` (a change)
 PARAMETERS_TOPIC = 'fc_monitor/parameters'
@@ -517,6 +537,11 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     topics = {key: out_.name.replace('~/', ns + 'fc_monitor/') for key, out_ in OUTPUTS.items()}
     roles = {topic: role for role, topic in used.items()}
     topics.update({topic: topic for topic in roles})
+    if ns + WEATHER_TOPIC in bag.topics:
+        topics[ns + WEATHER_TOPIC] = ns + WEATHER_TOPIC
+    elif any(name.endswith('/' + INPUTS['wave_forecast'].name) for name in bag.topics):
+        notes.append('the bag has a wave_forecast but no weather window of a live node '
+                     f'({ns}{WEATHER_TOPIC}): replay does not work the window out (not yet)')
     if not used:
         notes.append("none of the monitor's inputs (" + ', '.join(
             f'{d} ({t})' for d, t in ROLES.values()) + ') is in the bag: nothing to decide')
@@ -569,6 +594,13 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             if m.topic == ns + PARAMETERS_TOPIC:
                 run.handle(_apply_parameters(monitor, m.data, m.log_time_ns, notes),
                            m.log_time_ns, True)
+                continue
+            if m.topic == ns + WEATHER_TOPIC:
+                sentence = _weather_sentence(m.data)
+                if sentence is not None:
+                    run.record(m.topic, m.data, m.log_time_ns)
+                    run.handle(monitor.apply_weather(m.log_time_ns * 1e-9, sentence),
+                               m.log_time_ns, True)
                 continue
             role = roles.get(m.topic)
             if role is None:

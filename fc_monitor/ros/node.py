@@ -456,13 +456,13 @@ class MonitorNode(Node):
         if kind in ('imu', 'imu_refused', 'window'):
             self._decide_measured(kind, t, data, raw)     # the monitor's decisions untouched
             return
+        flushed = monitor.flush(t[0])          # the decision that waited, at its due time
+        if flushed is not None:
+            self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
         if kind in ('wave_forecast', 'weather') or (kind == 'reject'
                                                     and data[0] == 'wave_forecast'):
             self._decide_weather(kind, t, data, raw)      # issue 23
             return
-        flushed = monitor.flush(t[0])          # the decision that waited, at its due time
-        if flushed is not None:
-            self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
         if kind == 'joint_states':
             kind, data = self._joint_state(raw, t)
             if kind == 'joint_states' and self._view is not None:     # issue 25
