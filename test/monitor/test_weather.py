@@ -210,3 +210,13 @@ def test_a_refusal_is_counted_and_the_last_good_window_stays():
     after = dict(state.status(T0 + H, 'hw', PLAN).values)
     assert after['refused'] == '1' and after['last_refusal'].endswith('goes back')
     assert after['window_end_utc'] == dict(before.values)['window_end_utc']
+
+
+def test_compass_directions_are_placed_off_the_bow_as_docs_planning_md_says():
+    """from_deg 330 and a bow heading 240: 90 deg clockwise off the bow, from starboard."""
+    from fc_monitor.assessment.directional import SeaPartition
+    from fc_monitor.assessment.forecast import relative_partitions
+    from_starboard = relative_partitions([SeaPartition(1.0, 8.0, 3.3, 330.0, 0.0)], 240.0)[0]
+    assert from_starboard.from_deg == 270.0          # the response's: 90 from port
+    head_on = relative_partitions([SeaPartition(1.0, 8.0, 3.3, 240.0, 0.0)], 240.0)[0]
+    assert head_on.from_deg == 0.0
