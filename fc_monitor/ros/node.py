@@ -255,9 +255,18 @@ class MonitorNode(Node):
                                                   outputs.LATCHED)
         self.topics['weather_window'] = self._weather_pub.topic_name
         self._weather_said: Any = None            # the status last published
-        self._weather_worker: Optional[AdviceProcess] = None     # at the first forecast
         self._weather_guard = self.create_guard_condition(
             lambda: self._decisions.put(('weather', self._now(), None, None)))
+        # the worker starts with the node when it has a plan (spawning it costs 0.6-0.7 s
+        # of the caller's time); without one, at the first forecast that has a plan
+        self._weather_worker: Optional[AdviceProcess] = None
+        if has_excitation(self._model) and self.get_parameter('plan_file').value:
+            self._weather_worker = self._new_weather_worker()
+
+    def _new_weather_worker(self) -> AdviceProcess:
+        return AdviceProcess(self._model, notify=self._weather_guard.trigger,
+                             warn=self._advice_warning, task=work_weather,
+                             environment=ONE_BLAS_THREAD, timeout_s=WEATHER_TIMEOUT_S)
 
     def _decide_weather(self, kind: str, t, data, raw) -> None:
         """Take a forecast, a refusal or a worked-out window (decisions thread)."""
@@ -296,12 +305,14 @@ class MonitorNode(Node):
                                 settings.barge_heading_deg)
         if request is not None:
             if self._weather_worker is None:
-                self._weather_worker = AdviceProcess(
-                    self._model, notify=self._weather_guard.trigger, warn=self._advice_warning,
-                    task=work_weather, environment=ONE_BLAS_THREAD, timeout_s=WEATHER_TIMEOUT_S)
+                self._weather_worker = self._new_weather_worker()
             self._weather_worker.submit(request)
         elif self._weather_worker is not None:
+            failed = self._weather_worker.failed
             self._weather_worker.check()
+            if self._weather_worker.failed > failed:     # hung: replaced, its request lost
+                state.apply(state.asked, None, f'it took longer than {WEATHER_TIMEOUT_S:g} s '
+                            '(the worker was replaced); the next forecast is tried again')
         if state.forecasts == 0 and state.refused == 0:
             return                                # nothing has come: nothing to say
         status = state.status(t[0], self._model.hardware_id, settings.plan)
@@ -318,6 +329,20 @@ class MonitorNode(Node):
             self._diagnostics_due = True
         sentence = status.message if state.forecasts else ''
         self._handle(self.monitor.apply_weather(t[0], sentence), t, None)
+
+    def _weather_status(self, time_s: float):
+        """Return ``fc_monitor: weather window`` with its worker's counts (/diagnostics)."""
+        status = self._weather.status(time_s, self._model.hardware_id,
+                                      self.monitor.settings.plan)
+        w = self._weather_worker
+        if w is None:
+            return status
+        return replace(status, values=status.values + (
+            ('worker_pid', '' if w.pid is None else str(w.pid)),
+            ('worker_computed', str(w.computed)), ('worker_failed', str(w.failed)),
+            ('worker_restarts', str(w.restarts)),
+            ('worker_last_duration_s', '' if w.last_duration_s is None
+             else f'{w.last_duration_s:.3g}')))
 
     def _guard_clock(self) -> None:
         """
@@ -664,7 +689,7 @@ class MonitorNode(Node):
         if self._view is not None:         # issue 25: fc_monitor: view
             extra += (self._view.status(hw),)
         if self._weather_said is not None:      # issue 23: once a forecast has come
-            extra += (self._weather.status(time_s, hw, self.monitor.settings.plan),)
+            extra += (self._weather_status(time_s),)
         state = self._measured
         if state.last_barge_s is None and not any(state.refused.values()):
             return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra)

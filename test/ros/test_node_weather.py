@@ -92,6 +92,11 @@ def test_the_weather_window_is_the_window_command_s_and_a_bad_forecast_is_refuse
     assert peer.spin_until(lambda: _decided(windows), 180.0), node.output()
     got = _values(windows[-1])
     said_at = time.time()
+    # worked out in the node's worker process (not on its decisions), said in /diagnostics
+    assert peer.spin_until(lambda: int(peer.values('fc_monitor: weather window').get(
+        'worker_computed', '0')) >= 1, 10.0), peer.values('fc_monitor: weather window')
+    worker = peer.values('fc_monitor: weather window')['worker_pid']
+    assert worker and int(worker) != node.pid
 
     out = fc_monitor('window', _csv(rows, tmp_path / 'forecast.csv'), '--plan', PLAN,
                      '--config', CONSISTENT_FILE, '--heading', str(HEADING_DEG), '--json')
