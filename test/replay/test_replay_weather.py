@@ -90,8 +90,8 @@ def test_replay_of_a_live_log_with_a_forecast_says_the_same_alerts(
     live_alerts, replay_alerts = _alerts(decoded_log(live), ns), _alerts(decoded_log(out), ns)
 
     def from_window(alerts):
-        return [a for a in alerts[next(i for i, a in enumerate(alerts)
-                                       if a[2].endswith(' ' + sentence)):]]
+        first = next(i for i, a in enumerate(alerts) if a[2].endswith(' ' + sentence))
+        return alerts[first:]
     live_w, replay_w = from_window(live_alerts), from_window(replay_alerts)
     assert live_w[0][0] == replay_w[0][0]                   # the same log time, ns
     assert [a[1:] for a in live_w] == [a[1:] for a in replay_w]
