@@ -147,6 +147,13 @@ def test_the_weather_window_is_the_window_command_s_and_a_bad_forecast_is_refuse
     assert 'rejected a wave_forecast message' in node.output()
     assert peer.spin_until(lambda: peer.values('fc_monitor: weather window').get(
         'refused') == '1', 10.0), peer.values('fc_monitor: weather window')
+    # one larger than any input may be: refused unread, the window still stands
+    huge = [rows[0]] * 5500                                   # 264 000 bytes of data
+    forecasts.publish(_message(huge))
+    assert peer.spin_until(lambda: _values(windows[-1])['refused'] == '2', 30.0), node.output()
+    after = _values(windows[-1])
+    assert 'bytes is larger than the 262144 bytes an input may be' in after['last_refusal']
+    assert after['window_end_utc'] == got['window_end_utc']
 
 
 def test_a_forecast_in_the_past_is_stale_and_the_alert_says_so(graph):
