@@ -47,6 +47,17 @@ import numpy as np
 RIVALS = ('mirror', 1.0, -1.0)
 #: The headings of the worst-heading scan, deg (waves from): those of ``predict``.
 SCAN_HEADINGS_DEG = tuple(float(h) for h in np.arange(0.0, 360.0, WORST_HEADING_STEP_DEG))
+#: Utilisations this close (relative) are a tie: the first such candidate is the worst.
+#: Mirror headings of a symmetric configuration (slew 0 or 180) tie but for their last
+#: bits, which another CPU's SIMD path or BLAS threads change: the worst heading, and the
+#: sentence that names it, must not flip with them
+TIE_RTOL = 1e-9
+
+
+def worst_index(utilisations) -> int:
+    """Return the index of the largest utilisation, the first of those within a tie."""
+    u = np.asarray(utilisations, dtype=float)
+    return int(np.argmax(u >= np.max(u) * (1.0 - TIE_RTOL)))
 
 
 @dataclass(frozen=True)
@@ -128,7 +139,7 @@ def live_prediction(model: CraneModel, configuration: Configuration, spectrum: W
                                 True).sol.sigma_u
         utils = held_utilisations(model, geo, modes, omega, candidates, spectrum, settings,
                                   sigma0)
-        heading = float(candidates[int(np.argmax(utils))])
+        heading = float(candidates[worst_index(utils)])
     else:
         heading = check_heading(heading_deg, 'wave heading')
     core = solve_core(model, geo, modes, omega, heading, spectrum, settings, True,
@@ -173,9 +184,9 @@ def _live_directional(model: CraneModel, configuration: Configuration, sea: Dire
             scans += 1
             candidates = worst_heading(model, geo, modes, omega, sea, settings,
                                        state.sigma_u)[:SCAN_FINALISTS]
-            heading = max(candidates, key=lambda h: max_utilisation(directional_core(
+            heading = candidates[worst_index([max_utilisation(directional_core(
                 model, geo, modes, omega, sea.at_heading(h), settings,
-                state.sigma_u).core.utilisation))
+                state.sigma_u).core.utilisation) for h in candidates])]
         placed = sea.at_heading(heading)
     solved = directional_core(model, geo, modes, omega, placed, settings, state.sigma_u)
     umax = max_utilisation(solved.core.utilisation)

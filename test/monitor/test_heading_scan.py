@@ -7,7 +7,7 @@ from pathlib import Path
 from fc_monitor.assessment import jonswap
 from fc_monitor.model import Configuration, geometry, load_model, solve_batch
 from fc_monitor.monitor.response import (held_utilisations, live_prediction, LiveState,
-                                         SCAN_HEADINGS_DEG)
+                                         SCAN_HEADINGS_DEG, worst_index)
 from fc_monitor.response import ResponseSettings, system
 import numpy as np
 import pytest
@@ -51,7 +51,9 @@ def test_held_utilisations_are_those_of_one_solve_per_heading(
                             sigma0)
     assert got.shape == (24,) and np.all(expected > 0.0)
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=0.0)
-    assert int(np.argmax(got)) == int(np.argmax(expected))
+    # the same worst heading: mirror headings of a symmetric configuration tie but for
+    # their last bits (which BLAS threads or a SIMD path change), the first of a tie
+    assert worst_index(got) == worst_index(expected)
     pair = (SCAN_HEADINGS_DEG[5], SCAN_HEADINGS_DEG[6])            # a recompute's two
     np.testing.assert_allclose(
         held_utilisations(consistent, geo, modes, omega, pair, sea, settings, sigma0),
@@ -70,4 +72,12 @@ def test_the_live_worst_heading_is_the_one_of_the_scan_one_by_one(consistent):
     expected = one_by_one(consistent, geo, modes, omega, SCAN_HEADINGS_DEG, sea, settings,
                           state.sigma_u)
     assert pred.worst_heading
-    assert pred.heading_deg == SCAN_HEADINGS_DEG[int(np.argmax(expected))]
+    assert pred.heading_deg == SCAN_HEADINGS_DEG[worst_index(expected)]
+
+
+def test_a_tie_of_mirror_headings_is_the_first_whatever_the_last_bits():
+    u = np.array([1.0, 2.85697645, 1.5, 2.85697645 * (1 + 3e-16), 0.2])
+    assert worst_index(u) == 1
+    assert worst_index(u[::-1]) == 1            # reversed: the first of the tie again
+    assert worst_index([1.0, 2.0, 2.0 * (1 - 1e-6)]) == 1
+    assert worst_index([1.0, 2.0 * (1 - 1e-6), 2.0]) == 2       # not a tie: the largest
