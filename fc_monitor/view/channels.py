@@ -13,6 +13,11 @@ from typing import Any, Dict, NamedTuple, Optional
 #: the frame every entity of the scene is drawn in: the barge's (x forward, y to port,
 #: z up; origin at the barge's centre of gravity CG^C, as the model file's vectors)
 FRAME = 'barge'
+#: the crane and the scene are drawn at most this often, ns of log time (10 Hz)
+SCENE_PERIOD_NS = 100_000_000
+#: the node's messages the view reads (the others it ignores at once)
+KEYS = frozenset(('resonance_alert', 'natural_frequencies', 'response', 'joint_states',
+                  'wave_spectrum'))
 
 _NUMBER = {'type': 'number'}
 _NUMBER_OR_NULL = {'type': ['number', 'null']}

@@ -1,31 +1,44 @@
 """
-The live operator's view of the node: a Foxglove WebSocket server on a thread of its own.
+The node's side of the live operator's view: a hand-off to the view process.
 
-The node hands it what it publishes and receives with :meth:`LiveView.offer` (a few
-microseconds, never blocking: the newest joint state, recompute and prediction each in a
-slot of its own, taken 10 times a second; alerts and spectra in a bounded queue); the
-thread ``fc_monitor_view`` turns them into frames
-(:class:`~fc_monitor.view.state.ViewState`) and logs them to the SDK, which sends them
-to each client from threads of its own and drops the oldest for a client that does not
-keep up. A full queue drops the message and counts it; a frame that fails is counted
-and the thread goes on. Its state is the diagnostic status ``fc_monitor: view``.
+The view is served by a process of its own (:mod:`fc_monitor.view.process`: the frames,
+the scene, the encoding and the Foxglove SDK's server), so that none of its work holds
+the node's interpreter lock. The node hands it what it publishes and receives with
+:meth:`LiveView.offer` (a few microseconds, never blocking: the newest joint state,
+recompute and prediction each in a slot of its own, taken 10 times a second; alerts and
+spectra in a bounded queue). The thread ``fc_monitor_view`` copies what it takes into
+plain records (the same fields, no ROS types), pickles them and hands them to the view
+process through a socket pair without waiting: a full queue or a full socket (a view
+process that does not read) drops the messages and counts them.
+
+The view process says how it goes once a second on the same socket; :meth:`LiveView.status`
+reads that (``fc_monitor: view``). A view process that cannot listen, ended or stopped
+answering leaves the node without its view: the node says so in the status and in its
+log, and the alerts go on. The view process ends with the node (its end of the socket
+closes, even when the node is killed).
 
 The server listens on one address only, ``view_address`` (default 127.0.0.1: this
-machine); an address it cannot listen on, or the SDK missing, leaves the node without
-its view, says so in the status and in the node's log, and the alerts go on.
+machine).
 """
 
-import ipaddress
+import json
+import pickle
 import queue
+import socket
+import subprocess
 import threading
 import time
-from typing import Any, Callable, Dict, Optional
+from types import SimpleNamespace
+from typing import Any, Callable, Dict, List, Optional
 
 from fc_monitor.assessment import Level
-from fc_monitor.errors import ViewError
 from fc_monitor.model import CraneModel
 from fc_monitor.monitor.core import Status
-from fc_monitor.view.state import KEYS, SCENE_PERIOD_NS, ViewState
+from fc_monitor.view.address import check_address, url
+from fc_monitor.view.channels import KEYS, SCENE_PERIOD_NS
+from fc_monitor.view.pipe import command, DRAW, MAX_PACKET_BYTES
+
+__all__ = ['LiveView', 'STATUS_VIEW', 'check_address', 'url', 'plain']
 
 STATUS_VIEW = 'fc_monitor: view'
 #: messages waiting for the view's thread; more are dropped and counted
@@ -33,45 +46,60 @@ QUEUE_SIZE = 256
 #: what the node offers at the rate of the joint states (up to 200 Hz): the newest of each
 #: waits in a slot of its own, and the thread takes them every DRAW_PERIOD_S
 SLOTS = ('joint_states', 'natural_frequencies', 'response')
-#: how often the thread takes the slots and sends what changed, s (10 Hz)
+#: how often the thread takes the slots and hands them over, s (10 Hz)
 DRAW_PERIOD_S = SCENE_PERIOD_NS * 1e-9
 #: a drop or a failure keeps the status at WARN this long, s
 WARN_S = 60.0
+#: the socket's send buffer asked for, bytes: batches wait there for the view process
+SEND_BUFFER_BYTES = 2 << 20
+#: a view process that has said nothing for this long has stopped answering, s
+SILENT_S = 5.0
+#: a view process that has not listened this long after its start has failed to, s
+START_S = 60.0
+#: the view process is given this long to end after the node's end of the socket closes, s
+END_S = 3.0
+#: statuses read per call of status() at most (the view process says one a second)
+MAX_REPORTS = 64
+#: one status of the view process is at most this large, bytes
+MAX_REPORT_BYTES = 4096
 
 
-def check_address(address: str, what: str = 'parameter view_address') -> str:
-    """Return ``address`` if it is an IP address, else raise ViewError naming ``what``."""
-    try:
-        return str(ipaddress.ip_address(str(address).strip()))
-    except ValueError:
-        raise ViewError(
-            f'{what} = {str(address)[:64]!r} is refused: expected an IP address of this '
-            'machine (127.0.0.1: this machine only; the address of one of its networks; '
-            '0.0.0.0: every network)') from None
+def plain(value: Any) -> Any:
+    """
+    Return a copy of a ROS message (or a named tuple) without its types.
 
-
-def url(address: str, port: int) -> str:
-    """Return the ``ws://`` address a client connects to."""
-    host = f'[{address}]' if ':' in address else address
-    return f'ws://{host}:{port}'
+    Its fields as attributes of a :class:`types.SimpleNamespace`, recursively; numbers,
+    strings and arrays as they are. What the view process reads needs no ROS there.
+    """
+    fields = getattr(value, 'get_fields_and_field_types', None)
+    if fields is not None:
+        return SimpleNamespace(**{name: plain(getattr(value, name)) for name in fields()})
+    if isinstance(value, tuple) and hasattr(value, '_fields'):
+        return SimpleNamespace(**{name: plain(v) for name, v in zip(value._fields, value)})
+    if isinstance(value, (list, tuple)):
+        if value and isinstance(value[0], (int, float, str, bytes)):
+            return list(value)
+        return [plain(v) for v in value]
+    return value
 
 
 class LiveView:
     """
-    The node's operator view: started at once, served until :meth:`close`.
+    The node's operator view: its process started at once, served until :meth:`close`.
 
     Parameters
     ----------
     model : CraneModel
-        The node's model.
+        The node's model (sent once to the view process).
     port : int
-        TCP port, 1 to 65535 (0: a free one; :attr:`port` says which).
+        TCP port, 1 to 65535 (0: a free one; the status says which).
     address : str
         The IP address to listen on.
     slew_joint, hoist_joint : str
         The node's joint names.
     on_problem : callable, optional
-        Called with a sentence when the view cannot be served (the node logs it).
+        Called with a sentence when the view is not served, or no longer (the node logs
+        it); from the thread that calls :meth:`status`.
     queue_size : int
         Messages waiting for the thread at most.
 
@@ -91,47 +119,51 @@ class LiveView:
         self.offered = 0
         self.conflated = 0
         self.dropped = 0
-        self.sent = 0
-        self.resent = 0
+        self.handed = 0
         self.errors = 0
         self.last_error = ''
         self.error = ''
+        self.pid: Optional[int] = None
+        self._on_problem = on_problem
+        self._said = ''
         self._last_problem_s: Optional[float] = None
-        self._state = ViewState(model, slew_joint, hoist_joint)
+        self._report: Dict[str, Any] = {}
+        self._listening: Optional[int] = None
+        self._started_s = time.monotonic()
+        self._heard_s = self._started_s
         self._queue: 'queue.Queue[tuple]' = queue.Queue(queue_size)
         self._slots: Dict[str, Optional[tuple]] = {}
-        self._clients: Dict[int, int] = {}
-        self._clients_lock = threading.Lock()
         self._thread: Optional[threading.Thread] = None
-        self._server: Any = None
-        self._context: Any = None
+        self._process: Optional[subprocess.Popen] = None
+        self._sock, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         try:
-            from fc_monitor.view import sdk           # the optional extra, only here
-        except ImportError as err:
-            self.error = ('the optional extra view is not installed (pip install '
-                          f"'fc_monitor[view]', the Foxglove SDK): {err}")
-        else:
             try:
-                import foxglove
-                # the context is the channels' and the server's: kept as long as they are
-                self._context = foxglove.Context()
-                self._channels = sdk.ViewChannels(self._context, self._state.scene_of)
-                self._server = sdk.start_server(self._context, self.address, self.port,
-                                                _Listener(self))
-                self.port = int(self._server.port)
-            except (RuntimeError, OSError) as err:
-                self.error = f'cannot listen on {url(self.address, self.port)}: {err}'
-        if self.error:
-            if on_problem is not None:
-                on_problem(f'{STATUS_VIEW}: {self.error}; the node runs without its view')
+                self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER_BYTES)
+            except OSError:
+                pass                       # the system's default buffer, then
+            self._process = subprocess.Popen(
+                command(theirs.fileno(), self.address, self.port, slew_joint, hoist_joint),
+                stdin=subprocess.PIPE, pass_fds=(theirs.fileno(),))
+        except OSError as err:
+            self.error = f'the view process cannot start: {err}'
+            self._sock.close()
+        finally:
+            theirs.close()
+        if self._process is None:
+            self._say(self.error)
             return
+        self.pid = self._process.pid
+        # the model (a pickle of some 100 KB) from a thread: a pipe holds less than that,
+        # and a view process that hangs at its start must not hold up the node's
+        threading.Thread(target=self._send_model, args=(pickle.dumps(model),),
+                         name='fc_monitor_view_model', daemon=True).start()
         self._thread = threading.Thread(target=self._run, name='fc_monitor_view', daemon=True)
         self._thread.start()
 
     @property
     def url(self) -> str:
-        """Return the address a client connects to."""
-        return url(self.address, self.port)
+        """Return the address a client connects to ('' until the view listens)."""
+        return '' if self._listening is None else url(self.address, self._listening)
 
     # -- the node's side: never blocks -------------------------------------------------
 
@@ -145,32 +177,57 @@ class LiveView:
                 self.conflated += 1
             self._slots[key] = (msg, time_ns)     # one store: atomic under the GIL
             return
-        self._put((key, msg, time_ns))
+        try:
+            self._queue.put_nowait((key, msg, time_ns))
+        except queue.Full:
+            self._dropped(1, 'the queue to the view process is full')
 
     def status(self, hardware_id: str) -> Status:
-        """Return the ``fc_monitor: view`` status."""
-        with self._clients_lock:
-            clients = len(self._clients)
-        values = (('url', self.url), ('address', self.address), ('port', str(self.port)),
-                  ('clients', str(clients)), ('offered', str(self.offered)),
-                  ('conflated', str(self.conflated)), ('sent', str(self.sent)),
-                  ('resent', str(self.resent)), ('dropped', str(self.dropped)),
-                  ('errors', str(self.errors)), ('last_error', self.last_error))
-        if self.error:
-            return Status(Level.ERROR, STATUS_VIEW, f'Operator view not served: {self.error}; '
+        """Return the ``fc_monitor: view`` status (and read what the view process said)."""
+        self._read_reports()
+        now = time.monotonic()
+        problem = self.error
+        if not problem and self._process is not None:
+            code = self._process.poll()
+            if code is not None:
+                problem = self.error = (f'the view process {self.pid} ended (exit code '
+                                        f'{code})')
+            elif self._listening is None and now - self._started_s > START_S:
+                problem = f'the view process {self.pid} has not listened in {START_S:g} s'
+            elif self._listening is not None and now - self._heard_s > SILENT_S:
+                problem = (f'the view process {self.pid} has not answered for '
+                           f'{now - self._heard_s:.0f} s (what the node offers is dropped '
+                           'once its socket is full)')
+        report = self._report
+        errors = self.errors + int(report.get('errors', 0))
+        last_error = self.last_error or str(report.get('last_error', ''))
+        values = (('url', self.url), ('address', self.address),
+                  ('port', '' if self._listening is None else str(self._listening)),
+                  ('pid', str(self.pid or '')),
+                  ('clients', str(report.get('clients', 0))), ('offered', str(self.offered)),
+                  ('conflated', str(self.conflated)), ('handed', str(self.handed)),
+                  ('sent', str(report.get('sent', 0))),
+                  ('resent', str(report.get('resent', 0))), ('dropped', str(self.dropped)),
+                  ('errors', str(errors)), ('last_error', last_error))
+        if problem:
+            self._say(problem)
+            return Status(Level.ERROR, STATUS_VIEW, f'Operator view not served: {problem}; '
                           'alerts go on.', hardware_id, values)
-        recent = (self._last_problem_s is not None
-                  and time.monotonic() - self._last_problem_s <= WARN_S)
-        if recent:
+        self._said = ''
+        if self._listening is None:
+            return Status(Level.OK, STATUS_VIEW, 'Operator view starting (its process '
+                          f'{self.pid}).', hardware_id, values)
+        if self._last_problem_s is not None and now - self._last_problem_s <= WARN_S:
             return Status(Level.WARN, STATUS_VIEW,
                           f'Operator view on {self.url}: {self.dropped} message(s) dropped '
-                          f'(its thread fell behind), {self.errors} failed (latest: '
-                          f'{self.last_error or "none"}); alerts go on.', hardware_id, values)
-        return Status(Level.OK, STATUS_VIEW, f'Operator view on {self.url}: {clients} '
-                      f'client(s), {self.sent} messages sent.', hardware_id, values)
+                          f'(its process fell behind), {errors} failed (latest: '
+                          f'{last_error or "none"}); alerts go on.', hardware_id, values)
+        return Status(Level.OK, STATUS_VIEW, f'Operator view on {self.url}: '
+                      f'{report.get("clients", 0)} client(s), {report.get("sent", 0)} '
+                      'messages sent.', hardware_id, values)
 
     def close(self, timeout_s: float = 2.0) -> None:
-        """Stop the thread and the server."""
+        """Stop the thread, then the view process (its socket closed: it ends)."""
         if self._thread is not None:
             try:
                 self._queue.put(('stop', None, 0), timeout=timeout_s)
@@ -178,77 +235,119 @@ class LiveView:
                 pass
             self._thread.join(timeout_s)
             self._thread = None
-        if self._server is not None:
-            self._server.stop()
-            self._server = None
+        self._sock.close()
+        process, self._process = self._process, None
+        if process is not None:
+            try:
+                process.wait(END_S)
+            except subprocess.TimeoutExpired:
+                process.kill()             # a view process that hangs
+                process.wait(END_S)
 
-    # -- the view's thread -------------------------------------------------------------
-
-    def _put(self, item: tuple) -> None:
-        try:
-            self._queue.put_nowait(item)
-        except queue.Full:
-            self.dropped += 1
-            self._last_problem_s = time.monotonic()
-
-    def _subscribed(self, client_id: int, topic: str, joined: bool) -> None:
-        """Count a client's (un)subscription (the SDK's thread); send a joiner the latest."""
-        with self._clients_lock:
-            n = self._clients.get(client_id, 0) + (1 if joined else -1)
-            if n > 0:
-                self._clients[client_id] = n
-            else:
-                self._clients.pop(client_id, None)
-        if joined:
-            self._put(('resend', topic, 0))
+    # -- the view's thread: the hand-off -----------------------------------------------
 
     def _run(self) -> None:
-        # (not niced: a thread of lower priority that holds the interpreter lock when the
-        # kernel takes the core from it keeps the node's threads waiting for the lock)
-        state = self._state
         next_draw = time.monotonic()
+        offered_since_draw = False
         while True:
             try:
-                key, msg, time_ns = self._queue.get(
+                item: Optional[tuple] = self._queue.get(
                     timeout=max(0.0, next_draw - time.monotonic()))
             except queue.Empty:
-                key, msg, time_ns = 'draw', None, 0
-            if key == 'stop':
+                item = None
+            batch: List[tuple] = []
+            while item is not None:
+                if item[0] == 'stop':
+                    return
+                batch.append((item[0], item[1], item[2], True))
+                try:
+                    item = self._queue.get_nowait()
+                except queue.Empty:
+                    item = None
+            if time.monotonic() >= next_draw:
+                next_draw = time.monotonic() + DRAW_PERIOD_S
+                taken = []
+                for slot in SLOTS:
+                    found = self._slots.pop(slot, None)
+                    if found is not None:
+                        taken.append((slot, found[0], found[1], False))
+                batch += sorted(taken, key=lambda x: x[2])
+                if batch or offered_since_draw:
+                    batch.append((DRAW, None, 0, False))
+                offered_since_draw = False
+            elif batch:
+                offered_since_draw = True
+            if batch:
+                self._hand(batch)
+
+    def _hand(self, batch: List[tuple]) -> None:
+        """Send one batch to the view process without waiting; drop it if it cannot take it."""
+        n = sum(1 for item in batch if item[0] != DRAW)
+        try:
+            data = pickle.dumps([(key, plain(msg), t, draw) for key, msg, t, draw in batch],
+                                protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as err:  # noqa: B902 - a message the view cannot copy
+            self.errors += 1
+            self.last_error = f'{type(err).__name__}: {str(err)[:200]}'
+            self._last_problem_s = time.monotonic()
+            return
+        if len(data) > MAX_PACKET_BYTES:
+            self._dropped(n, f'{n} message(s) of {len(data)} bytes, more than the '
+                          f'{MAX_PACKET_BYTES} the view process reads at once')
+            return
+        try:
+            self._sock.send(data, socket.MSG_DONTWAIT)
+        except BlockingIOError:
+            self._dropped(n, 'the view process does not read (its socket is full)')
+        except OSError as err:
+            self._dropped(n, f'the view process cannot be reached ({err})')
+        else:
+            self.handed += n
+
+    def _dropped(self, n: int, why: str) -> None:
+        self.dropped += n
+        self.last_error = why
+        self._last_problem_s = time.monotonic()
+
+    def _send_model(self, data: bytes) -> None:
+        process = self._process
+        if process is None or process.stdin is None:
+            return
+        try:
+            process.stdin.write(data)
+            process.stdin.close()
+        except (OSError, ValueError):
+            pass                           # it ended: the status says so
+
+    def _read_reports(self) -> None:
+        """Take what the view process said since the last call (never waits)."""
+        if self._sock.fileno() < 0:
+            return
+        for _ in range(MAX_REPORTS):
+            try:
+                data = self._sock.recv(MAX_REPORT_BYTES, socket.MSG_DONTWAIT)
+            except OSError:
+                return                     # nothing more (or the process ended)
+            if not data:
                 return
             try:
-                if key == 'resend':
-                    channel = self._channels.by_topic.get(msg)
-                    frames = [] if channel is None else state.latest(channel)
-                    self.resent += len(frames)
-                elif key == 'draw':
-                    next_draw = time.monotonic() + DRAW_PERIOD_S
-                    taken = []
-                    for slot in SLOTS:
-                        item = self._slots.pop(slot, None)
-                        if item is not None:
-                            taken.append((item[1], slot, item[0]))
-                    for t, slot, message in sorted(taken, key=lambda x: x[0]):
-                        state.offer(slot, message, t, draw=False)
-                    frames = state.flush()
-                else:
-                    frames = state.offer(key, msg, time_ns)
-                for frame in frames:
-                    self.sent += self._channels.send(frame)
-                    time.sleep(0)           # the GIL to the node's threads between frames
-            except Exception as err:  # noqa: B902 - the view never stops the node
-                self.errors += 1
-                self.last_error = f'{type(err).__name__}: {str(err)[:200]}'
-                self._last_problem_s = time.monotonic()
+                report = json.loads(data)
+            except ValueError:
+                continue
+            if not isinstance(report, dict):
+                continue
+            self._heard_s = time.monotonic()
+            if 'error' in report:
+                self.error = str(report['error'])[:500]
+            elif 'listening' in report:
+                self._listening = int(report['listening'])
+                if int(report.get('errors', 0)) > int(self._report.get('errors', 0)):
+                    self._last_problem_s = self._heard_s     # a frame failed there
+                self._report = report
 
-
-class _Listener:
-    """The SDK's server listener: subscriptions counted, a joiner sent the latest."""
-
-    def __init__(self, view: LiveView) -> None:
-        self._view = view
-
-    def on_subscribe(self, client: Any, channel: Any) -> None:  # noqa: D102 - the SDK's
-        self._view._subscribed(client.id, channel.topic, True)
-
-    def on_unsubscribe(self, client: Any, channel: Any) -> None:  # noqa: D102 - the SDK's
-        self._view._subscribed(client.id, channel.topic, False)
+    def _say(self, problem: str) -> None:
+        """Tell the node's log once per problem."""
+        if problem and self._said != problem.split(' for ')[0]:
+            self._said = problem.split(' for ')[0]
+            if self._on_problem is not None:
+                self._on_problem(f'{STATUS_VIEW}: {problem}; the node runs without its view')

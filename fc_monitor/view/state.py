@@ -25,13 +25,9 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple
 from fc_monitor.assessment import Level
 from fc_monitor.model import CraneModel
 from fc_monitor.view import records
+from fc_monitor.view.channels import KEYS, SCENE_PERIOD_NS
 from fc_monitor.view.scene import hull_of, scene_record, static_entities
 
-#: the crane and the scene are drawn at most this often, ns of log time (10 Hz)
-SCENE_PERIOD_NS = 100_000_000
-#: the node's messages the view reads (the others it ignores at once)
-KEYS = frozenset(('resonance_alert', 'natural_frequencies', 'response', 'joint_states',
-                  'wave_spectrum'))
 #: the utilisation thresholds shown before the first alert says the node's
 DEFAULT_WARN_UTILISATION = 0.7
 DEFAULT_ERROR_UTILISATION = 1.0

@@ -8,10 +8,13 @@ Foxglove app does. What the client gets must be what the node published on ROS.
 """
 
 import math
+import os
 from pathlib import Path
+import signal
 import socket
 import subprocess
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap, summarize
@@ -169,6 +172,7 @@ def test_a_stalled_and_a_killed_client_do_not_hold_up_the_node(graph):
                        joint_state_max_age_s=600)
     assert peer.spin_until(lambda: peer.responses, 30.0, publish=lambda: (
         peer.joint_state(0.0, 30.0), peer.spectrum(SWELL)))
+    assert peer.spin_until(lambda: view_values(peer).get('port') == str(port), 20.0)
     stalled = ViewClient(f'ws://127.0.0.1:{port}', stall=True)
     assert stalled.wait_for(lambda: stalled.of('stalled'), 15.0), stalled.events
     reader = None
@@ -235,7 +239,9 @@ def test_a_port_it_cannot_listen_on_leaves_the_node_alerting_and_says_why(graph)
         taken.listen()
         port = taken.getsockname()[1]
         node, peer = graph(view_port=port)
-        assert peer.spin_until(lambda: peer.status('fc_monitor: view') is not None, 10.0)
+        # the view process says so once it has tried (its start: imports, the model)
+        assert peer.spin_until(lambda: getattr(peer.status('fc_monitor: view'), 'level', None)
+                               == DiagnosticStatus.ERROR, 30.0)
         status = peer.status('fc_monitor: view')
         assert status.level == DiagnosticStatus.ERROR
         assert status.message.startswith(f'Operator view not served: cannot listen on '
@@ -281,6 +287,108 @@ def test_the_node_imports_the_view_only_when_its_port_is_set(parameters, loaded,
     assert out.returncode == 0, out.stderr
     modules = out.stdout.split()
     if loaded:
-        assert {'foxglove', 'fc_monitor.view.server', 'fc_monitor.view.sdk'} <= set(modules)
+        # the node's side only: the SDK and the frames are the view process's
+        assert 'fc_monitor.view.server' in modules, modules
+        assert not {'foxglove', 'fc_monitor.view.sdk', 'fc_monitor.view.scene'} & set(modules)
     else:
         assert modules == ['-'], modules
+
+
+# -- the view process: beside the node, never in its way, never left behind ---------------
+
+def _view_process(peer, port):
+    """Return the pid of the node's view process once it listens on ``port``."""
+    assert peer.spin_until(lambda: view_values(peer).get('port') == str(port), 30.0), \
+        view_values(peer)
+    pid = int(view_values(peer)['pid'])
+    assert 'fc_monitor.view.process' in _cmdline(pid)
+    return pid
+
+
+def _cmdline(pid):
+    try:
+        return Path(f'/proc/{pid}/cmdline').read_bytes().replace(b'\0', b' ').decode()
+    except OSError:
+        return ''                               # it has ended
+
+
+def _alive(pid):
+    """Return whether ``pid`` is a view process that has not ended (nor is a zombie)."""
+    try:
+        stat = Path(f'/proc/{pid}/stat').read_text()
+    except OSError:
+        return False
+    return stat.rsplit(')', 1)[1].split()[0] != 'Z' and 'fc_monitor.view' in _cmdline(pid)
+
+
+def _gone_within(pid, timeout_s):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if not _alive(pid):
+            return True
+        time.sleep(0.1)
+    return not _alive(pid)
+
+
+def _end(pid):
+    """End a view process a test left (the test failed): continued, then killed."""
+    for sig in (signal.SIGCONT, signal.SIGKILL):
+        if _alive(pid):
+            try:
+                os.kill(pid, sig)
+            except ProcessLookupError:
+                pass
+
+
+@pytest.mark.parametrize('how', ['SIGINT', 'SIGKILL'])
+def test_the_view_process_ends_with_the_node(graph, how):
+    port = free_port()
+    node, peer = graph(view_port=port)
+    pid = _view_process(peer, port)
+    try:
+        # no ROS in the view process: none of rcl's or the DDS's libraries are loaded
+        maps = Path(f'/proc/{pid}/maps').read_text()
+        assert not any(lib in maps for lib in ('librcl', 'librmw', 'rclpy', 'fastrtps',
+                                               'cyclonedds')), pid
+        if how == 'SIGINT':
+            assert node.stop(signal.SIGINT) == 0, node.output()
+        else:
+            node.kill()                 # its end of the socket closes with it
+        assert _gone_within(pid, 10.0), _cmdline(pid)
+    finally:
+        _end(pid)
+
+
+def test_a_view_process_killed_or_stopped_does_not_hold_up_the_node(graph):
+    port = free_port()
+    node, peer = graph(view_port=port, joint_state_max_age_s=600)
+    pid = _view_process(peer, port)
+    slews = iter(np.arange(1.0, 1000.0))
+
+    def recomputes_go_on():
+        count = len(peer.frequencies)
+        return peer.spin_until(lambda: len(peer.frequencies) >= count + 10, 20.0,
+                               publish=lambda: peer.joint_state(float(next(slews) % 170)))
+    try:
+        # stopped (as if it hung): the node decides on, and says the view does not answer
+        os.kill(pid, signal.SIGSTOP)
+        assert recomputes_go_on()
+        assert peer.spin_until(lambda: 'has not answered' in peer.status(
+            'fc_monitor: view').message, 20.0, publish=lambda: peer.joint_state(
+                float(next(slews) % 170)))
+        assert peer.status('fc_monitor: view').level == DiagnosticStatus.ERROR
+        assert recomputes_go_on()
+        # continued: served again
+        os.kill(pid, signal.SIGCONT)
+        assert peer.spin_until(lambda: peer.status('fc_monitor: view').message.startswith(
+            'Operator view on'), 20.0)
+        # killed: the node goes on and says the view ended
+        os.kill(pid, signal.SIGKILL)
+        assert peer.spin_until(lambda: 'ended (exit code -9)' in peer.status(
+            'fc_monitor: view').message, 20.0)
+        assert peer.status('fc_monitor: view').level == DiagnosticStatus.ERROR
+        assert recomputes_go_on()
+    finally:
+        _end(pid)
+    assert node.process.poll() is None, node.output()
+    assert 'ended (exit code -9); the node runs without its view' in node.output()
