@@ -5,8 +5,8 @@ The view process: the operator's view served beside the node, in a process of it
 :class:`~fc_monitor.view.server.LiveView` (never by hand). It reads the model once from
 its standard input (a pickle, at most :data:`MAX_MODEL_BYTES`), then the node's messages
 from the socket ``N`` (``AF_UNIX``, ``SOCK_SEQPACKET``: one packet, one pickled batch of
-``(key, message, log time ns)``; the messages are plain copies of the node's, the same
-fields, no ROS types). It turns them into frames with
+``(key, message, log time ns, draw)``; of each message the fields the view reads, no ROS
+types: :mod:`fc_monitor.view.pipe`). It turns them into frames with
 :class:`~fc_monitor.view.state.ViewState` and logs them to the Foxglove SDK's server
 (:mod:`fc_monitor.view.sdk`), which sends them to each client from threads of its own.
 
@@ -29,11 +29,14 @@ import time
 from typing import Any, Dict, List, Optional
 
 from fc_monitor.view.address import url
-from fc_monitor.view.pipe import DRAW, MAX_MODEL_BYTES, MAX_PACKET_BYTES
+from fc_monitor.view.pipe import DRAW, from_wire, MAX_MODEL_BYTES, MAX_PACKET_BYTES
 from fc_monitor.view.state import ViewState
 
 #: the process says how it goes this often, s (the node's sign that it is alive)
 REPORT_PERIOD_S = 1.0
+#: the view process's niceness: the node's threads come first when the cores are busy (a
+#: process of its own: a niced view holds no lock the node waits for)
+NICENESS = 10
 #: it looks for clients that joined (to send them the latest) this often, s
 POLL_S = 0.05
 
@@ -143,7 +146,7 @@ class ViewProcess:
                     frames = state.flush()
                 else:
                     self.taken += 1
-                    frames = state.offer(key, msg, time_ns, draw=draw)
+                    frames = state.offer(key, from_wire(key, msg), time_ns, draw=draw)
                 for frame in frames:
                     self.sent += self._channels.send(frame)
             except Exception as err:  # noqa: B902 - the view never stops on one message
@@ -189,6 +192,7 @@ class _Listener:
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the view process (the node starts it: :func:`fc_monitor.view.pipe.command`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # Ctrl-C is the node's; it ends us
+    os.nice(NICENESS)
     parser = argparse.ArgumentParser(prog='fc_monitor.view.process')
     parser.add_argument('--fd', type=int, required=True)
     parser.add_argument('--address', required=True)

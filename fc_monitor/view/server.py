@@ -6,9 +6,9 @@ the scene, the encoding and the Foxglove SDK's server), so that none of its work
 the node's interpreter lock. The node hands it what it publishes and receives with
 :meth:`LiveView.offer` (a few microseconds, never blocking: the newest joint state,
 recompute and prediction each in a slot of its own, taken 10 times a second; alerts and
-spectra in a bounded queue). The thread ``fc_monitor_view`` copies what it takes into
-plain records (the same fields, no ROS types), pickles them and hands them to the view
-process through a socket pair without waiting: a full queue or a full socket (a view
+spectra in a bounded queue). The thread ``fc_monitor_view`` copies what it takes (the
+fields the view reads, no ROS types: :func:`fc_monitor.view.pipe.to_wire`), pickles it
+and hands it to the view process through a socket pair without waiting: a full queue or a full socket (a view
 process that does not read) drops the messages and counts them.
 
 The view process says how it goes once a second on the same socket; :meth:`LiveView.status`
@@ -28,7 +28,6 @@ import socket
 import subprocess
 import threading
 import time
-from types import SimpleNamespace
 from typing import Any, Callable, Dict, List, Optional
 
 from fc_monitor.assessment import Level
@@ -36,9 +35,9 @@ from fc_monitor.model import CraneModel
 from fc_monitor.monitor.core import Status
 from fc_monitor.view.address import check_address, url
 from fc_monitor.view.channels import KEYS, SCENE_PERIOD_NS
-from fc_monitor.view.pipe import command, DRAW, MAX_PACKET_BYTES
+from fc_monitor.view.pipe import command, DRAW, MAX_PACKET_BYTES, to_wire
 
-__all__ = ['LiveView', 'STATUS_VIEW', 'check_address', 'url', 'plain']
+__all__ = ['LiveView', 'STATUS_VIEW', 'check_address', 'url']
 
 STATUS_VIEW = 'fc_monitor: view'
 #: messages waiting for the view's thread; more are dropped and counted
@@ -62,25 +61,6 @@ END_S = 3.0
 MAX_REPORTS = 64
 #: one status of the view process is at most this large, bytes
 MAX_REPORT_BYTES = 4096
-
-
-def plain(value: Any) -> Any:
-    """
-    Return a copy of a ROS message (or a named tuple) without its types.
-
-    Its fields as attributes of a :class:`types.SimpleNamespace`, recursively; numbers,
-    strings and arrays as they are. What the view process reads needs no ROS there.
-    """
-    fields = getattr(value, 'get_fields_and_field_types', None)
-    if fields is not None:
-        return SimpleNamespace(**{name: plain(getattr(value, name)) for name in fields()})
-    if isinstance(value, tuple) and hasattr(value, '_fields'):
-        return SimpleNamespace(**{name: plain(v) for name, v in zip(value._fields, value)})
-    if isinstance(value, (list, tuple)):
-        if value and isinstance(value[0], (int, float, str, bytes)):
-            return list(value)
-        return [plain(v) for v in value]
-    return value
 
 
 class LiveView:
@@ -190,8 +170,9 @@ class LiveView:
         if not problem and self._process is not None:
             code = self._process.poll()
             if code is not None:
-                problem = self.error = (f'the view process {self.pid} ended (exit code '
-                                        f'{code})')
+                self._read_reports()        # what it said before it ended (cannot listen)
+                problem = self.error = self.error or (f'the view process {self.pid} ended '
+                                                      f'(exit code {code})')
             elif self._listening is None and now - self._started_s > START_S:
                 problem = f'the view process {self.pid} has not listened in {START_S:g} s'
             elif self._listening is not None and now - self._heard_s > SILENT_S:
@@ -284,7 +265,8 @@ class LiveView:
         """Send one batch to the view process without waiting; drop it if it cannot take it."""
         n = sum(1 for item in batch if item[0] != DRAW)
         try:
-            data = pickle.dumps([(key, plain(msg), t, draw) for key, msg, t, draw in batch],
+            data = pickle.dumps([(key, None if key == DRAW else to_wire(key, msg), t, draw)
+                                 for key, msg, t, draw in batch],
                                 protocol=pickle.HIGHEST_PROTOCOL)
         except Exception as err:  # noqa: B902 - a message the view cannot copy
             self.errors += 1
