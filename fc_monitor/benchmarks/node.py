@@ -107,6 +107,19 @@ def _proc_stats(pid: int):
     return cpu_s, rss_mib
 
 
+def _view_process(pid: int) -> Optional[int]:
+    """Return the pid of the node ``pid``'s view process (a child of it), or None."""
+    for children in Path(f'/proc/{pid}/task').glob('*/children'):
+        for child in children.read_text(encoding='ascii').split():
+            try:
+                cmdline = Path(f'/proc/{child}/cmdline').read_bytes()
+            except OSError:
+                continue
+            if b'fc_monitor.view.process' in cmdline:
+                return int(child)
+    return None
+
+
 def _keys(kind: str, slews_deg: np.ndarray) -> Dict[float, int]:
     """Map an output's first value to the index of the slew that caused it."""
     if kind == 'echo':
@@ -174,6 +187,8 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
                 time.sleep(1.0 / rate_hz)
             time.sleep(0.5)
             cpu0, _ = _proc_stats(server.pid)
+            view_pid = _view_process(server.pid) if kind in VIEW_KINDS else None
+            view0 = _proc_stats(view_pid)[0] if view_pid is not None else 0.0
             sent: List[tuple] = []
             start = time.time()
             n = int(duration_s * rate_hz)
@@ -188,6 +203,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
             elapsed = time.time() - start
             time.sleep(1.0)
             cpu1, rss = _proc_stats(server.pid)
+            view1 = _proc_stats(view_pid)[0] if view_pid is not None else 0.0
         finally:
             peer.close()
             counts = {}
@@ -222,6 +238,8 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
         'p99_second_half_ms': float(np.percentile(lat[half:], 99) * 1e3),
         'cpu_share': (cpu1 - cpu0) / max(elapsed, 1e-9),
         'rss_mib': rss,
+        # the view process's CPU (it serves the view beside the node), 0 without one
+        'view_cpu_share': (view1 - view0) / max(elapsed, 1e-9),
         'view_messages_received': counts,
         'latencies_s': latencies,
     }
@@ -252,6 +270,7 @@ def run_interleaved(kinds: Sequence[str], repeats: int, seconds: float, rate_hz:
             'p99_ms': float(np.percentile(lat, 99) * 1e3),
             'p99_per_repeat_ms': [r['p99_ms'] for r in runs[kind]],
             'cpu_share': float(np.mean([r['cpu_share'] for r in runs[kind]])),
+            'view_cpu_share': float(np.mean([r['view_cpu_share'] for r in runs[kind]])),
             'rss_mib': max(r['rss_mib'] for r in runs[kind]),
             'view_messages_received': [sum(r['view_messages_received'].values())
                                        for r in runs[kind]],
@@ -340,7 +359,9 @@ def format_report(r: dict) -> str:
                      f'{x["matched"]} of {x["sent"]} matched, latency p50 {x["p50_ms"]:.2f} ms, '
                      f'p99 {x["p99_ms"]:.2f} ms (per turn: '
                      f'{", ".join(f"{v:.1f}" for v in x["p99_per_repeat_ms"])}), '
-                     f'cpu {x["cpu_share"] * 100:.0f} %, rss {x["rss_mib"]:.0f} MiB')
+                     f'cpu {x["cpu_share"] * 100:.0f} %, rss {x["rss_mib"]:.0f} MiB'
+                     + (f', the view process cpu {x["view_cpu_share"] * 100:.1f} %'
+                        if kind in VIEW_KINDS else ''))
     for kind, what in (('node_view', 'a client reading the view'),
                        ('node_view_stalled', 'a client that stopped reading')):
         if f'{kind}_p99_cost_ms' in r:

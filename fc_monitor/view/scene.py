@@ -6,7 +6,7 @@ Pure geometry: the positions are those of the model's configuration rule
 holds them equal), in the barge frame of the model file (x forward, y to port, z up,
 origin at CG^C), worked out here without the load's mass matrices. The scene
 is a record shaped as ``foxglove.SceneUpdate`` (its field names, plain dicts), which
-:mod:`fc_monitor.view.server` turns into the SDK's message.
+:mod:`fc_monitor.view.sdk` turns into the SDK's message.
 
 What is drawn to scale and what is a sketch:
 

@@ -8,14 +8,14 @@ the node's interpreter lock. The node hands it what it publishes and receives wi
 recompute and prediction each in a slot of its own, taken 10 times a second; alerts and
 spectra in a bounded queue). The thread ``fc_monitor_view`` copies what it takes (the
 fields the view reads, no ROS types: :func:`fc_monitor.view.pipe.to_wire`), pickles it
-and hands it to the view process through a socket pair without waiting: a full queue or a full socket (a view
-process that does not read) drops the messages and counts them.
+and hands it to the view process through a socket pair without waiting: a full queue or
+a full socket (a view process that does not read) drops the messages and counts them.
 
-The view process says how it goes once a second on the same socket; :meth:`LiveView.status`
-reads that (``fc_monitor: view``). A view process that cannot listen, ended or stopped
-answering leaves the node without its view: the node says so in the status and in its
-log, and the alerts go on. The view process ends with the node (its end of the socket
-closes, even when the node is killed).
+The view process says how it goes once a second on the same socket;
+:meth:`LiveView.status` reads that (``fc_monitor: view``). A view process that cannot
+listen, ended or stopped answering leaves the node without its view: the node says so in
+the status and in its log, and the alerts go on. The view process ends with the node
+(the node's end of the socket closes, even when the node is killed).
 
 The server listens on one address only, ``view_address`` (default 127.0.0.1: this
 machine).
@@ -163,7 +163,7 @@ class LiveView:
             self._dropped(1, 'the queue to the view process is full')
 
     def status(self, hardware_id: str) -> Status:
-        """Return the ``fc_monitor: view`` status (and read what the view process said)."""
+        """Return the ``fc_monitor: view`` status, having read what the view process said."""
         self._read_reports()
         now = time.monotonic()
         problem = self.error

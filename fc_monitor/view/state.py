@@ -3,9 +3,9 @@ What the operator's view sends, and when: a pure state machine, time passed in.
 
 :class:`ViewState` takes the node's messages one at a time (``offer(key, message,
 time_ns)``, the keys of the node's outputs and inputs) and returns the frames to send:
-(channel key, record, log time). The live server and the playback of a decision log
-(:mod:`fc_monitor.view.server`) both run it, so a lift replayed from its log shows
-what the operator saw.
+(channel key, record, log time). The live view process and the playback of a decision
+log (:mod:`fc_monitor.view.process`, :mod:`fc_monitor.view.playback`) both run it, so a
+lift replayed from its log shows what the operator saw.
 
 - Every alert and readable spectrum is a frame at once.
 - The modes (``/natural_periods``), the prediction (``/utilisation``), the crane
@@ -25,7 +25,7 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple
 from fc_monitor.assessment import Level
 from fc_monitor.model import CraneModel
 from fc_monitor.view import records
-from fc_monitor.view.channels import KEYS, SCENE_PERIOD_NS
+from fc_monitor.view.channels import SCENE_PERIOD_NS
 from fc_monitor.view.scene import hull_of, scene_record, static_entities
 
 #: the utilisation thresholds shown before the first alert says the node's

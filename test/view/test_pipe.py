@@ -9,8 +9,9 @@ from fc_monitor.monitor.core import Status
 from fc_monitor.response import predict
 from fc_monitor.ros import messages
 from fc_monitor.view import records
+from fc_monitor.view.channels import KEYS
 from fc_monitor.view.pipe import from_wire, to_wire
-from fc_monitor.view.state import KEYS, ViewState
+from fc_monitor.view.state import ViewState
 import pytest
 from sensor_msgs.msg import JointState
 
