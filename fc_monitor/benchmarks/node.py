@@ -330,6 +330,10 @@ def run(quick: bool = False, domain_id: Optional[int] = None) -> dict:
         if kind in view:
             results[f'{kind}_p99_cost_ms'] = view[kind]['p99_ms'] - view['node']['p99_ms']
             results[f'{kind}_p50_cost_ms'] = view[kind]['p50_ms'] - view['node']['p50_ms']
+            # turn by turn (each turn's kinds run one after the other, under the same load)
+            results[f'{kind}_p99_cost_per_turn_ms'] = [
+                a - b for a, b in zip(view[kind]['p99_per_repeat_ms'],
+                                      view['node']['p99_per_repeat_ms'])]
     results['quick'] = quick
     return results
 
@@ -361,7 +365,7 @@ def format_report(r: dict) -> str:
                      f'{", ".join(f"{v:.1f}" for v in x["p99_per_repeat_ms"])}), '
                      f'cpu {x["cpu_share"] * 100:.0f} %, rss {x["rss_mib"]:.0f} MiB'
                      + (f', the view process cpu {x["view_cpu_share"] * 100:.1f} %'
-                        if kind in VIEW_KINDS else ''))
+                        if kind in VIEW_KINDS and 'view_cpu_share' in x else ''))
     for kind, what in (('node_view', 'a client reading the view'),
                        ('node_view_stalled', 'a client that stopped reading')):
         if f'{kind}_p99_cost_ms' in r:
@@ -370,6 +374,10 @@ def format_report(r: dict) -> str:
                          f'node): {r[f"{kind}_p99_cost_ms"]:.2f} ms (goal <= '
                          f'{VIEW_GOAL_MS:g} ms); p50 {r[f"{kind}_p50_cost_ms"]:.2f} ms; the '
                          f'client decoded {got} messages')
+            turns = r.get(f'{kind}_p99_cost_per_turn_ms')
+            if turns:
+                lines.append(f'    per turn: {", ".join(f"{v:+.2f}" for v in turns)} ms, '
+                             f'median {float(np.median(turns)):+.2f} ms')
     return '\n'.join(lines)
 
 
