@@ -112,6 +112,7 @@ class ViewProcess:
 
     def _loop(self, listening: int) -> None:
         parent = os.getppid()
+        buffer = bytearray(MAX_PACKET_BYTES)      # one buffer for every packet
         next_report = time.monotonic()
         while True:
             now = time.monotonic()
@@ -120,19 +121,19 @@ class ViewProcess:
                 next_report = now + REPORT_PERIOD_S
             self._sock.settimeout(max(0.0, min(POLL_S, next_report - now)))
             try:
-                data: Optional[bytes] = self._sock.recv(MAX_PACKET_BYTES)
+                size: Optional[int] = self._sock.recv_into(buffer)
             except socket.timeout:
-                data = None
+                size = None
             except OSError:
                 return                    # the node's end is gone
-            if data == b'' or os.getppid() != parent:
-                return                    # the node ended: so does its view
-            if data:
-                self._take(data)
+            if size == 0 or os.getppid() != parent:
+                return                    # the node ended (it sends no empty packet)
+            if size:
+                self._take(memoryview(buffer)[:size])
             while not self._joined.empty():
                 self._resend(self._joined.get_nowait())
 
-    def _take(self, data: bytes) -> None:
+    def _take(self, data: memoryview) -> None:
         """Turn one packet of the node's messages into frames and send them."""
         try:
             batch = pickle.loads(data)

@@ -287,6 +287,8 @@ class LiveView:
             self.handed += n
 
     def _dropped(self, n: int, why: str) -> None:
+        if n == 0:
+            return                        # a draw alone: the next batch ends with one
         self.dropped += n
         self.last_error = why
         self._last_problem_s = time.monotonic()
