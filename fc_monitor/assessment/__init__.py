@@ -1,6 +1,5 @@
 """Resonance assessment: wave spectrum and modes to an operator's decision (pure core)."""
 
-from fc_monitor.assessment.advice import Advice, advise, Refusal, REFUSED
 from fc_monitor.assessment.alarm import (
     AlarmState, AlarmThresholds, Level, mode_levels, stale_inputs, update_alarm)
 from fc_monitor.assessment.decision import (
@@ -8,6 +7,7 @@ from fc_monitor.assessment.decision import (
 from fc_monitor.assessment.metrics import (
     barge_transfer, MetricArrays, MetricSettings, mode_metric_arrays, mode_metrics, ModeMetrics,
     response_squared)
+from fc_monitor.assessment.resonance_advice import Advice, advise, Refusal, REFUSED
 from fc_monitor.assessment.spectrum import (
     default_omega_grid, jonswap, LAYOUT_HZ, LAYOUT_OMEGA, pierson_moskowitz, SpectrumSummary,
     summarize, WaveSpectrum)

@@ -7,7 +7,7 @@ Benchmarks of the frequency-domain response (issue 11), as ratios to baselines i
   the response makes (one per drag iteration);
 - worst heading: :func:`fc_monitor.response.predict` without a heading (24 headings,
   each with its drag iterated, then the allowable Hs), in seconds;
-- advice: :func:`fc_monitor.response.advice.advise_limits` (72 slew sectors, every
+- advice: :func:`fc_monitor.response.limit_advice.advise_limits` (72 slew sectors, every
   wire length, 24 headings through the current configuration), in seconds;
 - directional: one prediction (responses, statistics, allowable Hs) in a two-partition
   spread sea (a wind sea and a swell from two directions, cos-2s S = 4 each on the 5 deg
@@ -25,8 +25,8 @@ from fc_monitor.model import (Configuration, default_model_path, geometry, load_
                               solve_batch)
 from fc_monitor.response import has_excitation, predict, ResponseSettings
 from fc_monitor.response import system
-from fc_monitor.response.advice import advise_limits
 from fc_monitor.response.directional import predict_sea
+from fc_monitor.response.limit_advice import advise_limits
 from fc_monitor.response.predict import solve_core
 import numpy as np
 

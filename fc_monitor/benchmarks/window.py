@@ -6,7 +6,7 @@ two-day cycles, veering, and a swell; both spread) against a five-step plan (the
 example plan's steps: 17 configurations) at a fixed barge heading
 (:func:`fc_monitor.response.window.plan_window`; goal <= 5 s), and with ``'best'``
 (every heading every 15 deg). Baselines in the same run: the three-line advice on
-limits of one prediction (:func:`fc_monitor.response.advice.advise_limits`, 195
+limits of one prediction (:func:`fc_monitor.response.limit_advice.advise_limits`, 195
 configurations), and one direct allowable-Hs solve of one configuration in one
 forecast sea (what a window of direct solves would repeat for every configuration and
 time).
@@ -22,8 +22,8 @@ from fc_monitor.assessment.forecast import Forecast, forecast_of_rows, relative_
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.model import Configuration, default_model_path, load_model
 from fc_monitor.response import has_excitation, predict, ResponseSettings
-from fc_monitor.response.advice import advise_limits
 from fc_monitor.response.directional import directional_allowable_hs, directional_core
+from fc_monitor.response.limit_advice import advise_limits
 from fc_monitor.response.plan import LiftPlan, plan_from_mapping, resolved_limits
 from fc_monitor.response.predict import configuration_grid
 from fc_monitor.response.window import plan_window

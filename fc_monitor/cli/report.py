@@ -20,7 +20,7 @@ from fc_monitor.cli.report_log import (check_joint_names, mode_labels, separate_
                                        unfinished_notes, utc)
 from fc_monitor.errors import LogError
 from fc_monitor.monitor.settings import MonitorSettings
-from fc_monitor.replay.decisions import read_decisions
+from fc_monitor.replay.log_series import read_decisions
 
 REPORT_SUFFIXES = ('.png', '.html')
 

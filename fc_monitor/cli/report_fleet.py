@@ -27,7 +27,7 @@ def run_several(args: argparse.Namespace) -> int:
     from fc_monitor.plots import png_bytes, save
     from fc_monitor.plots.episodes import episode_counts, episodes_figure
     from fc_monitor.plots.timeline import alert_changes, timeline_figure
-    from fc_monitor.replay.decisions import read_decisions
+    from fc_monitor.replay.log_series import read_decisions
     from fc_monitor.replay.log_episodes import log_episodes
 
     out = check_new_output(args.out, args.force)

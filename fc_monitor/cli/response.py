@@ -26,8 +26,8 @@ from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.model.modelfile import CraneModel, DEFAULT_MODEL_NAME
 from fc_monitor.response import (check_heading, DOF_ORDER, has_excitation, predict,
                                  require_excitation, ResponsePrediction, ResponseSettings)
-from fc_monitor.response.advice import advise_limits, line_utilisation
 from fc_monitor.response.directional import predict_sea
+from fc_monitor.response.limit_advice import advise_limits, line_utilisation
 from fc_monitor.response.predict import (DEFAULT_DURATION_S, DEFAULT_ROLL_DAMPING_RATIO,
                                          prediction_sentence)
 import numpy as np

@@ -15,7 +15,7 @@ from fc_monitor.cli.common import add_config_option, model_from
 from fc_monitor.cli.outputs import warn
 from fc_monitor.errors import LogError, ViewError
 from fc_monitor.monitor.settings import MonitorSettings
-from fc_monitor.replay.decisions import monitor_messages
+from fc_monitor.replay.log_series import monitor_messages
 
 #: the Foxglove app's default connection is ws://localhost:8765
 DEFAULT_PORT = 8765

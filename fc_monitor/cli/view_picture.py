@@ -20,7 +20,7 @@ from typing import List, Optional
 from fc_monitor.cli.outputs import check_new_output, new_output
 from fc_monitor.errors import FcMonitorError, ViewError
 from fc_monitor.model import load_model
-from fc_monitor.replay.decisions import monitor_messages
+from fc_monitor.replay.log_series import monitor_messages
 from fc_monitor.view import playback
 from fc_monitor.view.client import ViewClient
 from fc_monitor.view.state import ViewState

@@ -97,10 +97,10 @@ def work_out(request: AdviceRequest, model: Any) -> str:
 
     """
     if request.kind == LIMITS:
-        from fc_monitor.response.advice import advise_limits
+        from fc_monitor.response.limit_advice import advise_limits
         prediction, spectrum, settings = request.args
         return advise_limits(model, prediction, spectrum, settings).sentence
-    from fc_monitor.assessment.advice import advise_sentence
+    from fc_monitor.assessment.resonance_advice import advise_sentence
     slew_deg, wire_length_m, spectrum, thresholds, formulation, level = request.args
     return advise_sentence(model, slew_deg, wire_length_m, spectrum, thresholds, formulation,
                            alarm_level=level) or ''

@@ -41,7 +41,7 @@ from fc_monitor.monitor.inputs import (is_directional_layout, JointReading,
                                        read_wave_partitions)
 from fc_monitor.monitor.ledger import (bounded, InputLedger, MAX_LOGGED_REASONS,
                                        MAX_REASON_CHARS, REJECTION_LOG_PERIOD_S)
-from fc_monitor.monitor.response import live_prediction, LiveState
+from fc_monitor.monitor.live_response import live_prediction, LiveState
 from fc_monitor.monitor.schedule import (CONFIGURATION, DecisionSchedule, SEA,
                                          TIME_RESOLUTION_S)
 from fc_monitor.monitor.settings import MonitorSettings

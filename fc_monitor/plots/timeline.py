@@ -6,7 +6,7 @@ period Tp and significant height Hs; the natural periods of the modes with Tp
 laid over them (a mode on the dashed line is in the peak of the sea); and the
 alert level as a coloured band, each change numbered and its message listed
 under the figure. The series are a :class:`DecisionSeries`, read from the log
-by :func:`fc_monitor.replay.decisions.read_decisions`.
+by :func:`fc_monitor.replay.log_series.read_decisions`.
 """
 
 from dataclasses import dataclass
@@ -17,7 +17,7 @@ from typing import List, Optional, Sequence, Tuple
 from fc_monitor.assessment import AlarmThresholds, Level
 from fc_monitor.plots.style import (
     figure_style, LEVEL_COLOURS, mode_colour, new_figure, SEA_COLOUR)
-from fc_monitor.replay.decisions import DecisionSeries
+from fc_monitor.replay.log_series import DecisionSeries
 from fc_monitor.response.predict import WARN_UTILISATION
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch

@@ -10,7 +10,7 @@ decision log of the live format, on the live topic names, with the log time of t
 input or tick that caused it; the inputs are logged as recorded (same bytes, same
 QoS).  Nothing reads a clock, so a replay decides the same way every time.
 
-The advice on limits (:func:`fc_monitor.response.advice.advise_limits`), which the live
+The advice on limits (:func:`fc_monitor.response.limit_advice.advise_limits`), which the live
 node works out in a process of its own and applies when it arrives (about 0.5 s after
 the alert it completes), is worked out here at once, after the update that asked for it
 (:meth:`~fc_monitor.monitor.core.Monitor.advice_request`), and applied at the same log
@@ -25,7 +25,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from fc_monitor.assessment import Level
-from fc_monitor.assessment.advice import advise_sentence
+from fc_monitor.assessment.resonance_advice import advise_sentence
 from fc_monitor.errors import ConfigurationError, FcMonitorError, LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.log.reader import Bag, FileStop, TopicRecord
@@ -35,7 +35,7 @@ from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.settings import (BY_NAME, logged_value, MonitorSettings, node_fqn,
                                          read_params_file, settings_from_values)
 from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
-from fc_monitor.response.advice import advise_limits
+from fc_monitor.response.limit_advice import advise_limits
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
@@ -60,7 +60,7 @@ _OPTION = {'joint_states': 'slew-topic', 'wave_spectrum': 'spectrum-topic'}
 _ALERTING = (Level.WARN, Level.ERROR)
 _NS = 1_000_000_000
 #: advise(model, prediction, spectrum, response_settings) -> LimitAdvice (its
-#: ``sentence``), as :func:`fc_monitor.response.advice.advise_limits`
+#: ``sentence``), as :func:`fc_monitor.response.limit_advice.advise_limits`
 LimitAdvisor = Callable[..., Any]
 #: advice requests answered after one update at most (one, unless the advice itself
 #: moves the alert to a new key)
@@ -513,7 +513,7 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
         same levels, figures and decision counts).
     limit_advisor
         The advice on limits; default
-        :func:`fc_monitor.response.advice.advise_limits`. A failure
+        :func:`fc_monitor.response.limit_advice.advise_limits`. A failure
         (:class:`~fc_monitor.errors.FcMonitorError`) is noted and the replay goes on.
     params_file
         The node's params file (``--params-file``): its section for the node in the

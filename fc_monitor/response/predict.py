@@ -902,7 +902,7 @@ def sentence(pred: ResponsePrediction, advice: str = '', clauses: Sequence[str] 
     """
     Return the WARN or ERROR sentence: predicted figure, limit, mode, advice, allowable Hs.
 
-    ``advice``: what brings it within limits (:func:`fc_monitor.response.advice.
+    ``advice``: what brings it within limits (:func:`fc_monitor.response.limit_advice.
     advice_sentence`), '' for none; ``clauses``: what the prediction rests on
     (:func:`basis_text`). Without the heading clause (:func:`prediction_sentence` adds it).
     """

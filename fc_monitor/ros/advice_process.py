@@ -3,7 +3,7 @@ The advice in a process of its own, beside the live node.
 
 The advice that completes a WARN or ERROR sentence
 (:func:`fc_monitor.monitor.advice_cache.work_out`: the advice on limits,
-:func:`fc_monitor.response.advice.advise_limits`, or the resonance advice of a model
+:func:`fc_monitor.response.limit_advice.advise_limits`, or the resonance advice of a model
 without excitation data) costs 0.1-0.9 s of numpy on small matrices, which is mostly
 Python: on a thread of the node it holds the GIL, and the decisions wait for it. Here it
 runs in one worker process, a

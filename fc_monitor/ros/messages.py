@@ -6,7 +6,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fc_monitor.assessment.spectrum import LAYOUT_OMEGA
 from fc_monitor.model import ModalResult
 from fc_monitor.monitor.core import Status
-from fc_monitor.monitor.response import response_rows
+from fc_monitor.monitor.live_response import response_rows
 from fc_monitor.response import RESPONSE_NAMES, ResponsePrediction
 import numpy as np
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension

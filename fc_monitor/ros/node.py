@@ -7,7 +7,7 @@ physics and no decisions of its own.
 
 The executor stamps every input with the time it was received and queues it for the
 decisions, which a thread of their own makes in arrival order with the monitor bag
-replay runs (:mod:`fc_monitor.ros.decisions`): the natural frequencies, the alert,
+replay runs (:mod:`fc_monitor.ros.decision_thread`): the natural frequencies, the alert,
 ``~/response`` and ``/diagnostics`` are published from there, and the inputs logged as
 they are taken. The monitor decides on the newest state (a configuration at most every
 ``decision_period_s``, a new sea at most every ``sea_decision_period_s``), so the work
@@ -43,7 +43,7 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from fc_monitor.assessment import Level
-from fc_monitor.assessment.advice import advise_sentence
+from fc_monitor.assessment.resonance_advice import advise_sentence
 from fc_monitor.errors import FcMonitorError, InputError
 from fc_monitor.log import DecisionLog
 from fc_monitor.model import load_model
@@ -58,7 +58,7 @@ from fc_monitor.response import has_excitation
 from fc_monitor.ros import messages, outputs, parameters
 from fc_monitor.ros.advice_process import AdviceProcess, work_weather, work_window
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
-from fc_monitor.ros.decisions import DecisionThread, STOP_TIMEOUT_S
+from fc_monitor.ros.decision_thread import DecisionThread, STOP_TIMEOUT_S
 from fc_monitor.ros.log_writer import LogWriter
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
 from fc_monitor.ros.parameters import NODE_NAME

@@ -19,7 +19,7 @@ from fc_monitor.response import RESPONSE_NAMES, RESPONSE_UNITS
 #: the foxglove.Log level of each alert level (a Log has no STALE: a warning)
 LOG_LEVELS = {Level.OK: 'INFO', Level.WARN: 'WARNING', Level.ERROR: 'ERROR',
               Level.STALE: 'WARNING'}
-#: how every advice on limits ends (fc_monitor.response.advice.advice_sentence)
+#: how every advice on limits ends (fc_monitor.response.limit_advice.advice_sentence)
 ADVICE_END = 'brings it within limits'
 
 

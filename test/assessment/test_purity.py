@@ -37,7 +37,7 @@ def test_the_checker_sees_forbidden_imports_and_calls():
 def test_every_module_of_the_core_is_checked():
     names = {module.name for module in MODULES}
     assert {'__init__.py', 'spectrum.py', 'metrics.py', 'alarm.py', 'decision.py',
-            'advice.py'} <= names
+            'resonance_advice.py'} <= names
 
 
 @pytest.mark.parametrize('module', MODULES, ids=[module.name for module in MODULES])

@@ -203,7 +203,7 @@ def test_report_names_the_modes_says_a_constant_sea_once_and_keeps_titles_clear(
     from fc_monitor.cli.report_log import mode_labels, titles
     from fc_monitor.model import Configuration, load_model, solve
     from fc_monitor.plots.timeline import timeline_figure
-    from fc_monitor.replay.decisions import read_decisions
+    from fc_monitor.replay.log_series import read_decisions
     series = read_decisions(str(log))
     names = mode_labels(series)
     first = solve(load_model(), Configuration(float(series.slew_deg[0]),

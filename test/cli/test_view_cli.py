@@ -7,7 +7,7 @@ import socket
 import subprocess
 import sys
 
-from fc_monitor.replay.decisions import monitor_messages
+from fc_monitor.replay.log_series import monitor_messages
 from fc_monitor.view.client import ViewClient
 import pytest
 

@@ -2,7 +2,7 @@
 
 from fc_monitor.log import DecisionLog, recover
 from fc_monitor.log.reader import Bag, recovered_name
-from fc_monitor.replay.decisions import read_decisions
+from fc_monitor.replay.log_series import read_decisions
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from fc_monitor.assessment import jonswap
 from fc_monitor.model import Configuration, geometry, load_model, solve_batch
-from fc_monitor.monitor.response import (held_utilisations, live_prediction, LiveState,
-                                         SCAN_HEADINGS_DEG, worst_index)
+from fc_monitor.monitor.live_response import (held_utilisations, live_prediction,
+                                              LiveState, SCAN_HEADINGS_DEG, worst_index)
 from fc_monitor.response import ResponseSettings, system
 import numpy as np
 import pytest

@@ -7,7 +7,7 @@ from fc_monitor.assessment import AlarmThresholds, jonswap, Level, summarize
 from fc_monitor.errors import LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.plots.timeline import alert_spans, timeline_figure
-from fc_monitor.replay.decisions import read_decisions
+from fc_monitor.replay.log_series import read_decisions
 from fc_monitor.response import RESPONSE_NAMES
 import numpy as np
 import pytest

@@ -203,7 +203,7 @@ def test_monitor_sequences_accept_or_reject_and_never_raise(paper_model, actions
 @FEW
 @given(st.lists(ACTION, max_size=6))
 def test_monitor_sequences_with_advice_never_raise(paper_model, actions):
-    from fc_monitor.assessment.advice import advise_sentence
+    from fc_monitor.assessment.resonance_advice import advise_sentence
     monitor = Monitor(paper_model, with_thresholds(MonitorSettings(), off_delay_s=5.0),
                       advise_sentence)
     monitor.on_joint_state(0.0, ['slew'], [math.pi])

@@ -170,7 +170,7 @@ def test_a_response_message_is_read_back_by_its_row_names():
     """A log written before the lead angles (11 rows) reads back with NaN for them."""
     import math
 
-    from fc_monitor.replay.decisions import response_utilisation
+    from fc_monitor.replay.log_series import response_utilisation
     from fc_monitor.response import RESPONSE_NAMES
     from std_msgs.msg import Float64MultiArray, MultiArrayDimension
     old = RESPONSE_NAMES[:11]

@@ -1,7 +1,7 @@
 """
 ``fc-monitor replay`` works out the advice on limits as the live node does, at once.
 
-The reference is :func:`fc_monitor.response.advice.advise_limits` worked out directly
+The reference is :func:`fc_monitor.response.limit_advice.advise_limits` worked out directly
 for the configuration, heading and sea the replayed ERROR names (read back from the
 decision log with ``mcap_ros2``, an independent reader); ``--no-advice`` decides the
 same and says less; a failing advice does not stop the replay.
@@ -19,7 +19,7 @@ from fc_monitor.monitor.settings import MonitorSettings
 from fc_monitor.replay import replay
 from fc_monitor.replay.log_episodes import log_episodes
 from fc_monitor.response import predict
-from fc_monitor.response.advice import advise_limits
+from fc_monitor.response.limit_advice import advise_limits
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import pytest

@@ -127,13 +127,13 @@ def test_low_rank_for_many_seas_of_one_configuration(systems):
 def test_advice_in_chunks_equals_one_batch(synthetic_model, monkeypatch):
     # the lines of the advice are solved in chunks of ADVICE_CHUNK configurations
     from fc_monitor.model import Configuration
-    from fc_monitor.response import advice, predict
+    from fc_monitor.response import limit_advice, predict
     sea = jonswap(1.5, 11.0)
     pred = predict(synthetic_model, Configuration(150.0, 12.837), sea, 30.0, allowable=False)
-    chunked = advice.advise_limits(synthetic_model, pred, sea)
-    assert chunked.sector_slew_deg.size > 4 * advice.ADVICE_CHUNK
-    monkeypatch.setattr(advice, 'ADVICE_CHUNK', 10 ** 6)
-    whole = advice.advise_limits(synthetic_model, pred, sea)
+    chunked = limit_advice.advise_limits(synthetic_model, pred, sea)
+    assert chunked.sector_slew_deg.size > 4 * limit_advice.ADVICE_CHUNK
+    monkeypatch.setattr(limit_advice, 'ADVICE_CHUNK', 10 ** 6)
+    whole = limit_advice.advise_limits(synthetic_model, pred, sea)
     for name in ('sector_utilisation', 'wire_utilisation', 'heading_utilisation'):
         a, b = getattr(chunked, name), getattr(whole, name)
         assert np.array_equal(np.isnan(a), np.isnan(b))

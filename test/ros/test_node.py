@@ -12,7 +12,7 @@ from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap
-from fc_monitor.assessment.advice import advise_sentence
+from fc_monitor.assessment.resonance_advice import advise_sentence
 from fc_monitor.model import load_model
 from fc_monitor.monitor.core import Monitor
 import numpy as np

@@ -9,7 +9,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap
 from fc_monitor.model import Configuration, load_model
 from fc_monitor.response import predict
-from fc_monitor.response.advice import advise_limits
+from fc_monitor.response.limit_advice import advise_limits
 import pytest
 
 CONSISTENT_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_consistent.yaml'

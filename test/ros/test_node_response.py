@@ -60,7 +60,7 @@ def test_the_alert_is_the_predicted_response_and_response_is_published(graph, co
     assert peer.spin_until(lambda: peer.values('fc_monitor: model').get('alert_basis')
                            == 'predicted response utilisation', 10.0)
     # the advice on limits, worked out off the executor, is said when it arrives
-    from fc_monitor.response.advice import advise_limits
+    from fc_monitor.response.limit_advice import advise_limits
     advice = advise_limits(consistent, ref, SWELL).sentence
     # (one sea: every spectrum message is a new sea, whose advice is asked anew)
     assert peer.spin_until(lambda: f'; {advice}; allowable Hs' in peer.alerts[-1].message,

@@ -8,7 +8,7 @@ from fc_monitor.assessment.spectrum import energetic_band
 from fc_monitor.model import Configuration, geometry, load_model
 from fc_monitor.monitor.core import Status
 from fc_monitor.response import predict, RESPONSE_NAMES
-from fc_monitor.response.advice import advice_sentence, advise_limits
+from fc_monitor.response.limit_advice import advice_sentence, advise_limits
 from fc_monitor.ros import messages
 from fc_monitor.view import records
 from fc_monitor.view.channels import CHANNELS
@@ -65,7 +65,7 @@ def test_the_advice_is_the_resonance_alerts_key_or_the_clause_the_advisor_ends_s
     assert records.advice_of('WARN: ... rotate.', {'advice': 'slew to 120 deg'}) == \
         'slew to 120 deg'
     assert records.advice_of('Within limits: ... utilisation 0.50.', {}) == ''
-    # the clause is what fc_monitor.response.advice writes
+    # the clause is what fc_monitor.response.limit_advice writes
     said = advice_sentence(advise_limits(consistent, prediction, SWELL))
     assert said.endswith(records.ADVICE_END)
     from fc_monitor.response.predict import sentence

@@ -2,7 +2,7 @@
 
 import threading
 
-from fc_monitor.ros.decisions import DecisionThread, MAX_PENDING_COSTLY
+from fc_monitor.ros.decision_thread import DecisionThread, MAX_PENDING_COSTLY
 import pytest
 
 pytestmark = pytest.mark.timeout(30)
@@ -64,7 +64,7 @@ def test_a_full_queue_drops_at_once_and_the_lag_says_how_long_the_oldest_waited(
     thread.put('busy')
     while thread.pending:
         pass
-    from fc_monitor.ros.decisions import MAX_PENDING
+    from fc_monitor.ros.decision_thread import MAX_PENDING
     assert all(thread.put(k) for k in range(MAX_PENDING))
     assert not thread.put('one too many')          # at once: the executor never waits
     assert thread.counts()[1] == 1

@@ -3,7 +3,7 @@
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.model import Configuration
 from fc_monitor.response import predict, ResponseSettings
-from fc_monitor.response.advice import advise_limits
+from fc_monitor.response.limit_advice import advise_limits
 from fc_monitor.response.predict import DEFAULT_LIMITS
 import numpy as np
 import pytest
@@ -48,7 +48,7 @@ def test_advice_agrees_with_predictions_and_names_what_clears(synthetic_model):
 
 
 def test_most_of_the_circle_is_said_as_what_it_is_not():
-    from fc_monitor.response.advice import advice_sentence, LimitAdvice
+    from fc_monitor.response.limit_advice import advice_sentence, LimitAdvice
     headings = np.arange(0.0, 360.0, 15.0)
     sectors = np.arange(0.0, 360.0, 5.0)
 

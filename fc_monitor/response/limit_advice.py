@@ -22,7 +22,7 @@ Approximations, each stated in docs/response.md:
 from dataclasses import dataclass, fields, replace
 from typing import Optional, Sequence, Tuple
 
-from fc_monitor.assessment.advice import default_wire_lengths, sector_ranges, true_runs
+from fc_monitor.assessment.resonance_advice import default_wire_lengths, sector_ranges, true_runs
 from fc_monitor.assessment.spectrum import WaveSpectrum
 from fc_monitor.errors import ConfigurationError, FcMonitorError, SolverError
 from fc_monitor.model.configuration import geometry

@@ -4,12 +4,12 @@ import dataclasses
 import math
 import re
 
-from fc_monitor.assessment import advice as advice_module
-from fc_monitor.assessment.advice import (
-    advice_sentence, advise, advise_sentence, default_wire_lengths, REFUSED, sector_ranges)
+from fc_monitor.assessment import resonance_advice as advice_module
 from fc_monitor.assessment.alarm import AlarmState, AlarmThresholds, Level, mode_levels
 from fc_monitor.assessment.decision import assess
 from fc_monitor.assessment.metrics import mode_metrics
+from fc_monitor.assessment.resonance_advice import (
+    advice_sentence, advise, advise_sentence, default_wire_lengths, REFUSED, sector_ranges)
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.errors import AssessmentError, ConfigurationError, SolverError
 from fc_monitor.model import Configuration, solve

@@ -8,7 +8,7 @@ from fc_monitor.errors import ConfigurationError
 from fc_monitor.model import Configuration, load_model
 from fc_monitor.monitor.core import (BASIS_RESONANCE, BASIS_UTILISATION, Monitor,
                                      with_thresholds)
-from fc_monitor.monitor.response import live_prediction, response_rows
+from fc_monitor.monitor.live_response import live_prediction, response_rows
 from fc_monitor.monitor.settings import MonitorSettings
 from fc_monitor.response import predict, RESPONSE_NAMES, ResponseSettings
 import numpy as np
@@ -219,7 +219,7 @@ def test_the_live_prediction_reuses_the_drag_state_and_matches_predict(consisten
 
 
 def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
-    from fc_monitor.response.advice import advise_limits
+    from fc_monitor.response.limit_advice import advise_limits
     monitor = monitor_of(consistent, wave_heading_deg=0.0)
     monitor.on_joint_state(0.0, *joints(0.0, 30.0))
     monitor.on_spectrum(0.5, *spectrum_fields(SWELL))
