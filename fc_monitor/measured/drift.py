@@ -39,8 +39,27 @@ class Drift:
 
     def clause(self) -> str:
         """Return the alert's clause: 'measured barge roll period 10.6 s, model 9.9 s: ...'."""
-        return (f'measured {self.label} period {self.period_s:.3g} s, model '
-                f"{self.model_period_s:.3g} s: check the load and the barge's loading")
+        return drift_clause([self])
+
+    def periods(self) -> str:
+        """Return 'barge roll period 10.6 s, model 9.9 s'."""
+        return f'{self.label} period {self.period_s:.3g} s, model {self.model_period_s:.3g} s'
+
+
+#: what a drift asks the operator to do, said once however many modes drift
+DRIFT_ADVICE = "check the load and the barge's loading"
+
+
+def drift_clause(drifts: Sequence['Drift']) -> str:
+    """
+    Return the alert's clause of the modes that drift, the advice said once ('' none).
+
+    'measured barge roll period 10.6 s, model 9.9 s; barge pitch period 7.1 s, model
+    6.5 s: check the load and the barge's loading'.
+    """
+    if not drifts:
+        return ''
+    return 'measured ' + '; '.join(d.periods() for d in drifts) + f': {DRIFT_ADVICE}'
 
 
 def drifts(mode: IdentifiedMode, tolerance: float = DEFAULT_TOLERANCE) -> bool:

@@ -36,7 +36,7 @@ from typing import Optional, Sequence, Tuple
 from fc_monitor.assessment import Level
 from fc_monitor.errors import ConfigurationError, InputError
 from fc_monitor.measured.channels import MotionWindow, read_imu, WINDOW_RATE_HZ
-from fc_monitor.measured.drift import DriftTracker
+from fc_monitor.measured.drift import drift_clause, DriftTracker
 from fc_monitor.measured.request import WindowRequest, WindowResult
 from fc_monitor.model import ModalResult
 from fc_monitor.monitor.status import Status
@@ -184,7 +184,7 @@ class MeasuredState:
         window (and it is logged in ``fc_monitor: measured``, key ``alert_clause``, which
         replay applies).
         """
-        parts = [d.clause() for d in self.drift.active()]
+        parts = [drift_clause(self.drift.active())] if self.drift.active() else []
         if self.calibrated_ratio is not None:
             parts.append(f'roll damping ratio {self.calibrated_ratio:.3g} measured from the '
                          f'barge')
@@ -278,7 +278,7 @@ def with_drift(model_status: Status, state: Optional[MeasuredState]) -> Status:
     active = state.drift.active()
     if not active:
         return model_status
-    clauses = '; '.join(d.clause() for d in active)
+    clauses = drift_clause(active)
     level = model_status.level if model_status.level >= Level.WARN else Level.WARN
     values = tuple(model_status.values) + (('model_drift', clauses),)
     return replace(model_status, level=level, message=f'{model_status.message} {clauses}.',

@@ -1,6 +1,6 @@
 """The drift rule on hand-made identifications: two windows that do not overlap."""
 
-from fc_monitor.measured.drift import Drift, drifts, DriftTracker
+from fc_monitor.measured.drift import Drift, drift_clause, drifts, DriftTracker
 from fc_monitor.measured.identify import IdentifiedMode
 import pytest
 
@@ -49,3 +49,13 @@ def test_tolerance_is_checked(tolerance):
     """A tolerance outside 0 to 1 is refused."""
     with pytest.raises(ValueError, match='drift tolerance'):
         DriftTracker(tolerance=tolerance)
+
+
+def test_two_modes_that_drift_are_one_clause_with_the_advice_said_once():
+    both = (Drift('wire-load counter-swing, longitudinal', 4.25, 3.93, 2),
+            Drift('wire-load counter-swing, transverse', 4.21, 3.9, 2))
+    assert drift_clause(both) == (
+        'measured wire-load counter-swing, longitudinal period 4.25 s, model 3.93 s; '
+        'wire-load counter-swing, transverse period 4.21 s, model 3.9 s: '
+        "check the load and the barge's loading")
+    assert drift_clause(()) == ''
