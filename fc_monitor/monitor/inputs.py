@@ -230,6 +230,34 @@ DIRECTIONAL_FREQUENCY_LABELS = ('omega_rad_s', 'f_hz')
 DIRECTIONAL_DIRECTION_LABEL = 'from_deg'
 
 
+def _table(dims: Sequence[Tuple[str, int, int]], data: Sequence[float], source: str,
+           what: str, row: Tuple[str, str, str], columns: str, max_rows: int) -> np.ndarray:
+    """
+    Return the rows of a table message (2-D layout: rows by the ``columns`` label), checked.
+
+    ``what``: the message's name in its sentences ('partitions'); ``row``: the row
+    dimension's name, its size's letter and the rows' name in a count (('partition', 'P',
+    'partitions')); at most ``max_rows``.
+    """
+    width = len(columns.split(','))
+    if len(data) == 0:
+        raise InputError(f'{source}: empty {what} message')
+    if len(dims) != 2 or dims[1][0] != columns or int(dims[1][1]) != width:
+        shown = ', '.join(f'{quoted(d[0], 40)} size {d[1]}' for d in list(dims)[:3])
+        raise InputError(f'{source}: layout [{shown}] is not [{row[0]!r}, size {row[1]}] '
+                         f'and [{columns!r}, size {width}]')
+    if len(dims[0][0]) > MAX_NAME_CHARS:
+        raise InputError(f'{source}: layout dim[0] label has {len(dims[0][0])} characters, '
+                         f'more than {MAX_NAME_CHARS}')
+    rows = int(dims[0][1])
+    if not 1 <= rows <= max_rows:
+        raise InputError(f'{source}: {rows} {row[2]}; expected 1 to {max_rows}')
+    if len(data) != width * rows:
+        raise InputError(f'{source}: data has {len(data)} values; the layout says '
+                         f'{rows} x {width}')
+    return np.asarray(data, dtype=float).reshape(rows, width)
+
+
 def is_directional_layout(dims: Sequence[Tuple[str, int, int]]) -> bool:
     """Say whether a ``wave_spectrum`` layout is the 2-D one (frequencies x directions)."""
     return (len(dims) == 2 and dims[0][0] in DIRECTIONAL_FREQUENCY_LABELS
@@ -261,21 +289,8 @@ def read_wave_partitions(dims: Sequence[Tuple[str, int, int]], data: Sequence[fl
         (its row named).
 
     """
-    if len(data) == 0:
-        raise InputError(f'{source}: empty partitions message')
-    if len(dims) != 2 or dims[1][0] != PARTITION_COLUMNS or int(dims[1][1]) != 5:
-        shown = ', '.join(f'{quoted(d[0], 40)} size {d[1]}' for d in list(dims)[:3])
-        raise InputError(f"{source}: layout [{shown}] is not ['partition', size P] and "
-                         f'[{PARTITION_COLUMNS!r}, size 5]')
-    if len(dims[0][0]) > MAX_NAME_CHARS:
-        raise InputError(f'{source}: layout dim[0] label has {len(dims[0][0])} characters, '
-                         f'more than {MAX_NAME_CHARS}')
-    rows = int(dims[0][1])
-    if not 1 <= rows <= MAX_PARTITIONS:
-        raise InputError(f'{source}: {rows} partitions; expected 1 to {MAX_PARTITIONS}')
-    if len(data) != 5 * rows:
-        raise InputError(f'{source}: data has {len(data)} values; the layout says {rows} x 5')
-    values = np.asarray(data, dtype=float).reshape(rows, 5)
+    values = _table(dims, data, source, 'partitions', ('partition', 'P', 'partitions'),
+                    PARTITION_COLUMNS, MAX_PARTITIONS)
     partitions = []
     for i, (hs, tp, gamma, heading, spread) in enumerate(values.tolist()):
         if hs == 0.0:
@@ -380,21 +395,8 @@ def read_wave_forecast(dims: Sequence[Tuple[str, int, int]], data: Sequence[floa
         16 partitions a time, more than 10 days), its row named (from 0).
 
     """
-    if len(data) == 0:
-        raise InputError(f'{source}: empty forecast message')
-    if len(dims) != 2 or dims[1][0] != FORECAST_COLUMNS or int(dims[1][1]) != 6:
-        shown = ', '.join(f'{quoted(d[0], 40)} size {d[1]}' for d in list(dims)[:3])
-        raise InputError(f"{source}: layout [{shown}] is not ['row', size R] and "
-                         f'[{FORECAST_COLUMNS!r}, size 6]')
-    if len(dims[0][0]) > MAX_NAME_CHARS:
-        raise InputError(f'{source}: layout dim[0] label has {len(dims[0][0])} characters, '
-                         f'more than {MAX_NAME_CHARS}')
-    rows = int(dims[0][1])
-    if not 1 <= rows <= MAX_FORECAST_ROWS:
-        raise InputError(f'{source}: {rows} rows; expected 1 to {MAX_FORECAST_ROWS}')
-    if len(data) != 6 * rows:
-        raise InputError(f'{source}: data has {len(data)} values; the layout says {rows} x 6')
-    values = np.asarray(data, dtype=float).reshape(rows, 6)
+    values = _table(dims, data, source, 'forecast', ('row', 'R', 'rows'), FORECAST_COLUMNS,
+                    MAX_FORECAST_ROWS)
     parts = [(i, time_s, SeaPartition(hs, tp, 3.3 if math.isnan(gamma) else gamma, heading,
                                       0.0 if math.isnan(spread) else spread))
              for i, (time_s, hs, tp, gamma, heading, spread) in enumerate(values.tolist())]
