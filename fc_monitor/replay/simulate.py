@@ -113,16 +113,17 @@ def imu_messages(scenario: Scenario, model: CraneModel) -> List[tuple]:
             for t, q, w, f in zip(rec.time_s, rec.orientation_xyzw,
                                   rec.angular_velocity_rad_s, rec.acceleration_m_s2):
                 t_ns = _time_ns(scenario, float(t))
-                out.append((t_ns, key, _imu(q, w, f, t_ns, key)))
+                out.append((t_ns, key, imu_message(q, w, f, t_ns, key)))
     out.sort(key=lambda row: (row[0], row[1]))
     return out
 
 
-def _imu(q, w, f, stamp_ns: int, key: str) -> Imu:
+def imu_message(q, w, f, stamp_ns: int = 0, frame_id: str = '') -> Imu:
+    """Return the Imu of orientation ``q`` (x, y, z, w), angular velocity ``w``, force ``f``."""
     msg = Imu()
     sec, nanosec = divmod(stamp_ns, _NS)
     msg.header.stamp = Time(sec=sec, nanosec=nanosec)
-    msg.header.frame_id = key
+    msg.header.frame_id = frame_id
     o, v, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
     o.x, o.y, o.z, o.w = (float(c) for c in q)
     v.x, v.y, v.z = (float(c) for c in w)

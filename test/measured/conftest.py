@@ -44,3 +44,34 @@ def record(model, truth, slew_deg, heading_deg, hs_m, tp_s, seed, load=False,
     rec = T.imu_record(x, a, IMU_RATE_HZ, LOAD_MOUNT, g, seed + 2000, body='load',
                        transform=tl, start_s=start_s)
     return bins, T.window_bins(rec, LOAD_MOUNT, g, duration_s, 'load/imu')[:, :2]
+
+
+def imu_messages(rec):
+    """Return the sensor_msgs/Imu messages of an IMU record (no stamp: the node's clock)."""
+    from fc_monitor.replay.simulate import imu_message
+    return [imu_message(q, (0.0, 0.0, 0.0), f)
+            for q, f in zip(rec.orientation_xyzw, rec.acceleration_m_s2)]
+
+
+def clock_message(time_s):
+    """Return the rosgraph_msgs/Clock of ``time_s``."""
+    from rosgraph_msgs.msg import Clock
+    msg = Clock()
+    msg.clock.sec, msg.clock.nanosec = int(time_s), int(round((time_s % 1.0) * 1e9))
+    return msg
+
+
+def alert_rows(path):
+    """Return the (log time ns, message) of every alert of an MCAP log (file or folder)."""
+    from fc_monitor.replay.player import message_class
+    from mcap.reader import make_reader
+    from rclpy.serialization import deserialize_message
+    cls = message_class('diagnostic_msgs/msg/DiagnosticStatus')
+    files = sorted(path.glob('*.mcap')) if path.is_dir() else [path]
+    rows = []
+    for file in files:
+        with open(file, 'rb') as f:
+            rows += [(m.log_time, deserialize_message(bytes(m.data), cls).message)
+                     for _, channel, m in make_reader(f).iter_messages()
+                     if channel.topic.endswith('fc_monitor/resonance_alert')]
+    return sorted(rows)

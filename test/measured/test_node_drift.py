@@ -23,8 +23,7 @@ from fc_monitor.model.configuration import Configuration
 from fc_monitor.monitor.alert_gate import words_of
 import pytest
 
-from .conftest import BARGE_MOUNT, LOAD_MOUNT
-from .test_node_estimated_sea import _alerts
+from .conftest import alert_rows, BARGE_MOUNT, clock_message, imu_messages, LOAD_MOUNT
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -36,16 +35,6 @@ TRUTH = T.Truth(wire_length_m=14.5, load_gust_force_n=2e4)
 CLAUSE = "check the load and the barge's loading"
 
 
-def _imu(q, f):
-    from sensor_msgs.msg import Imu
-    msg = Imu()
-    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = \
-        (float(v) for v in q)
-    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = \
-        (float(v) for v in f)
-    return msg
-
-
 def _records(model):
     """Return the barge's and the load's Imu messages of the true crane (2 Hz)."""
     cfg = Configuration(slew_deg=180.0)
@@ -55,8 +44,7 @@ def _records(model):
     barge = T.imu_record(x, a, RATE_HZ, BARGE_MOUNT, g, 1004)
     load = T.imu_record(x, a, RATE_HZ, LOAD_MOUNT, g, 2004, body='load',
                         transform=T.load_imu_transform(model, TRUTH, cfg))
-    return ([_imu(q, f) for q, f in zip(barge.orientation_xyzw, barge.acceleration_m_s2)],
-            [_imu(q, f) for q, f in zip(load.orientation_xyzw, load.acceleration_m_s2)])
+    return imu_messages(barge), imu_messages(load)
 
 
 @pytest.mark.timeout(420)
@@ -88,9 +76,7 @@ def test_the_node_says_a_drift_in_the_alert_and_replay_says_the_same(processes, 
         i = sim['i']
         sim['i'] += 1
         t = START_S + i / RATE_HZ
-        msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = int(t), int(round((t % 1.0) * 1e9))
-        clock.publish(msg)
+        clock.publish(clock_message(t))
         peer.joint_state(180.0)
         if i % 20 == 0:
             peer.spectrum(SEA)
@@ -128,7 +114,7 @@ def test_the_node_says_a_drift_in_the_alert_and_replay_says_the_same(processes, 
             if not out or out[-1] != m:
                 out.append(m)
         return out
-    live_said, offline_said = from_drift(_alerts(live)), from_drift(_alerts(offline))
+    live_said, offline_said = from_drift(alert_rows(live)), from_drift(alert_rows(offline))
     # the same sentences in the same order (figures as printed: both runs take the same
     # inputs and the same logged window results)
     assert [words_of(m) for m in offline_said] == [words_of(m) for m in live_said]

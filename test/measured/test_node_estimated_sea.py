@@ -21,7 +21,7 @@ from fc_monitor.model.configuration import Configuration
 from fc_monitor.monitor.alert_gate import words_of
 import pytest
 
-from .conftest import BARGE_MOUNT
+from .conftest import alert_rows, BARGE_MOUNT, clock_message, imu_messages
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -33,35 +33,9 @@ CLAUSE_SEA = 'sea estimated from barge motion (Hs '
 
 
 def _imu_messages(model):
-    from sensor_msgs.msg import Imu
     x, a = T.simulate_coordinates(model, T.Truth(), Configuration(slew_deg=180.0), SEA, 135.0,
                                   WINDOW_S + 60.0, RATE_HZ, 4)
-    rec = T.imu_record(x, a, RATE_HZ, BARGE_MOUNT, model.gravity_m_s2, 5)
-    out = []
-    for q, f in zip(rec.orientation_xyzw, rec.acceleration_m_s2):
-        msg = Imu()
-        msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = \
-            (float(v) for v in q)
-        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = \
-            (float(v) for v in f)
-        out.append(msg)
-    return out
-
-
-def _alerts(path):
-    """Return the (log time ns, message) of every alert of an MCAP log (file or folder)."""
-    from fc_monitor.replay.player import message_class
-    from mcap.reader import make_reader
-    from rclpy.serialization import deserialize_message
-    cls = message_class('diagnostic_msgs/msg/DiagnosticStatus')
-    files = sorted(path.glob('*.mcap')) if path.is_dir() else [path]
-    rows = []
-    for file in files:
-        with open(file, 'rb') as f:
-            rows += [(m.log_time, deserialize_message(bytes(m.data), cls).message)
-                     for _, channel, m in make_reader(f).iter_messages()
-                     if channel.topic.endswith('fc_monitor/resonance_alert')]
-    return sorted(rows)
+    return imu_messages(T.imu_record(x, a, RATE_HZ, BARGE_MOUNT, model.gravity_m_s2, 5))
 
 
 @pytest.mark.timeout(300)
@@ -89,9 +63,7 @@ def test_the_estimated_sea_decides_without_a_wave_sensor_and_replay_says_the_sam
         i = sim['i']
         sim['i'] += 1
         t = START_S + i / RATE_HZ
-        msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = int(t), int(round((t % 1.0) * 1e9))
-        clock.publish(msg)
+        clock.publish(clock_message(t))
         peer.joint_state(180.0)
         imu.publish(messages[i % len(messages)])
         peer.executor.spin_once(timeout_sec=0.01)
@@ -131,7 +103,7 @@ def test_the_estimated_sea_decides_without_a_wave_sensor_and_replay_says_the_sam
     # the same sentences, in the same order, from the first that says the estimated sea
     # (their figures compared to the last digit each prints: the drag linearization
     # converges to 1e-3 and both runs take the same inputs, so they print alike)
-    live_alerts, offline_alerts = _alerts(live), _alerts(offline)
+    live_alerts, offline_alerts = alert_rows(live), alert_rows(offline)
 
     def from_estimate(rows):
         said_at = [i for i, (_, m) in enumerate(rows) if CLAUSE_SEA in m]

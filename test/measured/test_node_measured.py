@@ -20,7 +20,7 @@ from fc_monitor.model.configuration import Configuration
 import numpy as np
 import pytest
 
-from .conftest import BARGE_MOUNT
+from .conftest import BARGE_MOUNT, clock_message, imu_messages
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -32,19 +32,9 @@ START_S = 1000.0
 
 
 def _imu_messages(model):
-    from sensor_msgs.msg import Imu
     x, a = T.simulate_coordinates(model, T.Truth(), Configuration(slew_deg=180.0), SEA, 135.0,
                                   RECORD_S, RATE_HZ, 4)
-    rec = T.imu_record(x, a, RATE_HZ, BARGE_MOUNT, model.gravity_m_s2, 5)
-    out = []
-    for q, f in zip(rec.orientation_xyzw, rec.acceleration_m_s2):
-        msg = Imu()
-        msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = \
-            (float(v) for v in q)
-        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = \
-            (float(v) for v in f)
-        out.append(msg)
-    return out
+    return imu_messages(T.imu_record(x, a, RATE_HZ, BARGE_MOUNT, model.gravity_m_s2, 5))
 
 
 def _status(peer, name):
@@ -80,9 +70,7 @@ def test_node_identifies_a_window_and_a_stopped_imu_is_stale_alone(processes, mo
         i = sim['i']
         sim['i'] += 1
         t = START_S + i / RATE_HZ
-        msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = int(t), int(round((t % 1.0) * 1e9))
-        clock.publish(msg)
+        clock.publish(clock_message(t))
         peer.joint_state(180.0)
         if i % 20 == 0:
             peer.spectrum(SEA)
