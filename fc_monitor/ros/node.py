@@ -488,8 +488,7 @@ class MonitorNode(Node):
         if kind in ('imu', 'imu_refused', 'window'):
             self._decide_measured(kind, t, data, raw)     # the monitor's decisions untouched
             return
-        for flushed in flush_all(monitor, t[0]):     # what waited, each at its due time
-            self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
+        self._decide_due(t[0])
         if kind in ('wave_forecast', 'weather') or (kind == 'reject'
                                                     and data[0] == 'wave_forecast'):
             self._decide_weather(kind, t, data, raw)      # issue 23
@@ -558,6 +557,11 @@ class MonitorNode(Node):
             now = self._now()
             self._publish_alert(messages.status_message(monitor.alert(now[0])), now)
 
+    def _decide_due(self, time_s: float) -> None:
+        """Make and publish what waited and is due by ``time_s``, each at its due time."""
+        for flushed in flush_all(self.monitor, time_s):
+            self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
+
     def _decide_measured(self, kind: str, t, data, raw) -> None:
         """Take an IMU sample or a window's result (decisions thread; issue 24)."""
         state = self._measured
@@ -600,8 +604,7 @@ class MonitorNode(Node):
         no spectrum is fresh), each logged at ``t`` and then taken by the monitor at ``t``.
         """
         state, monitor = self._measured, self.monitor
-        for flushed in flush_all(monitor, t[0]):     # what waited, as replay does
-            self._handle(flushed, (flushed.time_s, round(flushed.time_s * 1e9)), 'due')
+        self._decide_due(t[0])                 # what waited, as replay does
         self._calibrate(t)
         self._publish_measured('measured', self._measured_message(t[0]), t)
         if state.result is not None:
