@@ -17,6 +17,7 @@ from typing import List, Optional, Sequence
 from fc_monitor import __version__
 from fc_monitor.cli.common import print_model_warnings
 from fc_monitor.cli.outputs import (EXIT_INTERRUPTED, interruption_note,
+                                    raise_if_interrupted,
                                     raise_keyboard_interrupt_on_sigterm)
 from fc_monitor.errors import FcMonitorError
 
@@ -113,6 +114,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         raise_keyboard_interrupt_on_sigterm()
     try:
         code = args.run(args) or 0
+        raise_if_interrupted()
         print_model_warnings()
         return code
     except FcMonitorError as err:

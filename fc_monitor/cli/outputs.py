@@ -38,6 +38,7 @@ PLOT_SUFFIXES = ('.png', '.svg')
 #: outputs completed by this process, and outputs abandoned (with whether one was there before)
 _completed: List[Path] = []
 _abandoned: List[Tuple[Path, bool]] = []
+_signalled: List[str] = []               # the signals that asked the command to end
 
 
 def _is_bag_folder(folder: Path) -> bool:
@@ -127,6 +128,7 @@ def new_output(path: _PathLike, force: bool = False, option: str = '--out'
     existed = final.exists()
     try:
         yield scratch / final.name
+        raise_if_interrupted()              # a signal whose exception was swallowed
         _move_into_place(scratch / final.name, final, option)
         if final.exists():
             _completed.append(final)
@@ -162,10 +164,35 @@ def interruption_note() -> str:
 
 
 def raise_keyboard_interrupt_on_sigterm() -> None:
-    """Make SIGTERM end a command as Ctrl-C does (clean-up runs, exit 130)."""
+    """
+    Make SIGTERM and SIGINT end a command as Ctrl-C does (clean-up runs, exit 130).
+
+    The handler remembers the signal as well as raising: Python drops an exception raised
+    while it runs a finaliser or a weakref callback (seen in CI: SIGTERM arriving inside
+    importlib's module-lock callback, and the replay ran on to exit 0). The remembered signal
+    is raised again by :func:`raise_if_interrupted` before an output is moved into place and
+    when the command returns, so a swallowed signal still ends it as interrupted.
+    """
     def handler(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt(signal.Signals(signum).name)
+        name = signal.Signals(signum).name
+        _signalled.append(name)
+        raise KeyboardInterrupt(name)
     signal.signal(signal.SIGTERM, handler)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, handler)
+    printed = sys.unraisablehook
+
+    def quiet_about_our_own(unraisable: object) -> None:
+        if not (_signalled and isinstance(getattr(unraisable, 'exc_value', None),
+                                          KeyboardInterrupt)):
+            printed(unraisable)             # not ours: Python's own "Exception ignored"
+    sys.unraisablehook = quiet_about_our_own
+
+
+def raise_if_interrupted() -> None:
+    """Raise the KeyboardInterrupt of a signal that came, if its own was lost."""
+    if _signalled:
+        raise KeyboardInterrupt(_signalled[0])
 
 
 def require_match(option: str, value: str, known: Iterable[str], where: str,
