@@ -35,6 +35,7 @@ class _Counts:
     lost_while_failed: int = 0        # arrived while the log could not be written
     lost_in_failed_files: int = 0     # written to a file but not in it after recovery
     failures: int = 0
+    lost_to_errors: int = 0           # not written: an unexpected error (not the disk's)
     resumed: int = 0
 
 
@@ -122,6 +123,7 @@ class LogWriter:
                       ('lost_while_failed', str(c.lost_while_failed)),
                       ('lost_in_failed_files', str(c.lost_in_failed_files)),
                       ('failures', str(c.failures)), ('resumed', str(c.resumed)),
+                      ('lost_to_errors', str(c.lost_to_errors)),
                       ('files', str(len(self.log.paths) if self.log else 0)),
                       ('error', self._error), ('last_failure', self._last_failure))
             if self.log is None:
@@ -139,6 +141,9 @@ class LogWriter:
             deleted = self.log.deleted
             if deleted:
                 values += (('deleted_files', str(len(deleted))),)
+            if c.lost_to_errors:
+                problems.append(f'{c.lost_to_errors} message(s) not written '
+                                f'(latest: {self._last_failure})')
             if c.dropped_queue_full:
                 problems.append(f'{c.dropped_queue_full} message(s) dropped: the writer '
                                 f'could not keep up')
@@ -177,7 +182,19 @@ class LogWriter:
                         self._gap_lost += 1
                         self._last_ns = item[3]
                     continue
-            self._write(*item)
+            try:
+                self._write(*item)
+            except Exception as err:  # noqa: B902 - the thread must outlive any one message
+                self._lost_to(err, item)
+
+    def _lost_to(self, err: Exception, item: Tuple[str, str, Any, int]) -> None:
+        """Count ``item`` lost to an unexpected error and say so; the writer goes on."""
+        text = bounded(f'{type(err).__name__}: {err}')
+        with self._lock:
+            self._counts.lost_to_errors += 1
+            self._last_failure = text
+        self._on_event('error', f'decision log: a message on {item[1]} was not written '
+                                f'({text}); the log goes on')
 
     def _write(self, key: str, topic: str, message: Any, time_ns: int) -> None:
         log = self.log

@@ -796,11 +796,24 @@ class MonitorNode(Node):
         if key == 'estimated_sea':
             return 'std_msgs/msg/Float64MultiArray', outputs.LATCHED
         if key in IMU_INPUTS:
-            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
-            return 'sensor_msgs/msg/Imu', offered or None
+            return 'sensor_msgs/msg/Imu', self._offered_qos(topic)
         # an input: record what its publishers offer, as rosbag2 does
-        offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
-        return INPUTS[key].type_name, offered or None
+        return INPUTS[key].type_name, self._offered_qos(topic)
+
+    def _offered_qos(self, topic: str):
+        """
+        Return the QoS profiles the publishers of ``topic`` offer (None if not known).
+
+        Asked by the log writer's thread when an input's topic is first written. After a
+        SIGTERM or Ctrl-C rcl's context is gone while the log still writes what was
+        decided: then the offers are not known, and the topic is recorded without them
+        (an RCLError here killed the writer, and the log lost every input).
+        """
+        try:
+            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+        except Exception:  # noqa: B902 - rcl's error once the context is shut down
+            return None
+        return offered or None
 
     def close_log(self) -> None:
         """

@@ -149,3 +149,35 @@ def test_a_full_writer_queue_drops_and_counts_and_never_blocks(tmp_path):
     assert put_s < 2.0, put_s                      # 5000 puts: never waited for the disk
     assert 'dropped: the writer could not keep up' in status.message
     assert not events
+
+
+def test_the_writer_outlives_a_message_it_cannot_write(tmp_path):
+    # a topic whose type and QoS cannot be found (rcl's context gone after SIGTERM raised
+    # RCLError there and killed the thread: the log lost every input after it)
+    from fc_monitor.log import DecisionLog
+    from fc_monitor.ros.log_writer import LogWriter
+    from std_msgs.msg import Float64MultiArray
+
+    def topic_info(key, topic):
+        if key == 'broken':
+            raise RuntimeError("rcl node's context is invalid")
+        return 'std_msgs/msg/Float64MultiArray', None
+    events = []
+    writer = LogWriter(lambda: DecisionLog(tmp_path / 'bag', sync_period_s=0.5), topic_info,
+                       10, lambda kind, text: events.append((kind, text)))
+    msg = Float64MultiArray(data=[1.0, 2.0])
+    writer.put('spectrum', '/wave_spectrum', msg, 10**18)
+    writer.put('broken', '/broken', msg, 10**18 + 1)
+    writer.put('spectrum', '/wave_spectrum', msg, 10**18 + 2)
+    writer.close()
+    status = writer.status('crane')
+    values = dict(status.values)
+    assert (values['written'], values['lost_to_errors']) == ('2', '1')
+    said = "1 message(s) not written (latest: RuntimeError: rcl node's context is invalid)"
+    assert status.level == 1 and said in status.message
+    assert events == [('error', 'decision log: a message on /broken was not written '
+                                "(RuntimeError: rcl node's context is invalid); the log goes on")]
+    (path,) = (tmp_path / 'bag').glob('*.mcap')
+    with open(path, 'rb') as f:
+        times = [m.log_time for _, _, m in make_reader(f).iter_messages()]
+    assert times == [10**18, 10**18 + 2]
