@@ -20,7 +20,7 @@ import time
 from typing import Dict, List, Optional, Sequence
 
 from fc_monitor.errors import FcMonitorError
-from fc_monitor.ros.harness import loopback_env, NodeProcess, Peer
+from fc_monitor.ros.harness import loopback_env, node_command, NodeProcess, Peer
 import numpy as np
 
 #: the node's decision_period_s here, s: below the joint states' spacing (20 ms at 50 Hz)
@@ -168,12 +168,14 @@ def _keys(kind: str, slews_deg: np.ndarray) -> Dict[float, int]:
 
 
 def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
-            step_deg: float = 1.0) -> dict:
+            step_deg: float = 1.0, command: Optional[Sequence[str]] = None) -> dict:
     """
     Time ``kind`` ('node' or 'echo') at ``rate_hz`` for ``duration_s``.
 
     Each joint state turns the slew by ``step_deg``: 1 deg is a recompute per
-    message (beyond the 0.5 deg deadband); 0.1 deg one recompute in six.
+    message (beyond the 0.5 deg deadband); 0.1 deg one recompute in six. ``command``:
+    another command line for the process under test (the node's ``--ros-args`` are
+    appended to it for a node kind; :mod:`fc_monitor.benchmarks.node_trace`).
     """
     slews_deg = np.arange(0.0, SLEW_RANGE_DEG, step_deg)
     from sensor_msgs.msg import JointState
@@ -190,11 +192,13 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
                 from fc_monitor.view.client import free_port
                 port = free_port()
                 params['view_port'] = port
-            server = NodeProcess(domain_id, None, params, Path(tmp) / 'out',
-                                 ros_args=['--log-level', 'warn'])
+            ros_args = ['--log-level', 'warn']
+            server = NodeProcess(domain_id, None, params, Path(tmp) / 'out', ros_args=ros_args,
+                                 command=None if command is None else list(command)
+                                 + node_command(params, None, ros_args)[3:])
         else:
             server = NodeProcess(domain_id, None, {}, Path(tmp) / 'out',
-                                 command=[sys.executable, '-c', ECHO])
+                                 command=list(command or [sys.executable, '-c', ECHO]))
         receiver = subprocess.Popen([sys.executable, '-c', RECEIVER, str(duration_s + 8.0)],
                                     env=loopback_env(domain_id), stdin=subprocess.PIPE,
                                     stdout=subprocess.PIPE, text=True)
@@ -255,6 +259,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
                 (line.split() for line in out.splitlines() if line.strip() not in ('', READY))]
     received = [(t, i) for t, i in received if i is not None]     # not the warm-up's
     latencies = []
+    pairs = []                        # (sent, received, slew index) of each matched output
     pending = list(sent)
     j = 0
     for t_recv, i in received:
@@ -262,6 +267,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
             j += 1
         if j < len(pending):
             latencies.append(t_recv - pending[j][0])
+            pairs.append((pending[j][0], t_recv, i))
             j += 1
     lat = np.array(latencies) if latencies else np.array([float('nan')])
     half = len(lat) // 2
@@ -279,6 +285,7 @@ def run_one(kind: str, rate_hz: float, duration_s: float, domain_id: int,
         'view_cpu_share': (view1 - view0) / max(elapsed, 1e-9),
         'view_messages_received': counts,
         'latencies_s': latencies,
+        'pairs': pairs,
     }
 
 
@@ -296,6 +303,7 @@ def run_interleaved(kinds: Sequence[str], repeats: int, seconds: float, rate_hz:
         for k, kind in enumerate(kinds):
             r = run_one(kind, rate_hz, seconds, (domain_id + k) % 101)
             pooled[kind] += r.pop('latencies_s')
+            r.pop('pairs')
             runs[kind].append(r)
     out = {}
     for kind in kinds:
@@ -351,6 +359,7 @@ def run(quick: bool = False, domain_id: Optional[int] = None) -> dict:
     for group in results.values():
         for r in group.values():
             r.pop('latencies_s')
+            r.pop('pairs')
     if not view_missing:
         # the node without and with its view (a client reading it, one stalled), in turn
         results['view_50hz'] = run_interleaved(('node',) + VIEW_KINDS, 1 if quick else 4,

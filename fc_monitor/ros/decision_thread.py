@@ -10,6 +10,14 @@ thread keeps up with joint states at kilohertz rates; a heavy decision (the wors
 scan of a new sea, 45-70 ms) holds up only the inputs behind it, which are then taken in
 a burst.
 
+An input handed to a thread that is idle may be waited for by the executor
+(``put(..., wait_s=...)``, at most :data:`HANDOVER_S` in the node): the executor then sleeps
+on a condition instead of running its own loop (rclpy's executor is Python and holds the
+interpreter lock for a few hundred microseconds each time round), so the decision has the
+interpreter to itself on its way to the outputs; a decision that takes longer gets the
+executor back beside it, and a thread that is busy is never waited for (issue 20: the
+node's latency, BENCHMARKS.md).
+
 The queue is bounded (:data:`MAX_PENDING`, about 0.8 s of joint states at 5 kHz, and
 :data:`MAX_PENDING_COSTLY` spectra). When it is full an input is dropped at once and
 counted (the executor never waits); a dropped input is never logged as taken. A decision
@@ -19,11 +27,11 @@ input has waited, for the node's watchdog; :meth:`DecisionThread.stop` decides w
 queued within a stated time and returns what it could not decide.
 """
 
-import queue
+import collections
 import threading
 import time
 import traceback
-from typing import Any, Callable, List, Optional, Tuple
+from typing import Any, Callable, Deque, List, Optional, Tuple
 
 from fc_monitor.monitor.ledger import bounded
 
@@ -57,8 +65,15 @@ class DecisionThread:
     def __init__(self, decide: Callable[[Any], None], on_error: Callable[[str], None]) -> None:
         self._decide = decide
         self._on_error = on_error
-        self._queue: 'queue.Queue[Any]' = queue.Queue(maxsize=MAX_PENDING)
+        # (put time, costly, event) in arrival order; a deque under the condition's lock
+        # (not a queue.Queue): whether the thread is idle, and when an event is done, are
+        # known under the same lock
+        self._queue: Deque[Tuple[float, bool, Any]] = collections.deque()
         self._lock = threading.Lock()
+        self._cond = threading.Condition(self._lock)
+        self._busy = False              # the thread is deciding an event
+        self._queued = 0                # events queued so far (their sequence numbers)
+        self._done = 0                  # ... of which the thread has finished this many
         self._costly = 0                # costly events queued
         self.dropped = 0
         #: events replaced by a newer one of the same kind before they were taken
@@ -82,9 +97,10 @@ class DecisionThread:
     @property
     def pending(self) -> int:
         """Events waiting for a decision."""
-        return self._queue.qsize()
+        return len(self._queue)
 
-    def put(self, event: Any, costly: bool = False, conflate: bool = False) -> bool:
+    def put(self, event: Any, costly: bool = False, conflate: bool = False,
+            wait_s: float = 0.0) -> bool:
         """
         Queue ``event``; drop and count it at once when the queue is full.
 
@@ -93,7 +109,10 @@ class DecisionThread:
         may replace while it waits, as long as no other event came between them (the
         order of the events is kept: a joint state replaces the joint state before it,
         never one before a spectrum); the replaced ones are counted in :attr:`conflated`.
-        Returns whether it was queued (never after :meth:`stop`).
+        ``wait_s``: when the thread is idle (nothing queued, nothing being decided), wait
+        until it has decided this event, at most that long (the caller gives the thread
+        the interpreter; a busy thread is never waited for). Returns whether it was
+        queued (never after :meth:`stop`).
         """
         if self._stopped:
             return False
@@ -109,23 +128,24 @@ class DecisionThread:
         else:
             with self._lock:
                 self._slot = None               # what comes next is after this event
-        with self._lock:
-            full = costly and self._costly >= MAX_PENDING_COSTLY
-            if costly and not full:
-                self._costly += 1
-        if not full:
-            try:
-                self._queue.put_nowait((time.monotonic(), costly, event))
-                return True
-            except queue.Full:
+        with self._cond:
+            costly_full = costly and self._costly >= MAX_PENDING_COSTLY
+            if not costly_full and len(self._queue) < MAX_PENDING:
                 if costly:
-                    with self._lock:
-                        self._costly -= 1
+                    self._costly += 1
+                idle = not self._queue and not self._busy
+                self._queue.append((time.monotonic(), costly, event))
+                self._queued += 1
+                self._cond.notify_all()
+                if wait_s > 0.0 and idle:
+                    number = self._queued
+                    self._cond.wait_for(lambda: self._done >= number, wait_s)
+                return True
         with self._lock:
             self.dropped += 1
             dropped = self.dropped
         if dropped & (dropped - 1) == 0:       # the 1st, 2nd, 4th, 8th, ...: not a flood
-            what = f'{MAX_PENDING_COSTLY} spectra' if full else f'{MAX_PENDING} inputs'
+            what = f'{MAX_PENDING_COSTLY} spectra' if costly_full else f'{MAX_PENDING} inputs'
             self._on_error(f'the decisions fell {what} behind: an input was dropped '
                            f'({dropped} so far; not logged as taken)')
         return False
@@ -133,8 +153,8 @@ class DecisionThread:
     def lag_s(self) -> float:
         """Return how long the oldest input not yet decided has waited, s (0: none waits)."""
         now = time.monotonic()
-        with self._queue.mutex:
-            head = self._queue.queue[0][0] if self._queue.queue else None
+        with self._lock:
+            head = self._queue[0][0] if self._queue else None
         busy = self._busy_since
         oldest = min(t for t in (head, busy) if t is not None) if (
             head is not None or busy is not None) else None
@@ -159,52 +179,60 @@ class DecisionThread:
             return []
         self._stopped = True
         self._deadline = time.monotonic() + timeout_s
-        try:            # the thread drains the queue (past the deadline without deciding)
-            self._queue.put((time.monotonic(), False, _STOP), timeout=timeout_s)
-        except queue.Full:
-            pass
+        with self._cond:  # the thread drains the queue (past the deadline without deciding)
+            self._queue.append((time.monotonic(), False, _STOP))
+            self._cond.notify_all()
         self._thread.join(max(self._deadline - time.monotonic(), 0.0) + 0.5)
         left = []
-        while True:                       # what the deadline left (the thread has given up)
-            try:
-                _, _, event = self._queue.get_nowait()
-            except queue.Empty:
-                break
-            if event is not _STOP:
-                left.append(event.event if isinstance(event, _Slot) else event)
+        with self._lock:                  # what the deadline left (the thread has given up)
+            while self._queue:
+                _, _, event = self._queue.popleft()
+                if event is not _STOP:
+                    left.append(event.event if isinstance(event, _Slot) else event)
         busy = [self._busy_event] if self._thread.is_alive() and self._busy_since else []
         return busy + self._abandoned + left
 
     def _run(self) -> None:
         _name_os_thread(self._thread.name)
         while True:
-            put_time, costly, event = self._queue.get()
-            if event is _STOP:
-                return
-            if costly:
-                with self._lock:
+            with self._cond:
+                while not self._queue:
+                    self._cond.wait()
+                put_time, costly, event = self._queue.popleft()
+                if event is _STOP:
+                    return
+                self._busy = True
+                if costly:
                     self._costly -= 1
-            if isinstance(event, _Slot):
-                with self._lock:
+                if isinstance(event, _Slot):
                     event.taken = True          # from here on the executor opens another
                     event = event.event
-            if self._deadline is not None and time.monotonic() > self._deadline:
-                self._abandoned.append(event)    # stopping, and out of time: undecided
-                continue
-            self._busy_since, self._busy_event = put_time, event
             try:
-                self._decide(event)
-            except Exception as err:  # noqa: B902 - a decision's failure must not stop them
-                with self._lock:
-                    self.errors += 1
-                    self.last_error = bounded(f'{type(err).__name__}: {err}')
-                self._on_error(f'a decision failed ({self.last_error}); the monitor keeps '
-                               f'its last good state: {_last_lines(traceback.format_exc())}')
+                if self._deadline is not None and time.monotonic() > self._deadline:
+                    self._abandoned.append(event)    # stopping, and out of time: undecided
+                    continue
+                self._decide_one(put_time, event)
             finally:
-                self._busy_since = None
-            lag = time.monotonic() - put_time
+                with self._cond:
+                    self._busy = False
+                    self._done += 1
+                    self._cond.notify_all()     # an executor that waits for this event
+
+    def _decide_one(self, put_time: float, event: Any) -> None:
+        self._busy_since, self._busy_event = put_time, event
+        try:
+            self._decide(event)
+        except Exception as err:  # noqa: B902 - a decision's failure must not stop them
             with self._lock:
-                self._lag_max_s = max(self._lag_max_s, lag)
+                self.errors += 1
+                self.last_error = bounded(f'{type(err).__name__}: {err}')
+            self._on_error(f'a decision failed ({self.last_error}); the monitor keeps '
+                           f'its last good state: {_last_lines(traceback.format_exc())}')
+        finally:
+            self._busy_since = None
+        lag = time.monotonic() - put_time
+        with self._lock:
+            self._lag_max_s = max(self._lag_max_s, lag)
 
     def counts(self) -> Tuple[int, int, int]:
         """Return (pending, dropped, errors)."""

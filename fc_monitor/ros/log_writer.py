@@ -3,19 +3,23 @@ The node's decision log, written by a thread of its own, that comes back after a
 
 The node's callbacks only put (topic, message, time) on a bounded queue and
 return: serializing and writing happen here. A full queue drops the message and
-counts it, never blocks. When a write fails (disk full, folder made read-only)
-the log keeps counting what it loses, retries every :data:`RETRY_PERIOD_S`, and
+counts it, never blocks. While a decision is made (:meth:`LogWriter.deferred`) what it
+puts waits in the queue, in order, and the thread is woken once the decision has
+published: the writer's serializing and MCAP writes then never take the interpreter from
+the decision on its way to the outputs (issue 20: the node's latency). When a write
+fails (disk full, folder made read-only) the log keeps counting what it loses, retries every :data:`RETRY_PERIOD_S`, and
 once writing works again continues in a new file of the same bag: the failed file
 is recovered so that it reads, and ``metadata.yaml`` lists every file and states
 the gap. :meth:`LogWriter.status` is the ``fc_monitor: log`` diagnostic status.
 """
 
+import collections
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-import queue
 import threading
 import time
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Deque, Dict, Iterator, List, Optional, Tuple
 
 from fc_monitor.assessment import Level
 from fc_monitor.errors import LogError
@@ -63,7 +67,12 @@ class LogWriter:
                  on_event: Callable[[str, str], None]) -> None:
         self._topic_info = topic_info
         self._on_event = on_event
-        self._queue: 'queue.Queue[Any]' = queue.Queue(maxsize=queue_size)
+        # a deque and an event, not a queue.Queue: a put does not wake the thread while
+        # a decision defers it (deque appends and pops are atomic)
+        self._queue: Deque[Any] = collections.deque()
+        self._queue_size = int(queue_size)
+        self._wake = threading.Event()
+        self._held = 0                    # decisions in progress (:meth:`deferred`)
         self._counts = _Counts()
         self._lock = threading.Lock()
         self._topics: Dict[str, str] = {}
@@ -93,18 +102,34 @@ class LogWriter:
         """Queue one message for the log; never blocks (a full queue drops and counts)."""
         if self.log is None:
             return
-        try:
-            self._queue.put_nowait((key, topic, message, time_ns))
-        except queue.Full:
+        if len(self._queue) >= self._queue_size:
             with self._lock:
                 self._counts.dropped_queue_full += 1
+            return
+        self._queue.append((key, topic, message, time_ns))
+        if not self._held:
+            self._wake.set()
+
+    @contextmanager
+    def deferred(self) -> Iterator[None]:
+        """
+        Hold the thread's wake-up for the block (a decision); wake it at the block's end.
+
+        What is put meanwhile is queued in order and written after the block; the
+        messages another thread puts meanwhile wait for it too (at most one decision).
+        """
+        self._held += 1                   # one decisions thread: no other holder
+        try:
+            yield
+        finally:
+            self._held -= 1
+            if self._queue and not self._held:
+                self._wake.set()
 
     def close(self, timeout_s: float = 10.0) -> None:
         """Write what is queued, then finish the log (summary, footer, metadata.yaml)."""
-        try:
-            self._queue.put(_STOP, timeout=timeout_s)
-        except queue.Full:
-            pass
+        self._queue.append(_STOP)         # after everything queued; never refused
+        self._wake.set()
         self._thread.join(timeout_s)
         if self.log is not None:
             try:
@@ -117,7 +142,7 @@ class LogWriter:
         with self._lock:
             c = self._counts
             values = (('folder', str(self.folder or '')), ('written', str(c.written)),
-                      ('queued', str(self._queue.qsize())),
+                      ('queued', str(len(self._queue))),
                       ('dropped_queue_full', str(c.dropped_queue_full)),
                       ('lost_while_failed', str(c.lost_while_failed)),
                       ('lost_in_failed_files', str(c.lost_in_failed_files)),
@@ -159,11 +184,23 @@ class LogWriter:
 
     # -- the thread --------------------------------------------------------------------
 
-    def _run(self) -> None:
+    def _take(self) -> Any:
+        """Return the next item; None when a failed log should retry first (it waited)."""
         while True:
             try:
-                item = self._queue.get(timeout=RETRY_PERIOD_S if self._failed_since else None)
-            except queue.Empty:
+                return self._queue.popleft()
+            except IndexError:
+                pass
+            self._wake.clear()
+            if self._queue:               # put between the pop and the clear
+                continue
+            if not self._wake.wait(RETRY_PERIOD_S if self._failed_since else None):
+                return None
+
+    def _run(self) -> None:
+        while True:
+            item = self._take()
+            if item is None:
                 self._retry()
                 continue
             if item is _STOP:

@@ -94,6 +94,11 @@ LAG_ALERT_S = 2.0
 #: default is 5 ms): the executor hands each input to the decisions thread, which must
 #: not wait a whole default interval for it (the node's p99 latency, issue 20)
 SWITCH_INTERVAL_S = 0.0005
+#: an input handed to the decisions thread while it is idle: the executor waits at most
+#: this long for its decision (a condition, the interpreter lock given up), s, so that the
+#: executor's own loop does not hold the lock while the decision makes its way to the
+#: outputs; a longer decision gets the executor back beside it (issue 20, BENCHMARKS.md)
+HANDOVER_S = 0.002
 #: a console line of one kind (an alert, a decision's failure, the log's trouble) is
 #: printed at most this often, s; what it says is in /diagnostics and the log all along
 CONSOLE_PERIOD_S = 1.0
@@ -410,7 +415,7 @@ class MonitorNode(Node):
             # read on the decisions thread (ros/cdr.py); one that waits there is replaced
             # by the next (the decisions are on the newest state: replaced ones are
             # counted, not logged), so the thread never falls behind a fast crane
-            self._decisions.put((key, t, None, data), conflate=True)
+            self._decisions.put((key, t, None, data), conflate=True, wait_s=HANDOVER_S)
             return
         try:
             msg = deserialize_message(data, INPUTS[key].msg_class)
@@ -423,7 +428,7 @@ class MonitorNode(Node):
         else:
             event = msg.data
         # logged by the decisions once taken: an input dropped here is never logged
-        self._decisions.put((key, t, event, data),
+        self._decisions.put((key, t, event, data), wait_s=HANDOVER_S,
                             costly=key in ('wave_spectrum', 'wave_partitions', 'wave_forecast'))
         if self._view is not None:         # issue 25: the operator's view (never blocks)
             self._view.offer(key, msg, t[1])
@@ -483,6 +488,12 @@ class MonitorNode(Node):
 
     def _decide(self, event: tuple) -> None:
         """Hand one input to the monitor and publish what it says (decisions thread)."""
+        # the log's thread is woken once the outputs are out: it does not take the
+        # interpreter from the decision on its way to them (issue 20)
+        with self.log.deferred():
+            self._decide_input(event)
+
+    def _decide_input(self, event: tuple) -> None:
         kind, t, data, raw = event
         monitor = self.monitor
         if kind in ('imu', 'imu_refused', 'window'):

@@ -149,3 +149,22 @@ def test_a_full_writer_queue_drops_and_counts_and_never_blocks(tmp_path):
     assert put_s < 2.0, put_s                      # 5000 puts: never waited for the disk
     assert 'dropped: the writer could not keep up' in status.message
     assert not events
+
+
+def test_what_a_decision_logs_is_written_after_it_in_order(tmp_path):
+    from fc_monitor.log import DecisionLog
+    from fc_monitor.ros.log_writer import LogWriter
+    from std_msgs.msg import Float64MultiArray
+    writer = LogWriter(lambda: DecisionLog(tmp_path / 'bag', sync_period_s=0.5),
+                       lambda key, topic: ('std_msgs/msg/Float64MultiArray', None), 100,
+                       lambda kind, text: None)
+    with writer.deferred():                 # a decision: its thread is not woken meanwhile
+        for i in range(20):
+            writer.put('out', '/out', Float64MultiArray(data=[float(i)]), 10**18 + i)
+        assert not writer._wake.is_set()
+    writer.put('out', '/out', Float64MultiArray(data=[20.0]), 10**18 + 20)
+    writer.close()
+    assert dict(writer.status('crane').values)['written'] == '21'
+    with AnyReader([tmp_path / 'bag']) as bag:
+        got = [(t, bag.deserialize(raw, c.msgtype).data[0]) for c, t, raw in bag.messages()]
+    assert got == [(10**18 + i, float(i)) for i in range(21)]

@@ -90,3 +90,41 @@ def test_what_cannot_be_decided_before_the_stop_deadline_is_returned_undecided()
     left = thread.stop(1.0)                   # 1 s: the first is still being decided
     assert left == [0, 1, 2, 3, 4] and decided == []
     release.set()
+
+
+def test_a_put_to_an_idle_thread_waits_for_its_decision_and_a_busy_thread_is_never_waited():
+    busy, release = threading.Event(), threading.Event()
+    decided = []
+
+    def decide(event):
+        if event == 'slow':
+            busy.set()
+            release.wait(10.0)
+        decided.append(event)
+
+    thread = DecisionThread(decide, [].append)
+    thread.start()
+    # idle: the put returns once the event is decided (well within the 10 s allowed)
+    assert thread.put('first', wait_s=10.0)
+    assert decided == ['first']
+    thread.put('slow')
+    assert busy.wait(10.0)
+    # busy: the put returns at once, however long it may wait (the decision blocks on
+    # `release` until after it: had the put waited, it would have waited 10 s and the
+    # event would be decided by now)
+    assert thread.put('second', wait_s=10.0, conflate=True)
+    assert thread.put('third', wait_s=10.0, conflate=True)     # replaces 'second'
+    assert decided == ['first'] and thread.pending == 1
+    release.set()
+    assert thread.stop(10.0) == []
+    assert decided == ['first', 'slow', 'third'] and thread.conflated == 1
+
+
+def test_an_idle_thread_waited_for_no_longer_than_asked():
+    release = threading.Event()
+    thread = DecisionThread(lambda event: release.wait(10.0), [].append)
+    thread.start()
+    assert thread.put('long', wait_s=0.05)   # it returns while the decision goes on
+    assert thread.lag_s() > 0.0 and not release.is_set()
+    release.set()
+    assert thread.stop(10.0) == []
