@@ -7,10 +7,10 @@ counts it, never blocks. While a decision is made (:meth:`LogWriter.deferred`) w
 puts waits in the queue, in order, and the thread is woken once the decision has
 published: the writer's serializing and MCAP writes then never take the interpreter from
 the decision on its way to the outputs (issue 20: the node's latency). When a write
-fails (disk full, folder made read-only) the log keeps counting what it loses, retries every :data:`RETRY_PERIOD_S`, and
-once writing works again continues in a new file of the same bag: the failed file
-is recovered so that it reads, and ``metadata.yaml`` lists every file and states
-the gap. :meth:`LogWriter.status` is the ``fc_monitor: log`` diagnostic status.
+fails (disk full, folder made read-only) the log keeps counting what it loses,
+retries every :data:`RETRY_PERIOD_S`, and once writing works again continues in a new
+file of the same bag: the failed file is recovered so that it reads, and
+``metadata.yaml`` lists every file and states the gap. :meth:`LogWriter.status` is the ``fc_monitor: log`` diagnostic status.
 """
 
 import collections
