@@ -10,7 +10,8 @@ the decision on its way to the outputs (issue 20: the node's latency). When a wr
 fails (disk full, folder made read-only) the log keeps counting what it loses,
 retries every :data:`RETRY_PERIOD_S`, and once writing works again continues in a new
 file of the same bag: the failed file is recovered so that it reads, and
-``metadata.yaml`` lists every file and states the gap. :meth:`LogWriter.status` is the ``fc_monitor: log`` diagnostic status.
+``metadata.yaml`` lists every file and states the gap. :meth:`LogWriter.status` is the
+``fc_monitor: log`` diagnostic status.
 """
 
 import collections
