@@ -37,6 +37,11 @@ REPORT_PERIOD_S = 1.0
 #: the view process's niceness: the node's threads come first when the cores are busy (a
 #: process of its own: a niced view holds no lock the node waits for)
 NICENESS = 10
+#: ... and its scheduling policy where Linux has it: SCHED_IDLE, so that a thread of the
+#: node (or of its DDS) that wakes takes the core from the view at once, not at the end
+#: of the view's time slice (a niced process still keeps a core for a slice: the view's
+#: p99 cost to the node, issue 25, BENCHMARKS.md)
+POLICY = getattr(os, 'SCHED_IDLE', None)
 #: it looks for clients that joined (to send them the latest) this often, s
 POLL_S = 0.05
 
@@ -190,10 +195,34 @@ class _Listener:
         self._view.subscribed(client.id, channel.topic, False)
 
 
+def idle_priority() -> bool:
+    """
+    Run this process's threads at :data:`NICENESS` and :data:`POLICY`; say if they are.
+
+    On Linux both belong to a thread: the ones already running (numpy's BLAS threads,
+    started at import) are set one by one, and those started later take the main
+    thread's.
+    """
+    try:
+        tasks = [int(t) for t in os.listdir('/proc/self/task')]
+    except OSError:
+        tasks = [0]                        # not Linux: this thread
+    done = True
+    for tid in tasks:
+        try:
+            os.setpriority(os.PRIO_PROCESS, tid, max(NICENESS,
+                                                     os.getpriority(os.PRIO_PROCESS, tid)))
+            if POLICY is not None:
+                os.sched_setscheduler(tid, POLICY, os.sched_param(0))
+        except (OSError, AttributeError):
+            done = False                   # ended meanwhile, refused, or not Linux
+    return done and POLICY is not None
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the view process (the node starts it: :func:`fc_monitor.view.pipe.command`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # Ctrl-C is the node's; it ends us
-    os.nice(NICENESS)
+    idle_priority()
     parser = argparse.ArgumentParser(prog='fc_monitor.view.process')
     parser.add_argument('--fd', type=int, required=True)
     parser.add_argument('--address', required=True)

@@ -60,3 +60,19 @@ def test_a_view_process_that_does_not_read_costs_dropped_messages_not_a_wait():
         view.close()
     with pytest.raises(ProcessLookupError):          # ended and waited for by close()
         os.kill(view.pid, 0)
+
+
+def test_the_view_process_runs_niced_and_at_idle_priority_where_linux_has_it():
+    from fc_monitor.view.process import NICENESS, POLICY
+    view = LiveView(load_model(), free_port())
+    try:
+        assert _wait(lambda: dict(view.status('hw').values)['port'], 60.0), \
+            view.status('hw').message
+        # its threads (the SDK's server's too) started after: each one is niced and idle
+        for task in os.listdir(f'/proc/{view.pid}/task'):
+            tid = int(task)
+            assert os.getpriority(os.PRIO_PROCESS, tid) >= NICENESS
+            if POLICY is not None:
+                assert os.sched_getscheduler(tid) == POLICY
+    finally:
+        view.close()
