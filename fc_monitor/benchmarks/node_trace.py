@@ -1,7 +1,7 @@
 """
 Where the node's time goes between a joint state and its frequencies (issue 20).
 
-``python -m fc_monitor.benchmarks.node_trace`` runs the node benchmark's 50 Hz case
+``fc-monitor bench --node --trace`` runs the node benchmark's 50 Hz case
 (:func:`fc_monitor.benchmarks.node.run_one`: every joint state a decision of its own) on a
 node, and on the bare echo node, whose path is stamped with ``time.time()`` at each step
 (the publisher and the receiver stamp with the same clock of this machine), then says per
@@ -15,8 +15,13 @@ step the median and the 99th percentile, ms:
 - ``log``: handed to the decision log's queue;
 - ``decide``: the monitor's decision (:meth:`Monitor.on_joint_state`);
 - ``build``: the frequencies' message made;
-- ``publish``: rclpy's ``publish`` of it;
-- ``dds_out``: ... to the receiver's callback.
+- ``publish``: rclpy's ``publish`` of it (returned);
+- ``dds_out``: ... to the receiver's callback (negative when the receiver had it before
+  ``publish`` returned: on a busy machine the receiver's wake-up takes the core);
+- ``out``: the message made to the receiver's callback (``publish`` and ``dds_out``).
+
+The echo's steps: ``dds_in``, ``executor``, ``callback`` (its CDR read and ``publish``)
+and ``dds_out``.
 
 The stamps are taken by wrappers this module puts around the node's methods in the node's
 process (``--node``), never by the node itself; each costs about a microsecond.
@@ -37,11 +42,16 @@ import numpy as np
 #: ``pip install py-spy``) samples the traced node, only the thread that holds the
 #: interpreter lock, 1000 times a second, into that file (collapsed stacks)
 PY_SPY_ENV = 'FC_MONITOR_TRACE_PY_SPY'
+#: with this environment variable set (seconds), the traced node's ``HANDOVER_S`` is
+#: that (0: the executor never waits for a decision, as before issue 20's change)
+HANDOVER_ENV = 'FC_MONITOR_TRACE_HANDOVER_S'
 #: the steps of the node's path, in order (see the module's docstring)
 STEPS = ('dds_in', 'executor', 'hop', 'read', 'log', 'decide', 'build', 'publish',
          'dds_out')
 #: the echo node's steps
 ECHO_STEPS = ('dds_in', 'executor', 'callback', 'dds_out')
+#: steps that span others: (name, first, last) of the steps above
+SPANS = {'node': (('out', 'publish', 'dds_out'),), 'echo': ()}
 #: the stamps of the node's process, in the order of STEPS (after 'sent' and 'received')
 _NODE_STAMPS = ('callback', 'taken', 'read', 'logged', 'decided', 'built', 'published')
 
@@ -147,20 +157,8 @@ def traced_node(out_path: str, argv: List[str]) -> int:
                           '--threads', '--gil', '--format', 'raw', '--output', profile,
                           '--nonblocking'], stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)
-    if os.environ.get('FC_MONITOR_TRACE_HANDOVER_S'):     # an experiment
-        node_module.HANDOVER_S = float(os.environ['FC_MONITOR_TRACE_HANDOVER_S'])
-    if os.environ.get('FC_MONITOR_TRACE_EXECUTOR') == 'events':     # an experiment
-        import rclpy
-        from rclpy.experimental import EventsExecutor
-
-        def spin(node, executor=None):
-            ex = EventsExecutor()
-            ex.add_node(node)
-            try:
-                ex.spin()
-            finally:
-                ex.shutdown()
-        rclpy.spin = spin
+    if os.environ.get(HANDOVER_ENV):      # the node's handover changed: a comparison
+        node_module.HANDOVER_S = float(os.environ[HANDOVER_ENV])
     cls._on_input, cls._decide, cls._joint_state = traced_on_input, traced_decide, \
         traced_joint_state
     cls._record, cls._publish = traced_record, traced_publish
@@ -204,9 +202,17 @@ def breakdown(kind: str, pairs: Sequence[tuple], records: Sequence[dict],
         return {'kind': kind, 'joined': 0}
     ms = np.array(rows) * 1e3
     total = ms.sum(axis=1)
+    for _, first, last in SPANS['echo' if kind == 'echo' else 'node']:
+        ms = np.column_stack([ms, ms[:, steps.index(first):steps.index(last) + 1].sum(axis=1)])
+    steps = steps + tuple(name for name, _, _ in SPANS['echo' if kind == 'echo' else 'node'])
     tail = ms[total >= np.percentile(total, 95)]
+    publishes = {}                     # the node's publish of each output, whole decisions
+    for key in sorted({k for rec in records for k in rec if k.startswith('publish_')}):
+        d = np.array([rec[key] for rec in records if key in rec]) * 1e3
+        publishes[key[len('publish_'):]] = {'n': len(d), 'p50_ms': float(np.percentile(d, 50)),
+                                            'p99_ms': float(np.percentile(d, 99))}
     return {
-        'kind': kind, 'joined': len(rows),
+        'kind': kind, 'joined': len(rows), 'publish_ms': publishes,
         'total_p50_ms': float(np.percentile(total, 50)),
         'total_p99_ms': float(np.percentile(total, 99)),
         'steps': {step: {'p50_ms': float(np.percentile(ms[:, k], 50)),
@@ -256,16 +262,20 @@ def format_report(r: dict) -> str:
         for step, s in x.get('steps', {}).items():
             lines.append(f'    {step:<9} p50 {s["p50_ms"]:7.3f}  p99 {s["p99_ms"]:7.3f}  '
                          f'in the slowest 5 %: {s["tail_share_ms"]:7.3f} ms')
+        for key, s in x.get('publish_ms', {}).items():
+            lines.append(f'    _publish of {key} ({s["n"]}): p50 {s["p50_ms"]:.3f}, p99 '
+                         f'{s["p99_ms"]:.3f} ms')
     return '\n'.join(lines)
 
 
 def main(argv: Sequence[str]) -> int:
-    """``--node OUT -- ARGS``: the traced node; else the traced bench (``--quick``: 4 s)."""
+    """``--node OUT -- ARGS``: the traced node (the bench starts it so)."""
     argv = list(argv)
-    if argv[:1] == ['--node']:
-        return traced_node(argv[1], [sys.argv[0]] + argv[3:])
-    print(format_report(run(seconds=4.0 if '--quick' in argv else 20.0)))
-    return 0
+    if argv[:1] != ['--node'] or len(argv) < 3 or argv[2] != '--':
+        print('usage: python -m fc_monitor.benchmarks.node_trace --node OUT -- ARGS '
+              '(started by fc-monitor bench --node --trace)', file=sys.stderr)
+        return 2
+    return traced_node(argv[1], [sys.argv[0]] + argv[3:])
 
 
 if __name__ == '__main__':

@@ -20,6 +20,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--node', action='store_true',
                    help='instead: the live node end to end against a bare echo node, three '
                         'processes on loopback DDS (about 1 min, 15 s with --quick)')
+    p.add_argument('--trace', action='store_true',
+                   help="with --node: instead, where the node's time goes, step by step from "
+                        'the joint state to its frequencies (stamped in the node\'s process, '
+                        'and in the echo\'s), 20 s at 50 Hz each (--quick: 4 s)')
     p.add_argument('--replay', action='store_true',
                    help='instead: bag replay throughput against mcap_ros2.reader and its '
                         'memory on a 1 h and a 10 h bag, without the advice on limits '
@@ -84,6 +88,13 @@ def run(args: argparse.Namespace) -> int:
         from fc_monitor.benchmarks import replay as replay_bench
         figures = replay_bench.run(quick=args.quick)
         print_json(figures) if args.json else print(replay_bench.format_report(figures))
+        return 0
+    if args.trace and not args.node:
+        raise InputError('--trace goes with --node (fc-monitor bench --node --trace)')
+    if args.node and args.trace:
+        from fc_monitor.benchmarks import node_trace
+        figures = node_trace.run(seconds=4.0 if args.quick else 20.0)
+        print_json(figures) if args.json else print(node_trace.format_report(figures))
         return 0
     if args.node:
         from fc_monitor.benchmarks import node as node_bench

@@ -55,6 +55,30 @@ def test_quick_node_bench_reports_latencies(fc_monitor):
 @pytest.mark.dds
 @pytest.mark.slow
 @pytest.mark.timeout(180)
+def test_quick_node_trace_joins_every_step_of_the_node_and_the_echo(fc_monitor):
+    # the stamps are taken by wrappers around the node's methods: a renamed method would
+    # leave a step unstamped and nothing joined
+    from fc_monitor.benchmarks.node_trace import ECHO_STEPS, STEPS
+    out = fc_monitor('bench', '--node', '--trace', '--quick', '--json', timeout=170)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    for kind, steps in (('echo', ECHO_STEPS), ('node', STEPS)):
+        x = doc[kind]
+        assert x['matched'] > 0 and x['joined'] >= 0.9 * x['matched'], x
+        assert set(steps) <= set(x['steps'])
+        assert x['total_p99_ms'] >= x['total_p50_ms'] > 0
+        # the stamped steps add up to the bench's own latency (the same two clocks)
+        assert x['total_p50_ms'] == pytest.approx(x['p50_ms'], rel=0.2)
+    assert doc['node']['publish_ms']['natural_frequencies']['n'] > 0
+
+
+def test_a_trace_without_node_is_one_sentence(fc_monitor, refused):
+    refused(fc_monitor('bench', '--trace'), '--trace goes with --node')
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+@pytest.mark.timeout(180)
 def test_quick_soak_bench_reports_per_window_figures_and_a_verdict(fc_monitor):
     # with the node's wave heading set, as a crane that knows where the waves come from
     # (the worst-heading path of the node is tested through test/ros/test_node_response.py)
@@ -103,3 +127,26 @@ def test_the_soak_verdict_of_a_jittering_stream_says_its_latency_is_not_measured
     assert not any('GROWS' in r for r in verdict['reasons'])
     windows[-1] = {**windows[-1], 'rss_mib': 150.0}          # memory still counts
     assert _verdict(windows)['pass'] is False
+
+
+def test_the_trace_joins_each_output_to_the_stamps_of_its_joint_state():
+    from fc_monitor.benchmarks.node_trace import breakdown, STEPS
+    slews = [0.0, 0.5, 1.0]
+    # the same slew twice (the bench cycles its slews): each output joins the record
+    # whose callback lies between its joint state's publishing and its receipt
+    records = [dict(position=s, received=10.0 * k + 1e-4, callback=10.0 * k + 2e-4,
+                    taken=10.0 * k + 3e-4, read=10.0 * k + 4e-4, logged=10.0 * k + 5e-4,
+                    decided=10.0 * k + 9e-4, built=10.0 * k + 10e-4,
+                    published=10.0 * k + 11e-4, publish_natural_frequencies=2e-4)
+               for k, s in enumerate([0.5, 1.0, 0.5])]
+    pairs = [(10.0 * k, 10.0 * k + 13e-4, i) for k, i in enumerate([1, 2, 1])]
+    b = breakdown('node', pairs, records + [dict(position=None, callback=0.0)], slews)
+    assert b['joined'] == 3
+    assert b['total_p50_ms'] == pytest.approx(1.3)
+    expected = dict(zip(STEPS, (0.1, 0.1, 0.1, 0.1, 0.1, 0.4, 0.1, 0.1, 0.2)))
+    for step, ms in expected.items():
+        assert b['steps'][step]['p50_ms'] == pytest.approx(ms), step
+    assert b['steps']['out']['p50_ms'] == pytest.approx(0.3)
+    assert b['publish_ms']['natural_frequencies']['p50_ms'] == pytest.approx(0.2)
+    # an output whose joint state has no record joins nothing
+    assert breakdown('node', [(100.0, 101.0, 0)], records, slews)['joined'] == 0
