@@ -22,8 +22,8 @@ def add_parser(sub: Any) -> None:
                         'processes on loopback DDS (about 1 min, 15 s with --quick)')
     p.add_argument('--trace', action='store_true',
                    help="with --node: instead, where the node's time goes, step by step from "
-                        'the joint state to its frequencies (stamped in the node\'s process, '
-                        'and in the echo\'s), 20 s at 50 Hz each (--quick: 4 s)')
+                        "the joint state to its frequencies (stamped in the node's process, "
+                        "and in the echo's), 20 s at 50 Hz each (--quick: 4 s)")
     p.add_argument('--replay', action='store_true',
                    help='instead: bag replay throughput against mcap_ros2.reader and its '
                         'memory on a 1 h and a 10 h bag, without the advice on limits '

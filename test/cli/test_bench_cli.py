@@ -134,13 +134,13 @@ def test_the_trace_joins_each_output_to_the_stamps_of_its_joint_state():
     slews = [0.0, 0.5, 1.0]
     # the same slew twice (the bench cycles its slews): each output joins the record
     # whose callback lies between its joint state's publishing and its receipt
-    records = [dict(position=s, received=10.0 * k + 1e-4, callback=10.0 * k + 2e-4,
-                    taken=10.0 * k + 3e-4, read=10.0 * k + 4e-4, logged=10.0 * k + 5e-4,
-                    decided=10.0 * k + 9e-4, built=10.0 * k + 10e-4,
-                    published=10.0 * k + 11e-4, publish_natural_frequencies=2e-4)
+    records = [{'position': s, 'received': 10.0 * k + 1e-4, 'callback': 10.0 * k + 2e-4,
+                'taken': 10.0 * k + 3e-4, 'read': 10.0 * k + 4e-4, 'logged': 10.0 * k + 5e-4,
+                'decided': 10.0 * k + 9e-4, 'built': 10.0 * k + 10e-4,
+                'published': 10.0 * k + 11e-4, 'publish_natural_frequencies': 2e-4}
                for k, s in enumerate([0.5, 1.0, 0.5])]
     pairs = [(10.0 * k, 10.0 * k + 13e-4, i) for k, i in enumerate([1, 2, 1])]
-    b = breakdown('node', pairs, records + [dict(position=None, callback=0.0)], slews)
+    b = breakdown('node', pairs, records + [{'position': None, 'callback': 0.0}], slews)
     assert b['joined'] == 3
     assert b['total_p50_ms'] == pytest.approx(1.3)
     expected = dict(zip(STEPS, (0.1, 0.1, 0.1, 0.1, 0.1, 0.4, 0.1, 0.1, 0.2)))
