@@ -206,6 +206,32 @@ def solve_batch(model: CraneModel, geo: Geometry,
                      stiffness_matrix=stiff)
 
 
+def accepted(model: CraneModel, geo: Geometry, formulation: Optional[str] = None) -> np.ndarray:
+    """
+    Return which configurations :func:`solve_batch` accepts, each on its own: (N,) bool.
+
+    The same tests without raising: finite matrices, omega^2 real and not negative
+    beyond round-off (:func:`_count_rigid_body_modes`' tolerances); the number of
+    rigid-body modes may differ from one configuration to the next.
+    """
+    formulation = resolve_formulation(model, formulation)
+    t_l = load_transform(geo)
+    mass = mass_matrix(model, geo, t_l)[:, _ACTIVE_ROWS, ACTIVE_DOFS]
+    stiff = stiffness_matrix(model, geo, formulation)[:, _ACTIVE_ROWS, ACTIVE_DOFS]
+    ok = np.isfinite(mass).all(axis=(1, 2)) & np.isfinite(stiff).all(axis=(1, 2))
+    if not ok.any():
+        return ok
+    lam = np.full((len(geo), mass.shape[1]), np.nan, dtype=complex)
+    try:
+        lam[ok] = np.linalg.eigvals(np.linalg.solve(mass[ok], stiff[ok]))
+    except np.linalg.LinAlgError:
+        return np.zeros(len(geo), dtype=bool)
+    tol = (2.0 * np.pi / RIGID_BODY_PERIOD_S) ** 2
+    scale = np.abs(lam).max(axis=1, keepdims=True)
+    real = ~(np.abs(lam.imag) > np.maximum(IMAGINARY_TOLERANCE * scale, tol)).any(axis=1)
+    return ok & real & ~(lam.real < -tol).any(axis=1)
+
+
 def _count_rigid_body_modes(lam: np.ndarray, vec: np.ndarray, geo: Geometry) -> int:
     """
     Check sorted eigenvalues omega^2 (N, 11) and count the zero ones.

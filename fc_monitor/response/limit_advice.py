@@ -3,9 +3,12 @@ Advice on the limits: which slew sectors, wire lengths and headings bring the li
 
 For the sea of the moment and the current configuration, the largest utilisation of
 the limits at every slew sector (current wire, current heading), every wire length
-(current slew and heading) and every heading (current slew and wire), and the
-sentence an operator can act on: "wire <= 9 m or slew 95-160 deg brings it within
-limits". Pure and batched: the configurations of a line are assembled and solved
+(current slew and heading) and every heading (current slew and wire), and, when the
+current configuration is over its limits, of every combination of them
+(:mod:`fc_monitor.response.configuration_product`: 72 sectors x every wire length x 24
+headings); and the sentence an operator can act on: "wire <= 9 m or slew 95-160 deg
+brings it within limits", "slew 120-140 deg with wire 16-20 m brings it within limits
+(no slew, wire length or heading on its own does)". Pure and batched: the configurations of a line are assembled and solved
 together (one numpy solve of all their frequencies), cheap enough to run beside the
 node (it must run off the node's executor thread; wiring it is the node's business).
 
@@ -19,23 +22,25 @@ Approximations, each stated in docs/response.md:
   own natural frequencies.
 """
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence, Tuple
 
 from fc_monitor.assessment.resonance_advice import default_wire_lengths, sector_ranges, true_runs
 from fc_monitor.assessment.spectrum import WaveSpectrum
-from fc_monitor.errors import ConfigurationError, FcMonitorError, SolverError
+from fc_monitor.errors import ConfigurationError
 from fc_monitor.model.configuration import geometry
 from fc_monitor.model.modelfile import CraneModel
-from fc_monitor.model.modes import solve_batch
+from fc_monitor.model.modes import accepted, solve_batch
 from fc_monitor.response import system, waves
+from fc_monitor.response.configuration_product import (ADVICE_POINTS, advice_grid, Combination,
+                                                        ConfigurationProduct, held_drag,
+                                                        nearest_combination,
+                                                        product_utilisation, subset)
 from fc_monitor.response.predict import (limit_values, response_operators,
                                          ResponsePrediction, ResponseSettings,
                                          static_tension_n, statistics)
 import numpy as np
 
-#: Points of the advice's common frequency grid (geometric over the grid's range).
-ADVICE_POINTS = 300
 #: Configurations solved together in one batch of a line: bounds the memory (a batch
 #: holds about 1.2 MB per configuration at 300 frequencies) and keeps it in cache; the
 #: results do not depend on it.
@@ -66,6 +71,13 @@ class LimitAdvice:
     headings_deg, heading_utilisation : ndarray, shape (24,)
     sentence : str
         What brings it within limits, or '' when it is within them already.
+    product : ConfigurationProduct or None
+        Every combination of slew sector, wire length and heading (headings from the
+        current one in 15 deg steps); None when the current configuration is within
+        its limits (or the product was not asked for).
+    combination : Combination or None
+        The nearest safe combination in the product; None when there is no product or
+        nothing in it is within limits.
 
     """
 
@@ -80,12 +92,15 @@ class LimitAdvice:
     headings_deg: np.ndarray
     heading_utilisation: np.ndarray
     sentence: str
+    product: Optional[ConfigurationProduct] = None
+    combination: Optional[Combination] = None
 
 
 def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: WaveSpectrum,
                   settings: ResponseSettings = ResponseSettings(),
                   wire_lengths_m: Optional[Sequence[float]] = None,
-                  require_barge_excitation: bool = True) -> LimitAdvice:
+                  require_barge_excitation: bool = True,
+                  combinations: bool = True) -> LimitAdvice:
     """
     Find the slew sectors, wire lengths and headings that bring the utilisation below 1.
 
@@ -104,19 +119,18 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
         Default: every 1 m from 1 m to the hook at the water line.
     require_barge_excitation : bool
         As :func:`fc_monitor.response.predict`.
+    combinations : bool
+        Work out the full product (and the nearest safe combination) when the current
+        configuration is over its limits.
 
     Returns
     -------
     LimitAdvice
 
     """
-    table = model.barge_added_mass_by_frequency
-    lo, hi = system.MIN_OMEGA_RAD_S, system.MAX_OMEGA_RAD_S
-    if table is not None:
-        lo, hi = max(lo, float(table.omega_rad_s[0])), min(hi, float(table.omega_rad_s[-1]))
-    omega = np.geomspace(lo, hi, ADVICE_POINTS)
+    omega = advice_grid(model, ADVICE_POINTS)
     weights = system.spectrum_weights(omega, spectrum)
-    drag_depth, drag_value = _held_drag(prediction)
+    drag_depth, drag_value = held_drag(prediction)
 
     sectors = np.arange(0.0, 360.0, SECTOR_STEP_DEG)
     wires = default_wire_lengths(model) if wire_lengths_m is None else \
@@ -132,12 +146,19 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     wire_u = line(np.full_like(wires, slew), wires, heading)
     heading_u = np.array([line(np.array([slew]), np.array([wire]), h)[0] for h in headings])
     current = float(line(np.array([slew]), np.array([wire]), heading)[0])
+    product = combination = None
+    if combinations and current >= 1.0:
+        product = product_utilisation(
+            model, prediction, spectrum, settings, omega, wires, sectors,
+            (heading + headings) % 360.0, require_barge_excitation)
+        combination = nearest_combination(product, slew, wire, heading)
     advice = LimitAdvice(slew_deg=slew, wire_length_m=wire, heading_deg=heading,
                          utilisation=current, sector_slew_deg=sectors,
                          sector_utilisation=sector_u, wire_lengths_m=wires,
                          wire_utilisation=wire_u, headings_deg=headings,
-                         heading_utilisation=heading_u, sentence='')
-    return LimitAdvice(**{**advice.__dict__, 'sentence': advice_sentence(advice)})
+                         heading_utilisation=heading_u, sentence='', product=product,
+                         combination=combination)
+    return replace(advice, sentence=advice_sentence(advice))
 
 
 def line_utilisation(model: CraneModel, prediction: ResponsePrediction, spectrum: WaveSpectrum,
@@ -149,26 +170,11 @@ def line_utilisation(model: CraneModel, prediction: ResponsePrediction, spectrum
     As the advice computes its lines (drag held at ``prediction``'s, common grid); NaN
     where the model refuses a configuration.
     """
-    table = model.barge_added_mass_by_frequency
-    lo, hi = system.MIN_OMEGA_RAD_S, system.MAX_OMEGA_RAD_S
-    if table is not None:
-        lo, hi = max(lo, float(table.omega_rad_s[0])), min(hi, float(table.omega_rad_s[-1]))
-    omega = np.geomspace(lo, hi, ADVICE_POINTS)
-    depth, value = _held_drag(prediction)
+    omega = advice_grid(model, ADVICE_POINTS)
+    depth, value = held_drag(prediction)
     return _utilisation(model, np.asarray(slews_deg, dtype=float),
                         np.asarray(wire_lengths_m, dtype=float), prediction.heading_deg, omega,
                         system.spectrum_weights(omega, spectrum), depth, value, settings, True)
-
-
-def _held_drag(prediction: ResponsePrediction) -> Tuple[np.ndarray, np.ndarray]:
-    """Return the current drag per metre (x, y) against depth below the water line, increasing."""
-    sol = prediction.solution
-    d = prediction.immersion_m
-    if d <= 0.0:
-        return np.array([0.0, 1.0]), np.zeros((2, 2))
-    depth = d * (1.0 - waves._GAUSS_X) / 2.0            # strips from the water line down
-    order = np.argsort(depth)
-    return depth[order], sol.drag_per_metre[0][order]
 
 
 def _utilisation(model, slews, lengths, heading, omega, weights, drag_depth, drag_value,
@@ -186,7 +192,7 @@ def _utilisation(model, slews, lengths, heading, omega, weights, drag_depth, dra
     if index.size == 0:
         return out
     geo = geometry(model, slews[index], lengths[index])
-    stable = _stable(model, geo, settings.formulation)
+    stable = accepted(model, geo, settings.formulation)
     index = index[stable]
     if index.size == 0:
         return out
@@ -214,7 +220,7 @@ def _chunk_utilisation(model, slews, lengths, heading, omega, weights, drag_dept
         extra = extra + roll
     if settings.extra_zeta > 0.0:       # one configuration at a time: the number of
         for c in range(len(geo)):          # rigid-body modes may differ along a line
-            one = _subset(geo, c, c + 1)
+            one = subset(geo, c, c + 1)
             extra[c] += system.modal_damping(model, one, solve_batch(model, one,
                                                                      settings.formulation),
                                              settings.extra_zeta)[0]
@@ -230,34 +236,15 @@ def _chunk_utilisation(model, slews, lengths, heading, omega, weights, drag_dept
     return util.max(axis=1)
 
 
-def _stable(model, geo, formulation) -> np.ndarray:
-    """Mask of the configurations the eigenproblem accepts (bisecting a refused batch)."""
-    keep = np.ones(len(geo), dtype=bool)
-    pending = [(0, len(geo))]
-    while pending:
-        low, high = pending.pop()
-        part = _subset(geo, low, high)
-        try:
-            solve_batch(model, part, formulation)
-        except (SolverError, FcMonitorError):
-            if high - low == 1:
-                keep[low] = False
-            else:
-                middle = (low + high) // 2
-                pending.extend(((middle, high), (low, middle)))
-    return keep
-
-
-def _subset(geo, low, high):
-    return replace(geo, **{f.name: getattr(geo, f.name)[low:high] for f in fields(geo)})
-
-
 def advice_sentence(advice: LimitAdvice) -> str:
     """
     Say what brings the utilisation below 1, nearest changes first.
 
-    '' when the current configuration is within its limits; 'no slew, wire length or
-    heading on its own brings it within limits' when none does.
+    '' when the current configuration is within its limits. The single changes (wire,
+    slew, heading) first; then the nearest safe combination of slew and wire when it
+    needs both (:func:`combination_text`); 'no slew, wire length or heading on its own
+    brings it within limits' when no single change does and there is no product, and
+    that nothing in the crane's range does when the product has nothing safe.
     """
     if advice.utilisation < 1.0:
         return ''
@@ -296,6 +283,41 @@ def advice_sentence(advice: LimitAdvice) -> str:
             ranges = sector_ranges(values, selected, current)[:MAX_RANGES]
             parts.append(f'{name} ' + ' or '.join(
                 f'{a:g} deg' if a == b else f'{a:g}-{b:g} deg' for a, b in ranges))
-    if not parts:
-        return 'no slew, wire length or heading on its own brings it within limits'
-    return ' or '.join(parts) + ' brings it within limits'
+    combo = advice.combination
+    if parts:
+        if combo is not None and _both_change(advice, combo) and not combo.heading_changed:
+            parts.append(combination_text(combo))
+        return ' or '.join(parts) + ' brings it within limits'
+    if combo is not None:
+        return (f'{combination_text(combo)} brings it within limits (no slew, wire length '
+                f'or heading on its own does)')
+    if advice.product is not None:
+        product = advice.product
+        accepted = np.isfinite(product.utilisation).any(axis=(0, 2))
+        span = product.wire_lengths_m[accepted] if accepted.any() else product.wire_lengths_m
+        return (f'no slew, wire length ({span.min():g}-{span.max():g} m) or heading, alone or '
+                f'together, brings it within limits')
+    return 'no slew, wire length or heading on its own brings it within limits'
+
+
+def _both_change(advice: LimitAdvice, combo: Combination) -> bool:
+    """True when the combination leaves neither the current slew sector nor wire length."""
+    a, b = combo.slew_range_deg
+    slew = advice.slew_deg % 360.0
+    step = 360.0 / len(advice.sector_slew_deg)
+    inside = (a - step / 2.0 <= slew <= b + step / 2.0) if a <= b else \
+        (slew >= a - step / 2.0 or slew <= b + step / 2.0)
+    low, high = combo.wire_range_m
+    return not inside and not (low - 0.5 <= advice.wire_length_m <= high + 0.5)
+
+
+def combination_text(combo: Combination) -> str:
+    """Say a combination: 'slew 120-140 deg with wire 16-20 m' (' and waves from 60 deg')."""
+    a, b = combo.slew_range_deg
+    slew = f'{a:g} deg' if a == b else f'{a:g}-{b:g} deg'
+    low, high = combo.wire_range_m
+    wire = f'{low:g} m' if low == high else f'{low:g}-{high:g} m'
+    text = f'slew {slew} with wire {wire}'
+    if combo.heading_changed:
+        text = f'{text} and waves from {combo.heading_deg:g} deg'
+    return text

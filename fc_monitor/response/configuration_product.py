@@ -1,0 +1,440 @@
+"""
+The largest utilisation of every crane configuration: slew sectors x wire lengths x headings.
+
+The advice on limits (:mod:`fc_monitor.response.limit_advice`) needs more than the
+three lines through the current configuration: a combination (slew 120 deg with 18 m
+of wire) that no single change reaches. This module works out the full product, 72
+slew sectors x every wire length x 24 headings, in the sea of the moment, with the
+advice's approximations (the load's linearized drag held at the current
+configuration's, per metre by depth; the advice's common frequency grid).
+
+How, without a solve per configuration and heading: with the drag held, a
+configuration's response to a long-crested wave from any heading is linear in 9
+numbers per frequency, z = (fb, c): the barge's wave force fb (6, from its table) and
+the wave at the load c = phase (1, cos b, sin b) (b the direction of travel, the phase
+the incident wave's at the boom tip's plan position; :mod:`fc_monitor.response.
+directional`). One solve per configuration and frequency, with 9 right-hand sides,
+gives the responses' maps A (R x 9); every heading is then A z(heading), and the
+configurations of one slew sector share z. Only the frequencies that carry the sea
+are solved: those whose S d omega is at least :data:`BAND` of the largest (a response
+there would need an RAO a thousand times its value at the peak to move a utilisation
+by 1e-3; the test compares with the advice's direct solves on every frequency).
+Pure: numpy only, no files, no clock.
+"""
+
+from dataclasses import dataclass, fields, replace
+from typing import Optional, Sequence
+
+from fc_monitor.assessment.resonance_advice import default_wire_lengths
+from fc_monitor.assessment.spectrum import WaveSpectrum
+from fc_monitor.environment import deep_water_wavenumber
+from fc_monitor.errors import ConfigurationError
+from fc_monitor.model.configuration import geometry
+from fc_monitor.model.matrices import ACTIVE_DOFS, load_transform, stiffness_matrix
+from fc_monitor.model.modelfile import CraneModel
+from fc_monitor.model.modes import accepted, solve_batch
+from fc_monitor.response import system, waves
+from fc_monitor.response.predict import (limit_values, response_operators, ResponsePrediction,
+                                         ResponseSettings, RESPONSE_NAMES, static_tension_n,
+                                         statistics_of_moments)
+import numpy as np
+
+#: Points of the advice's common frequency grid (geometric over the grid's range).
+ADVICE_POINTS = 300
+#: Frequencies whose S d omega is below this share of the largest are left out.
+BAND = 1e-6
+#: Slew sectors every 5 deg, headings every 15 deg (as the three lines).
+SECTOR_STEP_DEG = 5.0
+HEADING_STEP_DEG = 15.0
+#: Configurations assembled and solved together (a few slew sectors of every wire length):
+#: bounds the memory (about 0.4 MB per configuration at 150 frequencies).
+CHUNK_CONFIGURATIONS = 120
+#: Three headings whose waves at the load span every heading's, deg.
+_BASIS_DEG = (0.0, 90.0, 180.0)
+_TENSION = RESPONSE_NAMES.index('wire_tension')
+
+
+@dataclass(frozen=True, eq=False)
+class ConfigurationProduct:
+    """
+    The largest utilisation of every slew sector, wire length and heading.
+
+    Attributes
+    ----------
+    slews_deg : ndarray, shape (S,)
+    wire_lengths_m : ndarray, shape (W,)
+    headings_deg : ndarray, shape (H,)
+        Waves from, deg, relative to the bow.
+    utilisation : ndarray, shape (S, W, H)
+        NaN where the model refuses the configuration (hook under water, slack wire,
+        statically unstable).
+    frequencies : int
+        How many frequencies of the advice's grid carried the sea (were solved).
+
+    """
+
+    slews_deg: np.ndarray
+    wire_lengths_m: np.ndarray
+    headings_deg: np.ndarray
+    utilisation: np.ndarray
+    frequencies: int
+
+
+def advice_grid(model: CraneModel, points: int) -> np.ndarray:
+    """Return the advice's common frequency grid, rad/s: ``points`` geometric points."""
+    table = model.barge_added_mass_by_frequency
+    lo, hi = system.MIN_OMEGA_RAD_S, system.MAX_OMEGA_RAD_S
+    if table is not None:
+        lo, hi = max(lo, float(table.omega_rad_s[0])), min(hi, float(table.omega_rad_s[-1]))
+    return np.geomspace(lo, hi, points)
+
+
+def held_drag(prediction: ResponsePrediction) -> tuple:
+    """Return the current drag per metre (x, y) against depth below the water line, increasing."""
+    sol = prediction.solution
+    d = prediction.immersion_m
+    if d <= 0.0:
+        return np.array([0.0, 1.0]), np.zeros((2, 2))
+    depth = d * (1.0 - waves._GAUSS_X) / 2.0            # strips from the water line down
+    order = np.argsort(depth)
+    return depth[order], sol.drag_per_metre[0][order]
+
+
+def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
+                        spectrum: WaveSpectrum, settings: ResponseSettings = ResponseSettings(),
+                        omega_rad_s: Optional[np.ndarray] = None,
+                        wire_lengths_m: Optional[Sequence[float]] = None,
+                        slews_deg: Optional[Sequence[float]] = None,
+                        headings_deg: Optional[Sequence[float]] = None,
+                        require_barge_excitation: bool = True,
+                        band: float = BAND) -> ConfigurationProduct:
+    """
+    Return the largest utilisation of every configuration of the product.
+
+    Parameters
+    ----------
+    model : CraneModel
+        Barge (with its wave excitation), crane and load.
+    prediction : ResponsePrediction
+        The current configuration's prediction in ``spectrum`` (its converged drag is
+        held).
+    spectrum : WaveSpectrum
+        The sea.
+    settings : ResponseSettings
+        Limits, duration, extra damping.
+    omega_rad_s : ndarray, optional
+        The frequency grid (default: :func:`advice_grid` of the advice's points).
+    wire_lengths_m, slews_deg, headings_deg : sequence of float, optional
+        Default: every 1 m from 1 m to the hook at the water line; every 5 deg; every
+        15 deg.
+    require_barge_excitation : bool
+        As :func:`fc_monitor.response.predict`.
+    band : float
+        Frequencies with S d omega below ``band`` times the largest are not solved
+        (0: every frequency).
+
+    Returns
+    -------
+    ConfigurationProduct
+
+    """
+    omega_all = advice_grid(model, ADVICE_POINTS) if omega_rad_s is None else \
+        np.asarray(omega_rad_s, dtype=float)
+    weights_all = system.spectrum_weights(omega_all, spectrum)
+    keep = weights_all >= band * weights_all.max() if weights_all.max() > 0.0 else \
+        np.ones(len(omega_all), dtype=bool)
+    omega, weights = omega_all[keep], weights_all[keep]
+    slews = np.arange(0.0, 360.0, SECTOR_STEP_DEG) if slews_deg is None else \
+        np.asarray(slews_deg, dtype=float)
+    wires = default_wire_lengths(model) if wire_lengths_m is None else \
+        np.asarray(wire_lengths_m, dtype=float)
+    heads = np.arange(0.0, 360.0, HEADING_STEP_DEG) if headings_deg is None else \
+        np.array([waves.check_heading(h) for h in headings_deg])
+    out = np.full((len(slews), len(wires), len(heads)), np.nan)
+    accepted = _accepted(model, slews, wires, settings.formulation)       # (S, W)
+    used = np.flatnonzero(accepted.any(axis=0))
+    if used.size == 0:
+        return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
+    fb = np.zeros((len(heads), len(omega), 6), dtype=complex)
+    if waves.has_excitation(model):
+        fb = waves.barge_excitations(model.barge_added_mass_by_frequency, heads, omega)
+    load = _LoadParts(model, float(slews[0]), wires[used], omega, held_drag(prediction),
+                      settings)
+    per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
+    for start in range(0, len(slews), per_chunk):
+        part = np.arange(start, min(start + per_chunk, len(slews)))
+        out[np.ix_(part, used)] = _sectors(model, slews[part], load, heads, fb, weights,
+                                           settings, require_barge_excitation)
+    out[~accepted] = np.nan
+    return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
+
+
+def _accepted(model, slews, wires, formulation) -> np.ndarray:
+    """
+    Mask (S, W) of the configurations the model accepts: its geometry, then its statics.
+
+    The geometry (hook above the sea floor, wire not slack) depends on the wire length
+    only; every slew of those is then solved in one batch, bisected where refused.
+    """
+    ok = np.zeros(len(wires), dtype=bool)
+    for j, w in enumerate(wires):
+        try:
+            geometry(model, float(slews[0]), w)
+            ok[j] = True
+        except ConfigurationError:
+            pass
+    mask = np.zeros((len(slews), len(wires)), dtype=bool)
+    index = np.flatnonzero(ok)
+    if index.size == 0:
+        return mask
+    s, w = np.meshgrid(slews, wires[index], indexing='ij')
+    try:
+        geo = geometry(model, s.ravel(), w.ravel())
+    except ConfigurationError:          # some slew refuses a length the first accepts
+        for i, slew in enumerate(slews):
+            for j in index:
+                try:
+                    geometry(model, float(slew), wires[j])
+                    mask[i, j] = True
+                except ConfigurationError:
+                    pass
+        rows, cols = np.nonzero(mask)
+        geo = geometry(model, slews[rows], wires[cols])
+        mask[rows, cols] = accepted(model, geo, formulation)
+        return mask
+    mask[:, index] = accepted(model, geo, formulation).reshape(s.shape)
+    return mask
+
+
+def subset(geo, low, high):
+    """Return configurations ``low:high`` of a geometry batch."""
+    return replace(geo, **{f.name: getattr(geo, f.name)[low:high] for f in fields(geo)})
+
+
+def _wave_at_load(model, p_c, omega, headings_deg) -> np.ndarray:
+    """Return c = phase (1, cos b, sin b) of each heading at the tip's plan position: (K, n, 3)."""
+    k = deep_water_wavenumber(omega, model.gravity_m_s2)
+    b = np.radians(np.asarray(headings_deg, dtype=float) + 180.0)[:, None]
+    phase = np.exp(1j * k[None, :] * (p_c[0] * np.cos(b) + p_c[1] * np.sin(b)))   # (K, n)
+    ones = np.ones_like(phase.real)
+    return phase[..., None] * np.stack((ones, np.cos(b) * ones, np.sin(b) * ones), axis=-1)
+
+
+class _LoadParts:
+    """
+    What of the load does not depend on the slew: its strips, wave force and held drag.
+
+    The load hangs under the boom tip: its wave force and the wave at its strips are
+    the tip's wave phase times what depends on the wire length only, so that, per unit
+    of c = phase (1, cos b, sin b), they are the same at every slew (found from three
+    headings at one slew).
+    """
+
+    def __init__(self, model, slew, wires, omega, drag, settings) -> None:
+        geo = geometry(model, np.full(len(wires), slew), wires)
+        self.wires, self.omega = wires, omega
+        asm = system.assemble(model, geo, omega, 0.0, settings.formulation, False)
+        c3 = _wave_at_load(model, geo.p_C[0], omega, _BASIS_DEG)          # (3, n, 3)
+        t_lt = np.swapaxes(asm.load_transform, 1, 2)
+        forces, velocities = [], []
+        for h in _BASIS_DEG:
+            _, strips, load_force = system.wave_parts(model, geo, omega, h, t_lt,
+                                                      asm.load_added_mass)
+            forces.append(load_force)                                    # (N, n, 6)
+            velocities.append(strips.velocity.reshape(len(geo), len(omega), -1))
+        inv_c3 = np.linalg.inv(np.moveaxis(c3, 0, -1))                   # (n, 3, 3)
+        self.load_map = np.stack(forces, axis=-1) @ inv_c3[None]        # (W, n, 6, 3)
+        self.basis = np.stack(velocities, axis=-1) @ inv_c3[None]       # (W, n, 2q, 3)
+        self.asm = asm
+        w, n = len(wires), len(omega)
+        self.map_wide = np.moveaxis(self.load_map, 2, 1).reshape(w, 6, 3 * n)
+        self.basis_wide = np.moveaxis(self.basis, 2, 1).reshape(w, -1, 3 * n)
+        drag_depth, drag_value = drag
+        depth = -asm.strips.z_m - (-geo.immersion_m[:, None] + model.load_length_m / 2.0)
+        depth = np.maximum(depth, 0.0)                    # below the water line, m
+        self.drag = np.stack([np.interp(depth, drag_depth, drag_value[:, j])
+                              for j in range(2)], axis=-1)               # (W, q, 2)
+        self.drag_matrix = waves.strip_drag_matrices(asm.strips, self.drag)   # (W, 6, 6)
+
+    def tiled(self, name: str, count: int) -> np.ndarray:
+        """Return an attribute repeated for ``count`` slews: (count W, ...)."""
+        value = getattr(self, name)
+        return np.broadcast_to(value[None], (count,) + value.shape).reshape(
+            (count * value.shape[0],) + value.shape[1:])
+
+
+def _sectors(model, slews, load, heads, fb, weights, settings,
+             require_barge_excitation) -> np.ndarray:
+    """Largest utilisation of some slew sectors' wire lengths at every heading: (S, W, H)."""
+    omega, n_s, n_w = load.omega, len(slews), len(load.wires)
+    geo = geometry(model, np.repeat(slews, n_w), np.tile(load.wires, n_s))
+    n_cfg, n = len(geo), len(omega)
+    ref = load.asm
+    t_l = load_transform(geo)
+    t_lt = np.swapaxes(t_l, 1, 2)
+    own_l = np.broadcast_to(ref.load_own_mass[None], (n_s,) + ref.load_own_mass.shape)
+    add_l = np.broadcast_to(ref.load_added_mass[None], (n_s,) + ref.load_added_mass.shape)
+    own_l = own_l.reshape((n_cfg, 6, 6))
+    add_l = add_l.reshape((n_cfg, 6, 6))
+    own = t_lt @ own_l @ t_l
+    table = model.barge_added_mass_by_frequency
+    own[:, 0:6, 0:6] += model.barge_mass_matrix if table is None else table.own_mass_matrix
+    strips = waves.LoadStrips(z_m=np.tile(ref.strips.z_m, (n_s, 1)),
+                              length_m=np.tile(ref.strips.length_m, (n_s, 1)),
+                              velocity=np.zeros((n_cfg, 1, ref.strips.z_m.shape[1], 2),
+                                                dtype=complex),
+                              area_m2=ref.strips.area_m2, diameter_m=ref.strips.diameter_m)
+    asm = replace(ref, own_mass=own, added_mass_load=t_lt @ add_l @ t_l,
+                  stiffness=stiffness_matrix(model, geo, settings.formulation),
+                  wave_force=np.zeros((n_cfg, 1, 12), dtype=complex), load_transform=t_l,
+                  load_own_mass=own_l, load_added_mass=add_l,
+                  load_force=np.zeros((n_cfg, 1, 6), dtype=complex), strips=strips)
+    extra = t_lt @ load.tiled('drag_matrix', n_s) @ t_l
+    roll = system.roll_damping(model, n_cfg, settings.roll_damping_ratio)
+    if roll is not None:
+        extra = extra + roll
+    if settings.extra_zeta > 0.0:       # one configuration at a time: the number of
+        for c in range(n_cfg):             # rigid-body modes may differ along a line
+            one = subset(geo, c, c + 1)
+            extra[c] += system.modal_damping(model, one, solve_batch(model, one,
+                                                                     settings.formulation),
+                                             settings.extra_zeta)[0]
+    prep = system.prepare(asm, extra)                  # the held drag in the matrix
+    load_map = load.tiled('load_map', n_s)                                # (N, n, 6, 3)
+    dw = prep._weighted(load.tiled('drag', n_s))                          # (N, 2q)
+    g = prep.strip_map                                                    # (N, 2q, 11)
+    e = np.zeros((n_cfg, n, 11, 9), dtype=complex)
+    e[:, :, 0:6, 0:6] = np.eye(6)             # the barge's force on its own coordinates
+    t_a = t_l[:, :, ACTIVE_DOFS]                                          # (N, 6, 11)
+    # one product per configuration over all frequencies (11 x 6 by 6 x 3n): a few
+    # thousand of numpy's matmul calls rather than one per configuration and frequency
+    load_cols = np.swapaxes(t_a, 1, 2) @ load.tiled('map_wide', n_s) + np.swapaxes(
+        g * dw[:, :, None], 1, 2) @ load.tiled('basis_wide', n_s)           # (N, 11, n 3)
+    e[:, :, :, 6:9] = np.moveaxis(load_cols.reshape(n_cfg, 11, n, 3), 2, 1)
+    x = np.linalg.solve(prep.base, e)                                     # (N, n, 11, 9)
+    limits = limit_values(settings, static_tension_n(geo))                # (N, R)
+    rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
+    if rows.size == 0:
+        return np.zeros((n_s, n_w, len(heads)))
+    op, _ = response_operators(model, geo, asm)
+    op = op[:, :, rows][..., ACTIVE_DOFS]                                 # (N, n, R', 11)
+    a = op @ x                                                            # (N, n, R', 9)
+    if _TENSION in rows:                      # the tension's direct term: minus F_z
+        a[:, :, int(np.flatnonzero(rows == _TENSION)[0]), 6:9] -= load_map[:, :, 2, :] / 1000.0
+    r = len(rows)
+    util = np.empty((n_s, n_w, len(heads)))
+    lim_all = limits[:, rows].reshape(n_s, n_w, r)
+    for i, slew in enumerate(slews):
+        z = np.concatenate((fb, _wave_at_load(model, geo.p_C[i * n_w], omega, heads)), axis=-1)
+        rao = a[i * n_w:(i + 1) * n_w] @ np.moveaxis(z, 0, -1)[None]    # (W, n, R', H)
+        power = (rao.real ** 2 + rao.imag ** 2).reshape(n_w, n, -1)
+        m0 = (weights[None, None] @ power).reshape(n_w, r, len(heads))
+        m2 = ((weights * omega ** 2)[None, None] @ power).reshape(n_w, r, len(heads))
+        _, _, mpm = statistics_of_moments(m0, m2, settings.duration_s)
+        lim = lim_all[i][:, :, None]
+        util[i] = np.where(np.isfinite(lim), mpm / np.where(np.isfinite(lim), lim, 1.0),
+                           0.0).max(axis=1)
+    return util
+
+
+@dataclass(frozen=True)
+class Combination:
+    """
+    The nearest safe combination of slew and wire length, at one heading.
+
+    A rectangle of the product in which every configuration is within limits: the
+    slew sectors from ``slew_range_deg[0]`` counter-clockwise to ``slew_range_deg[1]``
+    (first > last through 0) with every wire length of ``wire_range_m``.
+
+    Attributes
+    ----------
+    heading_deg : float
+        Waves from, deg, relative to the bow (the current heading when
+        ``heading_changed`` is False).
+    heading_changed : bool
+    slew_range_deg : (float, float)
+    wire_range_m : (float, float)
+    slew_deg, wire_length_m : float
+        The nearest safe configuration, inside the ranges.
+    steps : float
+        Its distance from the current configuration: slew sectors plus wire steps.
+    utilisation : float
+        Its largest utilisation.
+
+    """
+
+    heading_deg: float
+    heading_changed: bool
+    slew_range_deg: tuple
+    wire_range_m: tuple
+    slew_deg: float
+    wire_length_m: float
+    steps: float
+    utilisation: float
+
+
+def _circular_run(mask: np.ndarray, i: int) -> tuple:
+    """Return the (first, last) index of the run of True through index i, circularly."""
+    n = len(mask)
+    if mask.all():
+        return 0, n - 1
+    first = i
+    while mask[(first - 1) % n]:
+        first = (first - 1) % n
+    last = i
+    while mask[(last + 1) % n]:
+        last = (last + 1) % n
+    return first, last
+
+
+def _run(mask: np.ndarray, j: int) -> tuple:
+    """Return the (first, last) index of the run of True through index j."""
+    first, last = j, j
+    while first > 0 and mask[first - 1]:
+        first -= 1
+    while last < len(mask) - 1 and mask[last + 1]:
+        last += 1
+    return first, last
+
+
+def nearest_combination(product: ConfigurationProduct, slew_deg: float, wire_length_m: float,
+                        heading_deg: float) -> Optional[Combination]:
+    """
+    Return the nearest configuration within limits and the safe rectangle around it.
+
+    Nearest: the fewest slew sectors (of the product's step) plus wire steps (of its
+    spacing) from the current slew and wire, at the current heading (the product's
+    heading nearest it) if any configuration there is within limits, else at the
+    nearest heading that has one. The rectangle: the run of safe sectors through it at
+    its wire length, then the run of wire lengths at which all of those sectors are
+    safe. None when no configuration of the product is within its limits.
+    """
+    u = product.utilisation
+    safe = np.where(np.isfinite(u), u, np.inf) < 1.0                    # (S, W, H)
+    if not safe.any():
+        return None
+    slews, wires, heads = product.slews_deg, product.wire_lengths_m, product.headings_deg
+    slew_step = 360.0 / len(slews)
+    wire_step = float(np.median(np.diff(wires))) if len(wires) > 1 else 1.0
+    turn = np.abs((heads - heading_deg + 180.0) % 360.0 - 180.0)
+    current = int(np.argmin(turn))
+    for h in sorted(range(len(heads)), key=lambda k: (turn[k] - turn[current], k)):
+        ok = safe[:, :, h]
+        if not ok.any():
+            continue
+        ds = np.abs((slews - slew_deg + 180.0) % 360.0 - 180.0) / slew_step
+        dw = np.abs(wires - wire_length_m) / wire_step
+        steps = ds[:, None] + dw[None, :]
+        score = np.where(ok, steps, np.inf)
+        best = float(score.min())
+        ties = np.argwhere(score == best)
+        i, j = min(ties, key=lambda t: (u[t[0], t[1], h], t[0], t[1]))
+        s0, s1 = _circular_run(ok[:, j], int(i))
+        sectors = np.arange(s0, s1 + 1) if s0 <= s1 else \
+            np.concatenate((np.arange(s0, len(slews)), np.arange(0, s1 + 1)))
+        w0, w1 = _run(ok[sectors].all(axis=0), int(j))
+        return Combination(float(heads[h]), h != current,
+                           (float(slews[s0]), float(slews[s1])),
+                           (float(wires[w0]), float(wires[w1])), float(slews[i]),
+                           float(wires[j]), best, float(u[i, j, h]))
+    return None  # pragma: no cover (safe.any() above)
