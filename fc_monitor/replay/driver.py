@@ -26,15 +26,18 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 from builtin_interfaces.msg import Time
 from fc_monitor.assessment import Level
 from fc_monitor.assessment.resonance_advice import advise_sentence
-from fc_monitor.errors import ConfigurationError, FcMonitorError, LogError
+from fc_monitor.errors import ConfigurationError, FcMonitorError, InputError, LogError
 from fc_monitor.log import DecisionLog
 from fc_monitor.log.reader import Bag, FileStop, TopicRecord
 from fc_monitor.model import CraneModel
 from fc_monitor.monitor.advice_cache import LIMITS
 from fc_monitor.monitor.core import flush_all, Monitor, Update
+from fc_monitor.monitor.inputs import read_wave_forecast
 from fc_monitor.monitor.settings import (BY_NAME, logged_value, MonitorSettings, node_fqn,
                                          read_params_file, settings_from_values)
+from fc_monitor.monitor.weather import WeatherState, work_out_weather
 from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
+from fc_monitor.response import has_excitation
 from fc_monitor.response.limit_advice import advise_limits
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
@@ -293,6 +296,9 @@ class _Run:
         if topic not in self.added:
             if key in OUTPUTS:
                 self.log.add_topic(topic, OUTPUTS[key].type_name, OUTPUTS[key].qos)
+            elif key == 'weather_window':       # worked out in replay, as the node logs it
+                self.log.add_topic(topic, 'diagnostic_msgs/msg/DiagnosticStatus',
+                                   outputs.LATCHED)
             else:
                 rec = self.bag_topics[topic]
                 self.log.add_topic(topic, rec.type_name, rec.offered_qos_profiles or None,
@@ -405,6 +411,67 @@ def _weather_sentence(data: bytes) -> Optional[str]:
         return None
     state = {kv.key: kv.value for kv in status.values}.get('state')
     return '' if state == 'waiting' else str(status.message)
+
+
+class _Weather:
+    """
+    The weather window of a bag's ``wave_forecast`` worked out in replay, as the node does.
+
+    For a bag without the live node's ``~/weather_window`` (a recording of the inputs
+    only): each forecast is read and checked as the node reads it, its window worked out
+    (:func:`fc_monitor.monitor.weather.work_out_weather`, the node's worker's call) at
+    the forecast's log time, and the alert ends with what
+    :class:`~fc_monitor.monitor.weather.WeatherState` says at every decision and tick.
+    The window's status is logged on ``~/weather_window`` when it changes, as the node
+    logs it.
+    """
+
+    def __init__(self, model: CraneModel, topic: str, out_topic: str) -> None:
+        self.model, self.topic, self.out_topic = model, topic, out_topic
+        self.state = WeatherState(topic)
+        self.said: Any = None
+        self.windows = 0
+
+    def on_forecast(self, time_s: float, data: bytes) -> None:
+        """Read one forecast message; a refused one is counted and the last good one stays."""
+        try:
+            try:
+                msg = deserialize_message(data, Float64MultiArray)
+            except Exception as err:  # noqa: B902 - any CDR the deserializer refuses
+                raise InputError(f'{self.topic}: a message does not deserialize as '
+                                 f'std_msgs/msg/Float64MultiArray ({type(err).__name__})')
+            forecast = read_wave_forecast(messages.layout_dims(msg), msg.data, self.topic)
+            if not has_excitation(self.model):
+                raise InputError(f'{self.topic}: the model {self.model.name} has no wave '
+                                 'excitation data: no weather window (docs/planning.md)')
+        except InputError as err:
+            self.state.refuse(str(err))
+        else:
+            self.state.on_forecast(time_s, forecast)
+
+    def follow(self, run: '_Run', time_ns: int) -> None:
+        """Work out the window the forecast or the settings want; apply what it says now."""
+        state, settings = self.state, run.monitor.settings
+        t = time_ns * 1e-9
+        state.max_age_s = settings.forecast_max_age_s
+        request = state.request(settings.plan, settings.response_settings(),
+                                settings.barge_heading_deg)
+        if request is not None:
+            try:
+                window, failed = work_out_weather(request, self.model), ''
+                self.windows += 1
+            except FcMonitorError as err:
+                window, failed = None, str(err)
+            state.apply(request.key, window, failed)
+        if state.forecasts == 0 and state.refused == 0:
+            return
+        status = state.status(t, self.model.hardware_id, settings.plan)
+        said = (status.level, status.message, status.values)
+        if said != self.said:
+            self.said = said
+            run.record('weather_window', messages.status_message(status), time_ns)
+        run.handle(run.monitor.apply_weather(t, status.message if state.forecasts else ''),
+                   time_ns, True)
 
 
 #: the live node logs its parameters on ``<ns>fc_monitor/parameters`` as a
@@ -575,9 +642,18 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     topics.update({topic: topic for topic in measured})
     if ns + WEATHER_TOPIC in bag.topics:
         topics[ns + WEATHER_TOPIC] = ns + WEATHER_TOPIC
-    elif any(name.endswith('/' + INPUTS['wave_forecast'].name) for name in bag.topics):
-        notes.append('the bag has a wave_forecast but no weather window of a live node '
-                     f'({ns}{WEATHER_TOPIC}): replay does not work the window out (not yet)')
+    weather = None
+    if ns + WEATHER_TOPIC not in bag.topics:
+        forecasts = sorted(name for name in bag.topics
+                           if name.endswith('/' + INPUTS['wave_forecast'].name)
+                           and bag.topics[name].type_name == 'std_msgs/msg/Float64MultiArray')
+        if forecasts:
+            weather = _Weather(model, forecasts[0], ns + WEATHER_TOPIC)
+            topics[forecasts[0]] = forecasts[0]
+            topics['weather_window'] = ns + WEATHER_TOPIC
+            notes.append(f'{forecasts[0]}: the bag has no weather window of a live node '
+                         f'({ns}{WEATHER_TOPIC}): replay works it out at each forecast\'s log '
+                         'time, as the node does in its worker (which says it 2.6-5 s later)')
     if not used:
         notes.append("none of the monitor's inputs (" + ', '.join(
             f'{d} ({t})' for d, t in ROLES.values()) + ') is in the bag: nothing to decide')
@@ -619,12 +695,16 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             if due > gap_ticks:
                 for _ in range(gap_ticks):
                     run.tick(next_tick)
+                    if weather is not None:
+                        weather.follow(run, next_tick)
                     next_tick += period_ns
                 jump = (m.log_time_ns - next_tick) // period_ns
                 skipped_ticks += jump
                 next_tick += jump * period_ns
             while next_tick <= m.log_time_ns:
                 run.tick(next_tick)
+                if weather is not None:         # a window that ends, a forecast gone STALE
+                    weather.follow(run, next_tick)
                 next_tick += period_ns
             run.flush(m.log_time_ns)
             if m.topic == ns + PARAMETERS_TOPIC:
@@ -635,6 +715,11 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
                 run.record(m.topic, m.data, m.log_time_ns)     # a replay of it has it too
                 run.handle(_apply_measured(monitor, m.topic, m.data, m.log_time_ns, notes),
                            m.log_time_ns, True)
+                continue
+            if weather is not None and m.topic == weather.topic:
+                run.record(m.topic, m.data, m.log_time_ns)
+                weather.on_forecast(m.log_time_ns * 1e-9, m.data)
+                weather.follow(run, m.log_time_ns)
                 continue
             if m.topic == ns + WEATHER_TOPIC:
                 sentence = _weather_sentence(m.data)

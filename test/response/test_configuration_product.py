@@ -1,0 +1,146 @@
+"""The full product of slew sectors, wire lengths and headings: direct solves, the combination."""
+
+from fc_monitor.assessment.spectrum import jonswap
+from fc_monitor.model import Configuration
+from fc_monitor.response import limit_advice, predict, ResponseSettings, system
+from fc_monitor.response.configuration_product import (ADVICE_POINTS, advice_grid,
+                                                        ConfigurationProduct, held_drag,
+                                                        nearest_combination,
+                                                        product_utilisation)
+import numpy as np
+import pytest
+
+#: Utilisations of the product against the direct solves of the same configurations,
+#: absolute: the product leaves out the frequencies whose S d omega is below 1e-6 of the
+#: largest (1e-5 at most in the seas of docs/response.md) and sums in another order
+#: (1e-13); the goal of issue 23 is 1e-3
+TOLERANCE = 1e-3
+
+
+def _direct(model, pred, sea, settings, slew, wires, heading):
+    """The advice's direct solve: every configuration of a line solved on its own grid."""
+    omega = advice_grid(model, ADVICE_POINTS)
+    depth, value = held_drag(pred)
+    return limit_advice._utilisation(model, np.full(len(wires), float(slew)), wires, heading,
+                                     omega, system.spectrum_weights(omega, sea), depth, value,
+                                     settings, True)
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize('tp_s', [6.0, 10.0, 16.0])
+def test_product_equals_direct_solves_on_a_sample(consistent_model, tp_s):
+    settings = ResponseSettings()
+    sea = jonswap(1.0, tp_s)
+    pred = predict(consistent_model, Configuration(150.0), sea, 30.0, settings)
+    rng = np.random.default_rng(int(tp_s))
+    slews = np.sort(rng.choice(np.arange(0.0, 360.0, 5.0), 3, replace=False))
+    product = product_utilisation(consistent_model, pred, sea, settings, slews_deg=slews)
+    assert product.frequencies < ADVICE_POINTS          # the band is narrower than the grid
+    for k in rng.choice(len(product.headings_deg), 3, replace=False):
+        heading = float(product.headings_deg[k])
+        for i, slew in enumerate(slews):
+            direct = _direct(consistent_model, pred, sea, settings, slew,
+                             product.wire_lengths_m, heading)
+            got = product.utilisation[i, :, k]
+            assert np.array_equal(np.isnan(direct), np.isnan(got)), (slew, heading)
+            ok = np.isfinite(direct)
+            assert ok.sum() > 10
+            assert np.abs(got[ok] - direct[ok]).max() <= TOLERANCE, (slew, heading)
+
+
+@pytest.mark.timeout(120)
+def test_product_on_the_synthetic_model_with_modal_damping(synthetic_model):
+    """The load in the water (held drag) and an extra modal damping: still the direct solve."""
+    settings = ResponseSettings(extra_zeta=0.03)
+    sea = jonswap(1.0, 9.0)
+    pred = predict(synthetic_model, Configuration(150.0), sea, 0.0, settings)
+    wires = np.arange(4.0, 40.0, 5.0)
+    product = product_utilisation(synthetic_model, pred, sea, settings, slews_deg=[40.0, 150.0],
+                                  wire_lengths_m=wires, headings_deg=[0.0, 75.0])
+    for i, slew in enumerate((40.0, 150.0)):
+        for k, heading in enumerate((0.0, 75.0)):
+            direct = _direct(synthetic_model, pred, sea, settings, slew, wires, heading)
+            got = product.utilisation[i, :, k]
+            assert np.array_equal(np.isnan(direct), np.isnan(got))
+            ok = np.isfinite(direct)
+            assert ok.any() and np.abs(got[ok] - direct[ok]).max() <= TOLERANCE
+
+
+def _product(util):
+    slews = np.arange(0.0, 360.0, 5.0)
+    return ConfigurationProduct(slews, np.arange(1.0, util.shape[1] + 1.0),
+                                np.arange(0.0, 360.0, 360.0 / util.shape[2]), util, 100)
+
+
+def test_nearest_combination_against_a_brute_force_search():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        util = rng.uniform(0.9, 3.0, (72, 30, 4))
+        util[rng.random(util.shape) < 0.1] = np.nan                       # refused
+        slew, wire = float(rng.uniform(0.0, 360.0)), float(rng.uniform(1.0, 30.0))
+        combo = nearest_combination(_product(util), slew, wire, 10.0)
+        safe = np.where(np.isfinite(util), util, np.inf) < 1.0
+        # the current heading is the product's nearest (0 deg); else the nearest with any
+        order = [0, 1, 3, 2]
+        h = next(k for k in order if safe[:, :, k].any())
+        assert combo.heading_deg == 90.0 * h and combo.heading_changed == (h != 0)
+        ds = np.abs((np.arange(0.0, 360.0, 5.0) - slew + 180.0) % 360.0 - 180.0) / 5.0
+        dw = np.abs(np.arange(1.0, 31.0) - wire)
+        best = np.where(safe[:, :, h], ds[:, None] + dw[None, :], np.inf).min()
+        assert combo.steps == pytest.approx(best, abs=1e-12)
+        # every configuration of the rectangle is within limits, the nearest inside it
+        a, b = combo.slew_range_deg
+        sectors = np.arange(0.0, 360.0, 5.0)
+        inside = (sectors >= a) & (sectors <= b) if a <= b else (sectors >= a) | (sectors <= b)
+        low, high = combo.wire_range_m
+        lengths = (np.arange(1.0, 31.0) >= low) & (np.arange(1.0, 31.0) <= high)
+        assert safe[np.ix_(inside, lengths, [h])].all()
+        assert inside[int(combo.slew_deg / 5.0)] and low <= combo.wire_length_m <= high
+
+
+def test_nearest_combination_through_north_and_none():
+    util = np.full((72, 10, 24), 2.0)
+    util[[70, 71, 0, 1], 4:7, 0] = 0.5                      # slew 350-5 deg, wire 5-7 m
+    combo = nearest_combination(_product(util), 20.0, 1.0, 0.0)
+    assert combo.slew_range_deg == (350.0, 5.0) and combo.wire_range_m == (5.0, 7.0)
+    assert not combo.heading_changed
+    assert limit_advice.combination_text(combo) == 'slew 350-5 deg with wire 5-7 m'
+    assert nearest_combination(_product(np.full((72, 10, 24), 1.5)), 0.0, 1.0, 0.0) is None
+
+
+def _advice(sector_u, wire_u, heading_u, product):
+    combo = None if product is None else nearest_combination(product, 180.0, 20.0, 0.0)
+    advice = limit_advice.LimitAdvice(
+        180.0, 20.0, 0.0, 1.5, np.arange(0.0, 360.0, 5.0), sector_u, np.arange(1.0, 31.0),
+        wire_u, np.arange(0.0, 360.0, 15.0), heading_u, '', product, combo)
+    return limit_advice.advice_sentence(advice)
+
+
+def test_the_sentence_names_a_combination_or_that_nothing_is_safe():
+    over = (np.full(72, 1.5), np.full(30, 1.5), np.full(24, 1.5))
+    util = np.full((72, 30, 24), 1.5)
+    util[24:29, 15:20, 0] = 0.8                        # slew 120-140 deg with wire 16-20 m
+    util[:, 25:, :] = np.nan                          # the model refuses 26-30 m
+    assert _advice(*over, _product(util)) == (
+        'slew 120-140 deg with wire 16-20 m brings it within limits (no slew, wire length '
+        'or heading on its own does)')
+    only_elsewhere = np.full((72, 30, 24), 1.5)
+    only_elsewhere[24:29, 15:20, 3] = 0.8
+    assert _advice(*over, _product(only_elsewhere)).startswith(
+        'slew 120-140 deg with wire 16-20 m and waves from 45 deg brings it within limits')
+    nothing = np.full((72, 30, 24), 1.5)
+    nothing[:, 25:, :] = np.nan
+    assert _advice(*over, _product(nothing)) == (
+        'no slew, wire length (1-25 m) or heading, alone or together, brings it within limits')
+    assert _advice(*over, None) == (
+        'no slew, wire length or heading on its own brings it within limits')
+    # a single change and a combination that needs both: both said, the single first
+    wire_u = np.where(np.arange(1.0, 31.0) <= 3.0, 0.5, 1.5)
+    shorter = np.full((72, 30, 24), 1.5)
+    shorter[24:29, 9:14, 0] = 0.8
+    assert _advice(over[0], wire_u, over[2], _product(shorter)) == (
+        'wire <= 3 m or slew 120-140 deg with wire 10-14 m brings it within limits')
+    # a combination at the current wire length is the slew line's: not said twice
+    assert _advice(over[0], wire_u, over[2], _product(util)) == (
+        'wire <= 3 m brings it within limits')
