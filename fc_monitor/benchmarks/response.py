@@ -7,8 +7,11 @@ Benchmarks of the frequency-domain response (issue 11), as ratios to baselines i
   the response makes (one per drag iteration);
 - worst heading: :func:`fc_monitor.response.predict` without a heading (24 headings,
   each with its drag iterated, then the allowable Hs), in seconds;
-- advice: :func:`fc_monitor.response.limit_advice.advise_limits` (72 slew sectors, every
-  wire length, 24 headings through the current configuration), in seconds;
+- advice: :func:`fc_monitor.response.limit_advice.advise_limits` over every configuration
+  (the full product of 72 slew sectors x every wire length x 24 headings, then the
+  nearest safe combination: issue 23; goal <= 1 s) against the three lines through the
+  current configuration only (72 + 99 + 24, ``combinations=False``), interleaved in the
+  same run;
 - directional: one prediction (responses, statistics, allowable Hs) in a two-partition
   spread sea (a wind sea and a swell from two directions, cos-2s S = 4 each on the 5 deg
   quadrature: 126 directions) against the same prediction in the long-crested sea of
@@ -83,11 +86,15 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
         predict(model, Configuration(SLEW_DEG), sea, None, settings)
         worst_s.append(time.perf_counter() - t0)
     pred = predict(model, Configuration(SLEW_DEG), sea, HEADING_DEG, settings)
-    advice_s = []
-    for _ in range(3 if quick else 7):
+    advice_s, lines_s = [], []
+    for _ in range(2 if quick else 5):
         t0 = time.perf_counter()
         advice = advise_limits(model, pred, sea, settings)
-        advice_s.append(time.perf_counter() - t0)
+        t1 = time.perf_counter()
+        advise_limits(model, pred, sea, settings, combinations=False)
+        advice_s.append(t1 - t0)
+        lines_s.append(time.perf_counter() - t1)
+    product = advice.product
     spread = sea_of_partitions(PARTITIONS)
     configuration = Configuration(SLEW_DEG)
     long_s, spread_s, spread_ratios = [], [], []
@@ -121,10 +128,16 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
             'headings': 24, 'median_s': statistics.median(worst_s), 'repeats': len(worst_s),
         },
         'advice': {
-            'configurations': int(len(advice.sector_slew_deg) + len(advice.wire_lengths_m)
-                                  + len(advice.headings_deg)),
+            'configurations': int(product.utilisation.size),
+            'accepted': int(np.isfinite(product.utilisation).sum()),
+            'frequencies': product.frequencies,
             'median_s': statistics.median(advice_s), 'goal_s': 1.0,
-            'repeats': len(advice_s),
+            'lines_configurations': int(len(advice.sector_slew_deg)
+                                        + len(advice.wire_lengths_m)
+                                        + len(advice.headings_deg)),
+            'lines_median_s': statistics.median(lines_s),
+            'ratio_to_lines': statistics.median(advice_s) / statistics.median(lines_s),
+            'repeats': len(advice_s), 'sentence': advice.sentence,
         },
     }
 
@@ -144,9 +157,13 @@ def format_report(f: Dict[str, Any]) -> str:
         f'{verdict[r["ratio_to_bare_solves"] <= r["goal_ratio"]]} it)',
         f'worst heading (24 headings, each iterated, and the allowable Hs): '
         f'{f["worst_heading"]["median_s"]:.3f} s',
-        f'advice on limits ({a["configurations"]} configurations and headings): '
+        f'advice on limits over every configuration ({a["configurations"]} slew x wire x '
+        f'heading, {a["accepted"]} the model accepts, {a["frequencies"]} frequencies): '
         f'{a["median_s"]:.3f} s (goal <= {a["goal_s"]:g} s: '
         f'{verdict[a["median_s"] <= a["goal_s"]]} it)',
+        f'  the three lines through the current configuration only '
+        f'({a["lines_configurations"]}), same run: {a["lines_median_s"]:.3f} s; ratio '
+        f'{a["ratio_to_lines"]:.1f}',
         f'one prediction in a two-partition spread sea (S = {d["spreading_s"]:g}, '
         f'{d["quadrature_deg"]:g} deg quadrature, {d["directions"]} directions): '
         f'{d["median_s"] * 1e3:.1f} ms against {d["long_crested_median_s"] * 1e3:.1f} ms '

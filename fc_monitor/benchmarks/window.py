@@ -20,6 +20,7 @@ from typing import Any, Dict
 from fc_monitor.assessment.directional import sea_of_partitions, SeaPartition
 from fc_monitor.assessment.forecast import Forecast, forecast_of_rows, relative_partitions
 from fc_monitor.assessment.spectrum import jonswap
+from fc_monitor.benchmarks.workers import weather_behind_advice
 from fc_monitor.model import Configuration, default_model_path, load_model
 from fc_monitor.response import has_excitation, predict, ResponseSettings
 from fc_monitor.response.directional import directional_allowable_hs, directional_core
@@ -91,7 +92,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
     advice_s = []
     for _ in range(repeats + 1):
         t0 = time.perf_counter()
-        advise_limits(model, pred, sea, settings)
+        advise_limits(model, pred, sea, settings, combinations=False)
         advice_s.append(time.perf_counter() - t0)
     state = forecast.states[len(forecast.states) // 2]
     geo, modes, omega = configuration_grid(model, Configuration(120.0, 10.0), 'paper')
@@ -103,7 +104,12 @@ def run(quick: bool = False) -> Dict[str, Any]:
         directional_allowable_hs(solved, state.hs_m, settings)
         direct_s.append(time.perf_counter() - t0)
     pairs = result.configurations * len(forecast.states)
+    over = jonswap(1.0, 10.0)
+    workers = weather_behind_advice(model, plan, forecast, settings, HEADING_DEG,
+                                    predict(model, Configuration(150.0), over, 30.0, settings),
+                                    over)
     return {
+        'workers': workers,
         'forecast_times': len(forecast.states), 'partitions': 2, 'steps': len(plan.steps),
         'configurations': result.configurations, 'heading_deg': HEADING_DEG,
         'median_s': statistics.median(fixed_s), 'goal_s': 5.0, 'repeats': repeats,
@@ -125,6 +131,8 @@ def format_report(f: Dict[str, Any]) -> str:
         return f'window: skipped ({f["skipped"]})'
     verdict = {True: 'meets', False: 'misses'}
     b = f['best']
+    w = f['workers']
+    s, n = w['same_niceness'], w['advice_niced']
     return '\n'.join([
         f'weather window: {f["forecast_times"]} forecast times x {f["partitions"]} '
         f'partitions, {f["steps"]} steps ({f["configurations"]} configurations), heading '
@@ -138,4 +146,9 @@ def format_report(f: Dict[str, Any]) -> str:
         f'  one direct allowable-Hs solve of one configuration in one forecast sea: '
         f'{f["direct_solve_median_s"] * 1e3:.0f} ms; {f["direct_pairs"]} of them (every '
         f'configuration at every time): {f["direct_estimate_s"]:.0f} s',
+        f'  the node\'s weather worker: the window alone {w["alone_s"]:.2f} s; started 0.5 s '
+        f'after an advice run (the full product) with the advice\'s worker at niceness '
+        f'{s["advice_niceness"]} (as the weather\'s): {s["window_s"]:.2f} s (the advice '
+        f'{s["advice_s"]:.2f} s); at niceness {n["advice_niceness"]}: {n["window_s"]:.2f} s '
+        f'(the advice {n["advice_s"]:.2f} s)',
     ])

@@ -49,6 +49,10 @@ RESTART_WARN_S = 60.0
 PARENT_CHECK_S = 0.5
 #: the worker's niceness: on a busy computer the node's executor goes first
 NICENESS = 10
+#: the advice on limits' worker is niced further: the full product of configurations
+#: is seconds of numpy, and the weather window's and the measured motions' workers (at
+#: :data:`NICENESS`) must not wait behind it on a busy computer (docs/planning.md)
+ADVICE_NICENESS = 15
 
 _MODEL: Any = None                      # the worker's copy of the node's model
 #: held while a worker is spawned with its task's variables in ``os.environ``: the spawn
@@ -59,12 +63,12 @@ _MODEL: Any = None                      # the worker's copy of the node's model
 _SPAWN_LOCK = threading.Lock()
 
 
-def _start_worker(model: Any, parent_pid: int) -> None:
+def _start_worker(model: Any, parent_pid: int, niceness: int = NICENESS) -> None:
     """Run in the worker when it starts: keep the model, leave SIGINT to the node."""
     global _MODEL
     _MODEL = model
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.nice(NICENESS)
+    os.nice(niceness)
 
     def watch() -> None:
         while os.getppid() == parent_pid:
@@ -123,6 +127,9 @@ class AdviceProcess:
     timeout_s : float, optional
         A computation running longer is taken for hung (default :data:`TIMEOUT_S`; the
         weather window of 10 days takes 2.6-5 s, longer niced on a busy computer).
+    niceness : int, optional
+        Added to the worker's niceness as it starts (default :data:`NICENESS`; the
+        advice on limits :data:`ADVICE_NICENESS`).
 
     """
 
@@ -130,8 +137,9 @@ class AdviceProcess:
                  warn: Callable[[str], None] = lambda text: None,
                  task: Callable[[Any], Any] = _advise,
                  environment: Optional[dict] = None,
-                 timeout_s: float = TIMEOUT_S) -> None:
+                 timeout_s: float = TIMEOUT_S, niceness: int = NICENESS) -> None:
         self._task = task
+        self._niceness = int(niceness)
         self._timeout_s = timeout_s
         self._environment = dict(environment or {})
         self._model = model
@@ -246,7 +254,7 @@ class AdviceProcess:
     def _new_pool(self) -> None:
         pool = ProcessPoolExecutor(max_workers=1, mp_context=self._context,
                                    initializer=_start_worker,
-                                   initargs=(self._model, os.getpid()))
+                                   initargs=(self._model, os.getpid(), self._niceness))
         self.pid = None
         self._pool = pool
         # the worker starts now (not at the first alert) and says who it is; it is

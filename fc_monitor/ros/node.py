@@ -56,7 +56,8 @@ from fc_monitor.monitor.settings import (BY_NAME, check_value, MonitorSettings, 
 from fc_monitor.monitor.weather import WeatherState
 from fc_monitor.response import has_excitation
 from fc_monitor.ros import messages, outputs, parameters
-from fc_monitor.ros.advice_process import AdviceProcess, work_weather, work_window
+from fc_monitor.ros.advice_process import (ADVICE_NICENESS, AdviceProcess, work_weather,
+                                           work_window)
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
 from fc_monitor.ros.decision_thread import DecisionThread, STOP_TIMEOUT_S
 from fc_monitor.ros.log_writer import LogWriter
@@ -105,6 +106,10 @@ MAX_IMU_BYTES = 4096
 #: spin, 4 x the CPU time on a loaded machine; BENCHMARKS.md)
 ONE_BLAS_THREAD = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1',
                    'MKL_NUM_THREADS': '1'}
+#: the advice on limits over every configuration (issue 23) takes 2-10 s on this 2-core
+#: computer as loaded (BENCHMARKS.md), niced further than the other workers: longer
+#: than this is taken for hung, s
+ADVICE_TIMEOUT_S = 120.0
 #: the weather window of a 10-day forecast takes 2.6-5 s; niced on a busy computer it may
 #: take several times that: a computation longer than this is taken for hung, s
 WEATHER_TIMEOUT_S = 120.0
@@ -174,14 +179,16 @@ class MonitorNode(Node):
         self._decisions = DecisionThread(self._decide, self._decision_problem)
         self._diagnostics_guard = self.create_guard_condition(
             lambda: self._decisions.put(('diagnostics', self._now(), None, None)))
-        # advice on limits (0.4-0.9 s of numpy) in a process of its own: on a thread it
+        # advice on limits (0.4-0.9 s of numpy, 2-10 s with the product of every
+        # configuration, on one BLAS thread: its small matrices) in a process of its own: on a thread it
         # would hold the GIL while joint states wait; its result is taken by the
         # decisions when it arrives (the guard stamps it on the executor, so that the
         # decisions' times keep the executor's order). Only a model with wave excitation.
         self._advice_guard = self.create_guard_condition(
             lambda: self._decisions.put(('advice', self._now(), None, None)))
         self._advice = AdviceProcess(self._model, notify=self._advice_guard.trigger,
-                                     warn=self._advice_warning)
+                                     warn=self._advice_warning, environment=ONE_BLAS_THREAD,
+                                     niceness=ADVICE_NICENESS, timeout_s=ADVICE_TIMEOUT_S)
         self._start_measured()
         self._start_weather()
         self.log = self._open_log()

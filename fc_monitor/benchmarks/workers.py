@@ -1,0 +1,79 @@
+"""
+Benchmark of the node's workers side by side (issue 23): the weather window behind the advice.
+
+The node works the advice on limits out in one worker process and the weather window in
+another (:class:`fc_monitor.ros.advice_process.AdviceProcess`). Both are niced below the
+node's executor; on a busy computer a weather window that starts while the advice works
+out its full product of configurations shares the CPU with it. Timed here: the window of
+the window benchmark's forecast and plan alone, then started 0.5 s after an advice run
+(an over-limit sea: the product is worked out), with the advice's worker at the other
+workers' niceness (as it was) and at :data:`~fc_monitor.ros.advice_process.
+ADVICE_NICENESS` (as it is).
+"""
+
+import threading
+import time
+from typing import Any, Dict, Optional
+
+from fc_monitor.monitor.advice_cache import AdviceRequest, LIMITS
+from fc_monitor.monitor.weather import WeatherRequest
+from fc_monitor.ros.advice_process import (ADVICE_NICENESS, AdviceProcess, NICENESS,
+                                           work_weather)
+
+#: the workers' numpy on one BLAS thread, as the node starts them
+ONE_BLAS_THREAD = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
+#: a worker that gives nothing back within this is taken for stuck, s
+WAIT_S = 600.0
+
+
+def _worker(model: Any, task: Optional[Any], niceness: int) -> tuple:
+    done = threading.Event()
+    kwargs = {} if task is None else {'task': task}
+    worker = AdviceProcess(model, notify=done.set, environment=ONE_BLAS_THREAD,
+                           timeout_s=WAIT_S, niceness=niceness, **kwargs)
+    t0 = time.monotonic()
+    while worker.pid is None and time.monotonic() - t0 < 60.0:
+        time.sleep(0.05)
+    return worker, done
+
+
+def _wait(worker: AdviceProcess, done: threading.Event) -> Any:
+    if not done.wait(WAIT_S):
+        raise RuntimeError('a worker gave nothing back')
+    done.clear()
+    results = worker.take()
+    if not results or results[0][2]:
+        raise RuntimeError(f'a worker failed: {results}')
+    return results[0][1]
+
+
+def weather_behind_advice(model: Any, plan: Any, forecast: Any, settings: Any,
+                          heading_deg: float, prediction: Any, sea: Any) -> Dict[str, Any]:
+    """Time the weather window alone and behind an advice run at both nicenesses, s."""
+    request = WeatherRequest(('bench',), forecast, plan, settings, heading_deg)
+    advice = AdviceRequest(('bench',), LIMITS, (prediction, sea, settings))
+    weather, w_done = _worker(model, work_weather, NICENESS)
+    try:
+        t0 = time.monotonic()
+        weather.submit(request)
+        _wait(weather, w_done)
+        out: Dict[str, Any] = {'alone_s': time.monotonic() - t0}
+        for name, niceness in (('same_niceness', NICENESS), ('advice_niced', ADVICE_NICENESS)):
+            adviser, a_done = _worker(model, None, niceness)
+            try:
+                t_a = time.monotonic()
+                adviser.submit(advice)
+                time.sleep(0.5)
+                t0 = time.monotonic()
+                weather.submit(request)
+                _wait(weather, w_done)
+                window_s = time.monotonic() - t0
+                _wait(adviser, a_done)
+                out[name] = {'window_s': window_s, 'advice_s': time.monotonic() - t_a,
+                             'advice_niceness': niceness}
+            finally:
+                adviser.close()
+        out['worker_niceness'] = NICENESS
+        return out
+    finally:
+        weather.close()
