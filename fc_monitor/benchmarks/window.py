@@ -146,9 +146,9 @@ def format_report(f: Dict[str, Any]) -> str:
         f'  one direct allowable-Hs solve of one configuration in one forecast sea: '
         f'{f["direct_solve_median_s"] * 1e3:.0f} ms; {f["direct_pairs"]} of them (every '
         f'configuration at every time): {f["direct_estimate_s"]:.0f} s',
-        f'  the node\'s weather worker: the window alone {w["alone_s"]:.2f} s; started 0.5 s '
-        f'after an advice run (the full product) with the advice\'s worker at niceness '
-        f'{s["advice_niceness"]} (as the weather\'s): {s["window_s"]:.2f} s (the advice '
+        f"  the node's weather worker: the window alone {w['alone_s']:.2f} s; started 0.5 s "
+        f"after an advice run (the full product) with the advice's worker at niceness "
+        f"{s['advice_niceness']} (as the weather's): {s['window_s']:.2f} s (the advice "
         f'{s["advice_s"]:.2f} s); at niceness {n["advice_niceness"]}: {n["window_s"]:.2f} s '
         f'(the advice {n["advice_s"]:.2f} s)',
     ])

@@ -652,7 +652,7 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             topics[forecasts[0]] = forecasts[0]
             topics['weather_window'] = ns + WEATHER_TOPIC
             notes.append(f'{forecasts[0]}: the bag has no weather window of a live node '
-                         f'({ns}{WEATHER_TOPIC}): replay works it out at each forecast\'s log '
+                         f"({ns}{WEATHER_TOPIC}): replay works it out at each forecast's log "
                          'time, as the node does in its worker (which says it 2.6-5 s later)')
     if not used:
         notes.append("none of the monitor's inputs (" + ', '.join(

@@ -34,9 +34,9 @@ from fc_monitor.model.matrices import ACTIVE_DOFS, load_transform, stiffness_mat
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import accepted, solve_batch
 from fc_monitor.response import system, waves
-from fc_monitor.response.predict import (limit_values, response_operators, ResponsePrediction,
-                                         ResponseSettings, RESPONSE_NAMES, static_tension_n,
-                                         statistics_of_moments)
+from fc_monitor.response.predict import (limit_values, RESPONSE_NAMES, response_operators,
+                                         ResponsePrediction, ResponseSettings,
+                                         static_tension_n, statistics_of_moments)
 import numpy as np
 
 #: Points of the advice's common frequency grid (geometric over the grid's range).
@@ -405,7 +405,8 @@ def nearest_combination(product: ConfigurationProduct, slew_deg: float, wire_len
     Nearest: the fewest slew sectors (of the product's step) plus wire steps (of its
     spacing) from the current slew and wire, at the current heading (the product's
     heading nearest it) if any configuration there is within limits, else at the
-    nearest heading that has one. The rectangle: the run of safe sectors through it at
+    nearest heading that has one; equally near, the one that moves fewer of the two,
+    then the lowest utilisation. The rectangle: the run of safe sectors through it at
     its wire length, then the run of wire lengths at which all of those sectors are
     safe. None when no configuration of the product is within its limits.
     """
@@ -428,7 +429,9 @@ def nearest_combination(product: ConfigurationProduct, slew_deg: float, wire_len
         score = np.where(ok, steps, np.inf)
         best = float(score.min())
         ties = np.argwhere(score == best)
-        i, j = min(ties, key=lambda t: (u[t[0], t[1], h], t[0], t[1]))
+        # equally near: the one that moves fewer of slew and wire, then the lowest
+        i, j = min(ties, key=lambda t: (int(ds[t[0]] >= 0.5) + int(dw[t[1]] >= 0.5),
+                                        u[t[0], t[1], h], t[0], t[1]))
         s0, s1 = _circular_run(ok[:, j], int(i))
         sectors = np.arange(s0, s1 + 1) if s0 <= s1 else \
             np.concatenate((np.arange(s0, len(slews)), np.arange(0, s1 + 1)))

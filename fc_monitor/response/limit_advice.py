@@ -8,8 +8,8 @@ current configuration is over its limits, of every combination of them
 (:mod:`fc_monitor.response.configuration_product`: 72 sectors x every wire length x 24
 headings); and the sentence an operator can act on: "wire <= 9 m or slew 95-160 deg
 brings it within limits", "slew 120-140 deg with wire 16-20 m brings it within limits
-(no slew, wire length or heading on its own does)". Pure and batched: the configurations of a line are assembled and solved
-together (one numpy solve of all their frequencies), cheap enough to run beside the
+(no slew, wire length or heading on its own does)". Pure and batched: the configurations
+of a line are assembled and solved together (one numpy solve of all their frequencies), cheap enough to run beside the
 node (it must run off the node's executor thread; wiring it is the node's business).
 
 Approximations, each stated in docs/response.md:
@@ -23,7 +23,7 @@ Approximations, each stated in docs/response.md:
 """
 
 from dataclasses import dataclass, replace
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Sequence
 
 from fc_monitor.assessment.resonance_advice import default_wire_lengths, sector_ranges, true_runs
 from fc_monitor.assessment.spectrum import WaveSpectrum
@@ -32,10 +32,9 @@ from fc_monitor.model.configuration import geometry
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import accepted, solve_batch
 from fc_monitor.response import system, waves
-from fc_monitor.response.configuration_product import (ADVICE_POINTS, advice_grid, Combination,
-                                                        ConfigurationProduct, held_drag,
-                                                        nearest_combination,
-                                                        product_utilisation, subset)
+from fc_monitor.response.configuration_product import (
+    advice_grid, ADVICE_POINTS, Combination, ConfigurationProduct, held_drag,
+    nearest_combination, product_utilisation, subset)
 from fc_monitor.response.predict import (limit_values, response_operators,
                                          ResponsePrediction, ResponseSettings,
                                          static_tension_n, statistics)
@@ -301,7 +300,7 @@ def advice_sentence(advice: LimitAdvice) -> str:
 
 
 def _both_change(advice: LimitAdvice, combo: Combination) -> bool:
-    """True when the combination leaves neither the current slew sector nor wire length."""
+    """Say whether the combination leaves neither the current slew sector nor wire length."""
     a, b = combo.slew_range_deg
     slew = advice.slew_deg % 360.0
     step = 360.0 / len(advice.sector_slew_deg)

@@ -180,9 +180,9 @@ class MonitorNode(Node):
         self._diagnostics_guard = self.create_guard_condition(
             lambda: self._decisions.put(('diagnostics', self._now(), None, None)))
         # advice on limits (0.4-0.9 s of numpy, 2-10 s with the product of every
-        # configuration, on one BLAS thread: its small matrices) in a process of its own: on a thread it
-        # would hold the GIL while joint states wait; its result is taken by the
-        # decisions when it arrives (the guard stamps it on the executor, so that the
+        # configuration, on one BLAS thread: its small matrices) in a process of its
+        # own: on a thread it would hold the GIL while joint states wait; its result is
+        # taken by the decisions when it arrives (the guard stamps it on the executor, so that the
         # decisions' times keep the executor's order). Only a model with wave excitation.
         self._advice_guard = self.create_guard_condition(
             lambda: self._decisions.put(('advice', self._now(), None, None)))

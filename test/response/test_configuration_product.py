@@ -3,10 +3,9 @@
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.model import Configuration
 from fc_monitor.response import limit_advice, predict, ResponseSettings, system
-from fc_monitor.response.configuration_product import (ADVICE_POINTS, advice_grid,
-                                                        ConfigurationProduct, held_drag,
-                                                        nearest_combination,
-                                                        product_utilisation)
+from fc_monitor.response.configuration_product import (
+    advice_grid, ADVICE_POINTS, ConfigurationProduct, held_drag, nearest_combination,
+    product_utilisation)
 import numpy as np
 import pytest
 
@@ -18,7 +17,7 @@ TOLERANCE = 1e-3
 
 
 def _direct(model, pred, sea, settings, slew, wires, heading):
-    """The advice's direct solve: every configuration of a line solved on its own grid."""
+    """Return the advice's direct solve of a line: its configurations on the whole grid."""
     omega = advice_grid(model, ADVICE_POINTS)
     depth, value = held_drag(pred)
     return limit_advice._utilisation(model, np.full(len(wires), float(slew)), wires, heading,
