@@ -24,12 +24,12 @@ from typing import Any, Dict, Optional
 
 from fc_monitor.assessment.directional import sea_of_partitions, SeaPartition
 from fc_monitor.assessment.spectrum import jonswap
+from fc_monitor.benchmarks.workers import advice_in_worker
 from fc_monitor.model import (Configuration, default_model_path, geometry, load_model,
                               solve_batch)
 from fc_monitor.response import has_excitation, predict, ResponseSettings
 from fc_monitor.response import system
 from fc_monitor.response.directional import predict_sea
-from fc_monitor.response.limit_advice import advise_limits
 from fc_monitor.response.predict import solve_core
 import numpy as np
 
@@ -86,15 +86,7 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
         predict(model, Configuration(SLEW_DEG), sea, None, settings)
         worst_s.append(time.perf_counter() - t0)
     pred = predict(model, Configuration(SLEW_DEG), sea, HEADING_DEG, settings)
-    advice_s, lines_s = [], []
-    for _ in range(2 if quick else 5):
-        t0 = time.perf_counter()
-        advice = advise_limits(model, pred, sea, settings)
-        t1 = time.perf_counter()
-        advise_limits(model, pred, sea, settings, combinations=False)
-        advice_s.append(t1 - t0)
-        lines_s.append(time.perf_counter() - t1)
-    product = advice.product
+    advice = advice_in_worker(model, pred, sea, settings, 2 if quick else 5)
     spread = sea_of_partitions(PARTITIONS)
     configuration = Configuration(SLEW_DEG)
     long_s, spread_s, spread_ratios = [], [], []
@@ -128,16 +120,15 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
             'headings': 24, 'median_s': statistics.median(worst_s), 'repeats': len(worst_s),
         },
         'advice': {
-            'configurations': int(product.utilisation.size),
-            'accepted': int(np.isfinite(product.utilisation).sum()),
-            'frequencies': product.frequencies,
-            'median_s': statistics.median(advice_s), 'goal_s': 1.0,
-            'lines_configurations': int(len(advice.sector_slew_deg)
-                                        + len(advice.wire_lengths_m)
-                                        + len(advice.headings_deg)),
-            'lines_median_s': statistics.median(lines_s),
-            'ratio_to_lines': statistics.median(advice_s) / statistics.median(lines_s),
-            'repeats': len(advice_s), 'sentence': advice.sentence,
+            'configurations': advice['configurations'], 'accepted': advice['accepted'],
+            'frequencies': advice['frequencies'],
+            'median_s': statistics.median(advice['full_s']), 'goal_s': 1.0,
+            'lines_configurations': advice['lines_configurations'],
+            'lines_median_s': statistics.median(advice['lines_s']),
+            'ratio_to_lines': statistics.median(advice['full_s'])
+            / statistics.median(advice['lines_s']),
+            'repeats': len(advice['full_s']), 'sentence': advice['sentence'],
+            'worker': 'spawned, numpy on one BLAS thread, as the node runs the advice',
         },
     }
 
@@ -157,7 +148,8 @@ def format_report(f: Dict[str, Any]) -> str:
         f'{verdict[r["ratio_to_bare_solves"] <= r["goal_ratio"]]} it)',
         f'worst heading (24 headings, each iterated, and the allowable Hs): '
         f'{f["worst_heading"]["median_s"]:.3f} s',
-        f'advice on limits over every configuration ({a["configurations"]} slew x wire x '
+        f'advice on limits over every configuration, in a worker as the node runs it '
+        f'({a["configurations"]} slew x wire x '
         f'heading, {a["accepted"]} the model accepts, {a["frequencies"]} frequencies): '
         f'{a["median_s"]:.3f} s (goal <= {a["goal_s"]:g} s: '
         f'{verdict[a["median_s"] <= a["goal_s"]]} it)',

@@ -1,5 +1,10 @@
 """
-Benchmark of the node's workers side by side (issue 23): the weather window behind the advice.
+Benchmarks of the node's workers (issue 23): the advice as its worker runs it; the weather behind it.
+
+The advice over every configuration is timed in a process spawned as the node spawns
+the advice's worker (numpy on one BLAS thread: in a process whose BLAS runs threads, the
+threads that spin after a large product take the CPU from the many small ones, 5 x the
+time on this 2-core machine as loaded), interleaved with the three lines only.
 
 The node works the advice on limits out in one worker process and the weather window in
 another (:class:`fc_monitor.ros.advice_process.AdviceProcess`). Both are niced below the
@@ -11,6 +16,9 @@ workers' niceness (as it was) and at :data:`~fc_monitor.ros.advice_process.
 ADVICE_NICENESS` (as it is).
 """
 
+from concurrent.futures import ProcessPoolExecutor
+import multiprocessing
+import os
 import threading
 import time
 from typing import Any, Dict, Optional
@@ -18,7 +26,7 @@ from typing import Any, Dict, Optional
 from fc_monitor.monitor.advice_cache import AdviceRequest, LIMITS
 from fc_monitor.monitor.weather import WeatherRequest
 from fc_monitor.ros.advice_process import (ADVICE_NICENESS, AdviceProcess, NICENESS,
-                                           work_weather)
+                                           SPAWN_LOCK, work_weather)
 
 #: the workers' numpy on one BLAS thread, as the node starts them
 ONE_BLAS_THREAD = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
@@ -77,3 +85,52 @@ def weather_behind_advice(model: Any, plan: Any, forecast: Any, settings: Any,
         return out
     finally:
         weather.close()
+
+
+def _time_advice(model: Any, prediction: Any, sea: Any, settings: Any,
+                 repeats: int) -> Dict[str, Any]:
+    """Run in a worker: time the advice over every configuration and the three lines, s."""
+    from fc_monitor.response.limit_advice import advise_limits
+    full_s, lines_s = [], []
+    advice = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        advice = advise_limits(model, prediction, sea, settings)
+        t1 = time.perf_counter()
+        advise_limits(model, prediction, sea, settings, combinations=False)
+        full_s.append(t1 - t0)
+        lines_s.append(time.perf_counter() - t1)
+    product = advice.product
+    return {'full_s': full_s, 'lines_s': lines_s, 'sentence': advice.sentence,
+            'configurations': int(product.utilisation.size),
+            'accepted': int((product.utilisation == product.utilisation).sum()),
+            'frequencies': int(product.frequencies),
+            'lines_configurations': int(len(advice.sector_slew_deg)
+                                        + len(advice.wire_lengths_m)
+                                        + len(advice.headings_deg))}
+
+
+def advice_in_worker(model: Any, prediction: Any, sea: Any, settings: Any,
+                     repeats: int) -> Dict[str, Any]:
+    """
+    Time the advice (interleaved: every configuration, then the three lines) in a worker.
+
+    A process spawned as the node spawns its advice's worker: numpy on one BLAS thread
+    (the variables set for the spawn only), not niced (a benchmark).
+    """
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('spawn'))
+    try:
+        with SPAWN_LOCK:
+            saved = {k: os.environ.get(k) for k in ONE_BLAS_THREAD}
+            os.environ.update(ONE_BLAS_THREAD)
+            try:
+                future = pool.submit(_time_advice, model, prediction, sea, settings, repeats)
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
+        return future.result(WAIT_S)
+    finally:
+        pool.shutdown(wait=True)

@@ -328,8 +328,10 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
         z = np.concatenate((fb, _wave_at_load(model, geo.p_C[i * n_w], omega, heads)), axis=-1)
         rao = a[i * n_w:(i + 1) * n_w] @ np.moveaxis(z, 0, -1)[None]    # (W, n, R', H)
         power = (rao.real ** 2 + rao.imag ** 2).reshape(n_w, n, -1)
-        m0 = (weights[None, None] @ power).reshape(n_w, r, len(heads))
-        m2 = ((weights * omega ** 2)[None, None] @ power).reshape(n_w, r, len(heads))
+        # einsum's own loop, not BLAS: a matrix-vector product this size goes to threaded
+        # BLAS, which on a busy machine costs more than the sum
+        m0 = np.einsum('wnk,n->wk', power, weights).reshape(n_w, r, len(heads))
+        m2 = np.einsum('wnk,n->wk', power, weights * omega ** 2).reshape(n_w, r, len(heads))
         _, _, mpm = statistics_of_moments(m0, m2, settings.duration_s)
         lim = lim_all[i][:, :, None]
         util[i] = np.where(np.isfinite(lim), mpm / np.where(np.isfinite(lim), lim, 1.0),

@@ -60,7 +60,7 @@ _MODEL: Any = None                      # the worker's copy of the node's model
 #: of its own (multiprocessing.util.spawnv_passfds), so the variables are set for the
 #: spawn only; the lock keeps two workers (the advice's and the windows') from being
 #: spawned at once, each with the other's environment
-_SPAWN_LOCK = threading.Lock()
+SPAWN_LOCK = threading.Lock()
 
 
 def _start_worker(model: Any, parent_pid: int, niceness: int = NICENESS) -> None:
@@ -259,7 +259,7 @@ class AdviceProcess:
         self._pool = pool
         # the worker starts now (not at the first alert) and says who it is; it is
         # spawned with the environment of this moment, the task's variables added
-        with _SPAWN_LOCK:
+        with SPAWN_LOCK:
             saved = {k: os.environ.get(k) for k in self._environment}
             os.environ.update(self._environment)
             try:    # ProcessPoolExecutor spawns its worker within submit, on this thread
