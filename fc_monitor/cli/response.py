@@ -134,6 +134,13 @@ def run(args: argparse.Namespace) -> int:
                 'wire_utilisation': [_num(u) for u in advice.wire_utilisation],
                 'headings_deg': advice.headings_deg,
                 'heading_utilisation': [_num(u) for u in advice.heading_utilisation],
+                'combination': None if advice.combination is None else {
+                    'heading_deg': advice.combination.heading_deg,
+                    'slew_range_deg': list(advice.combination.slew_range_deg),
+                    'wire_range_m': list(advice.combination.wire_range_m),
+                    'slew_deg': advice.combination.slew_deg,
+                    'wire_length_m': advice.combination.wire_length_m,
+                    'utilisation': advice.combination.utilisation},
             }
         print_json(doc)
     else:
