@@ -317,7 +317,7 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
     if rows.size == 0:
         return np.zeros((n_s, n_w, len(heads)))
     op, _ = response_operators(model, geo, asm)
-    op = op[:, :, rows][..., ACTIVE_DOFS]                                 # (N, n, R', 11)
+    op = op[:, :, rows[:, None], ACTIVE_DOFS]                             # (N, n, R', 11)
     a = op @ x                                                            # (N, n, R', 9)
     if _TENSION in rows:                      # the tension's direct term: minus F_z
         a[:, :, int(np.flatnonzero(rows == _TENSION)[0]), 6:9] -= load_map[:, :, 2, :] / 1000.0
