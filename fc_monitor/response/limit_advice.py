@@ -4,7 +4,8 @@ Advice on the limits: which slew sectors, wire lengths and headings bring the li
 For the sea of the moment and the current configuration, the largest utilisation of
 the limits at every slew sector (current wire, current heading), every wire length
 (current slew and heading) and every heading (current slew and wire), and, when the
-current configuration is over its limits, of every combination of them
+current configuration is over its limits and none of those brings it within them, of
+every combination of them
 (:mod:`fc_monitor.response.configuration_product`: 72 sectors x every wire length x 24
 headings); and the sentence an operator can act on: "wire <= 9 m or slew 95-160 deg
 brings it within limits", "slew 120-140 deg with wire 16-20 m brings it within limits
@@ -73,7 +74,7 @@ class LimitAdvice:
     product : ConfigurationProduct or None
         Every combination of slew sector, wire length and heading (headings from the
         current one in 15 deg steps); None when the current configuration is within
-        its limits (or the product was not asked for).
+        its limits, a single change brings it within them, or it was not asked for.
     combination : Combination or None
         The nearest safe combination in the product; None when there is no product or
         nothing in it is within limits.
@@ -120,7 +121,8 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
         As :func:`fc_monitor.response.predict`.
     combinations : bool
         Work out the full product (and the nearest safe combination) when the current
-        configuration is over its limits.
+        configuration is over its limits and no single change (slew, wire length or
+        heading) brings it within them: seconds of numpy, where the lines take 0.4-0.9 s.
 
     Returns
     -------
@@ -146,7 +148,8 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     heading_u = np.array([line(np.array([slew]), np.array([wire]), h)[0] for h in headings])
     current = float(line(np.array([slew]), np.array([wire]), heading)[0])
     product = combination = None
-    if combinations and current >= 1.0:
+    single = any((u < 1.0).any() for u in (sector_u, wire_u, heading_u))
+    if combinations and current >= 1.0 and not single:
         product = product_utilisation(
             model, prediction, spectrum, settings, omega, wires, sectors,
             (heading + headings) % 360.0, require_barge_excitation)

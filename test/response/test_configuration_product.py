@@ -143,3 +143,35 @@ def test_the_sentence_names_a_combination_or_that_nothing_is_safe():
     # a combination at the current wire length is the slew line's: not said twice
     assert _advice(over[0], wire_u, over[2], _product(util)) == (
         'wire <= 3 m brings it within limits')
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+def test_the_advice_works_the_product_out_where_no_single_change_helps(consistent_model):
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 10.0)
+    pred = predict(consistent_model, Configuration(150.0), sea, 30.0, settings)
+    advice = limit_advice.advise_limits(consistent_model, pred, sea, settings)
+    assert advice.utilisation > 1.0
+    for line in (advice.sector_utilisation, advice.wire_utilisation,
+                 advice.heading_utilisation):
+        assert not (line < 1.0).any()
+    product = advice.product
+    assert product.utilisation.shape == (72, len(advice.wire_lengths_m), 24)
+    assert product.headings_deg[0] == 30.0                  # from the current heading
+    # the product's lines through the current configuration are the advice's lines where
+    # they meet its grid: the heading line at the current slew's sector and wire
+    i = int(np.flatnonzero(product.slews_deg == 150.0)[0])
+    heads = product.headings_deg
+    direct = _direct(consistent_model, pred, sea, settings, 150.0, product.wire_lengths_m,
+                     float(heads[3]))
+    ok = np.isfinite(direct)
+    assert np.abs(product.utilisation[i, ok, 3] - direct[ok]).max() <= TOLERANCE
+    combo = advice.combination
+    if combo is None:
+        assert not (np.nan_to_num(product.utilisation, nan=np.inf) < 1.0).any()
+        assert advice.sentence.startswith('no slew, wire length (')
+        assert advice.sentence.endswith(', alone or together, brings it within limits')
+    else:
+        assert advice.sentence.startswith(limit_advice.combination_text(combo))
+        assert combo.utilisation < 1.0

@@ -45,6 +45,9 @@ def test_advice_agrees_with_predictions_and_names_what_clears(synthetic_model):
                        heading, LOAD_LIMITS, allowable=False)
         assert full.max_utilisation < 1.0
     assert 'wire' in advice.sentence
+    # a single change brings it within limits: the product of every combination is not
+    # worked out (issue 23: seconds more)
+    assert advice.product is None and advice.combination is None
 
 
 def test_most_of_the_circle_is_said_as_what_it_is_not():

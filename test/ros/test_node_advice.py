@@ -10,6 +10,7 @@ from fc_monitor.assessment import jonswap
 from fc_monitor.model import Configuration, load_model
 from fc_monitor.response import predict
 from fc_monitor.response.limit_advice import advise_limits
+from fc_monitor.ros.advice_process import ADVICE_NICENESS, NICENESS
 import pytest
 
 CONSISTENT_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_consistent.yaml'
@@ -99,6 +100,10 @@ def test_the_advice_is_worked_out_in_a_process_of_its_own_and_said(graph, advice
                            publish=lambda: peer.joint_state(SLEW_DEG, WIRE_M)), \
         peer.alerts[-1].message
     worker = _worker(peer, node)
+    # niced below the node and 5 below the weather window's worker (issue 23), to 19 at most
+    expected = min(19, os.getpriority(os.PRIO_PROCESS, node.pid) + ADVICE_NICENESS)
+    assert os.getpriority(os.PRIO_PROCESS, worker) == expected
+    assert ADVICE_NICENESS == NICENESS + 5
     status = peer.status('fc_monitor: advice')
     assert status.level == DiagnosticStatus.OK
     assert f'process {worker}' in status.message
