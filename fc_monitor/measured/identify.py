@@ -348,3 +348,146 @@ def fit_mode(omega: np.ndarray, power: np.ndarray, model_power: np.ndarray,
     if zeta < SPURIOUS_ZETA_SHARE * zeta_model and x[1] < -4.5:
         return None                  # a line at the damping's floor: a spurious peak
     return wn, zeta, wn * math.sqrt(max(cov[0, 0], 0.0)), zeta * math.sqrt(max(cov[1, 1], 0.0))
+
+
+# -- random decrement: the roll's free decay from its own record --------------------------
+
+#: the random decrement's band: the model's frequency divided and multiplied by this
+RD_SPAN = 1.35
+#: the trigger level, times the record's standard deviation (Asmussen's optimum for
+#: level crossing: the signature's variance least at sqrt(2) sigma)
+RD_LEVEL = math.sqrt(2.0)
+#: the signature's length, in periods of the model's mode
+RD_PERIODS = 3.0
+#: the parts of the window the uncertainty is taken over (as :data:`BLOCKS`)
+RD_BLOCKS = 4
+
+
+def _rd_band(omega: np.ndarray, omega_model: float) -> np.ndarray:
+    """Return the band's weights on ``omega``: 1 inside, cosine tapers of 10 % outside."""
+    lo, hi = omega_model / RD_SPAN, omega_model * RD_SPAN
+    out = ((omega >= lo) & (omega <= hi)).astype(float)
+    for edge, outward in ((lo, -1.0), (hi, 1.0)):
+        x = (omega - edge) / (0.1 * edge) * outward
+        ramp = (x > 0.0) & (x < 1.0)
+        out[ramp] = 0.5 * (1.0 + np.cos(math.pi * x[ramp]))
+    return out
+
+
+def random_decrement(values: np.ndarray, rate_hz: float, omega_model: float,
+                     forcing: Optional[np.ndarray] = None) -> Optional[tuple]:
+    """
+    Return a record's random decrement signature near a mode: (tau s, D(tau), triggers).
+
+    The record is band-passed to :data:`RD_SPAN` around ``omega_model`` (in the frequency
+    domain, with the band's cosine tapers) and, when ``forcing`` gives the forcing's
+    spectrum on the record's lines (rfft lines 1 on: the model's response less the mode,
+    |H D_model|^2 S), divided by its square root: the waves are not white, and a mode
+    seen through a sea's peak decays as the peak does (whitened, its signature is the
+    mode's own). The signature is the mean of the segments that start where the record
+    crosses +a or -a (a = :data:`RD_LEVEL` sigma, both slopes; those at -a with their
+    sign turned): for a Gaussian record it is a R(tau) / R(0), the correlation function
+    (Vandiver, Dunwoody, Campbell and Cook, J. Mech. Des. 104, 1982), which for a mode
+    excited by white noise is its free decay (Cole, NASA CR-2205, 1973).
+    """
+    n = len(values)
+    length = int(round(RD_PERIODS * 2.0 * math.pi / omega_model * rate_hz)) + 1
+    if n < 4 * length:
+        return None
+    f = np.fft.rfft(values - values.mean())
+    omega = 2.0 * math.pi * np.fft.rfftfreq(n, 1.0 / rate_hz)
+    weight = _rd_band(omega, omega_model)
+    if forcing is not None:
+        level = np.sqrt(np.maximum(forcing, 1e-30))
+        weight[1:] = weight[1:] / level
+        weight[0] = 0.0
+    y = np.fft.irfft(f * weight, n)
+    a = RD_LEVEL * y.std()
+    up = np.nonzero((y[:-1] < a) & (y[1:] >= a) | (y[:-1] > a) & (y[1:] <= a))[0]
+    down = np.nonzero((y[:-1] < -a) & (y[1:] >= -a) | (y[:-1] > -a) & (y[1:] <= -a))[0]
+    up, down = up[up < n - length], down[down < n - length]
+    if len(up) + len(down) < 10:
+        return None
+    idx = np.arange(length)
+    segments = np.concatenate([y[up[:, None] + idx], -y[down[:, None] + idx]])
+    return idx / rate_hz, segments.mean(axis=0) / a, len(segments)
+
+
+def _rd_model(tau: np.ndarray, omega: np.ndarray, weight2: np.ndarray, omega_n: float,
+              zeta: float) -> np.ndarray:
+    """Return the normalized correlation of a mode seen through the band: R(tau)/R(0)."""
+    d = omega_n ** 2 - omega ** 2 - 2j * zeta * omega_n * omega
+    s = weight2 / np.abs(d) ** 2
+    r = np.cos(np.outer(tau, omega)) @ s
+    return r / r[0]
+
+
+def fit_decay(tau: np.ndarray, signature: np.ndarray, omega_model: float,
+              n_record: int, rate_hz: float) -> Optional[tuple]:
+    """
+    Fit a mode's (omega_n, zeta) to a random decrement signature; None at a bound.
+
+    The signature is compared with the mode's correlation function seen through the same
+    band (:func:`_rd_band` squared on the record's lines): a band-pass alone shortens
+    the decay, and a fit of exp(-zeta omega t) cos(omega_d t) to it would read the band
+    as damping. Least squares over the signature.
+    """
+    from scipy.optimize import least_squares
+    omega = 2.0 * math.pi * np.fft.rfftfreq(n_record, 1.0 / rate_hz)
+    weight2 = _rd_band(omega, omega_model) ** 2
+    keep = weight2 > 0.0
+    omega, weight2 = omega[keep], weight2[keep]
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        return _rd_model(tau, omega, weight2, math.exp(x[0]), math.exp(x[1])) - signature
+
+    best = None
+    for start in (0.02, 0.06, 0.15):
+        res = least_squares(residual, np.array([math.log(omega_model), math.log(start)]),
+                            bounds=([math.log(omega_model / RD_SPAN), math.log(0.005)],
+                                    [math.log(omega_model * RD_SPAN), math.log(MAX_ZETA)]))
+        if best is None or res.cost < best.cost:
+            best = res
+    wn, zeta = math.exp(best.x[0]), math.exp(best.x[1])
+    if not (omega_model / RD_SPAN * EDGE < wn < omega_model * RD_SPAN / EDGE) or \
+            zeta <= 0.0051 or zeta >= 0.99 * MAX_ZETA:
+        return None
+    return wn, zeta
+
+
+def random_decrement_mode(values: np.ndarray, rate_hz: float, omega_model: float,
+                          forcing: Optional[np.ndarray] = None,
+                          blocks: int = RD_BLOCKS) -> Optional[tuple]:
+    """
+    Return a mode's (omega_n, zeta, std of omega_n, std of zeta) by random decrement.
+
+    ``forcing`` as :func:`random_decrement` (on the whole record's lines; each part
+    interpolates it to its own). The standard deviations are those of the estimates of
+    ``blocks`` parts of the record over sqrt(blocks), as :func:`identify`'s; infinite
+    when fewer than two parts give one. None when the whole record gives none.
+    """
+    n = len(values)
+    whole = random_decrement(values, rate_hz, omega_model, forcing)
+    if whole is None:
+        return None
+    fit = fit_decay(whole[0], whole[1], omega_model, n, rate_hz)
+    if fit is None:
+        return None
+    size = n // blocks
+    omega = 2.0 * math.pi * np.fft.rfftfreq(n, 1.0 / rate_hz)[1:]
+    parts = []
+    for b in range(blocks):
+        part = values[b * size:(b + 1) * size]
+        sub_forcing = None
+        if forcing is not None:
+            w_part = 2.0 * math.pi * np.fft.rfftfreq(size, 1.0 / rate_hz)[1:]
+            sub_forcing = np.interp(w_part, omega, forcing)
+        sig = random_decrement(part, rate_hz, omega_model, sub_forcing)
+        est = None if sig is None else fit_decay(sig[0], sig[1], omega_model, size, rate_hz)
+        if est is not None:
+            parts.append(est)
+    if len(parts) < 2:
+        return fit[0], fit[1], math.inf, math.inf
+    arr = np.array(parts)
+    return (fit[0], fit[1], float(arr[:, 0].std(ddof=1) / math.sqrt(blocks)),
+            float(arr[:, 1].std(ddof=1) / math.sqrt(blocks)))

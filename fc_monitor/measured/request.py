@@ -61,3 +61,6 @@ class WindowResult:
     #: the model's roll mode damping the identification compares with
     model_roll_zeta: float = math.nan
     error: str = ''
+    #: the roll mode's damping ratio by random decrement, and its std (NaN: none)
+    roll_zeta_rd: float = math.nan
+    roll_zeta_rd_std: float = math.nan

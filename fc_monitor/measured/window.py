@@ -20,20 +20,23 @@ The order of the work:
    (:func:`fc_monitor.measured.identify.identify`), the pendulum (25-30 s: what excites
    it is wind and the crane, hardly the waves) by the same fit as the barge's modes on
    the load tilt it shows most, against a flat forcing;
-4. the roll damping ratio that makes the model's roll damping the identified one.
+4. the roll damping ratio that makes the model's roll damping the identified one;
+5. the roll damping again by random decrement of the roll whitened by the sea
+   (:func:`fc_monitor.measured.identify.random_decrement_mode`): a second estimate
+   beside the fit's, reported, not used by the calibration (docs/measured.md).
 
 Pure: no clock, no I/O; about 0.3-0.6 s of numpy for a 20 min window.
 """
 
 import math
-from typing import Dict
+from typing import Dict, Optional
 
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.measured.channels import window_channels, WINDOW_RATE_HZ
 from fc_monitor.measured.compare import (calibrated_roll_damping, measured_spectra,
                                          model_damping, model_references)
 from fc_monitor.measured.identify import (fit_mode, IdentifiedMode, identify, modal_factor,
-                                          periodogram)
+                                          periodogram, random_decrement_mode)
 from fc_monitor.measured.request import WindowRequest, WindowResult
 from fc_monitor.measured.sea import (cross_spectra, estimate_sea, SEA_CHANNELS, Transfer,
                                      transfer)
@@ -83,6 +86,25 @@ def _pendulum(ref, channels: Dict[str, np.ndarray], zeta_model: float) -> Identi
                           2.0 * math.pi * sw / wn ** 2, zeta, sz, math.nan, 0)
 
 
+def _roll_random_decrement(ref, values: np.ndarray, table: Transfer, grid: np.ndarray,
+                           sea, zeta_model: float) -> Optional[tuple]:
+    """
+    Return the roll's (omega_n, zeta, stds) by random decrement of the sea-whitened roll.
+
+    The forcing on the record's lines is the model's roll response in the estimated sea
+    with the model's roll resonance taken off: |H D_model|^2 S
+    (:func:`fc_monitor.measured.identify.random_decrement`).
+    """
+    n = len(values)
+    w = 2.0 * math.pi * np.fft.rfftfreq(n, 1.0 / WINDOW_RATE_HZ)[1:]
+    h = transfer_at(table, sea.direction_deg)[:, SEA_CHANNELS.index('barge_roll')]
+    hc = np.interp(w, grid, h.real) + 1j * np.interp(w, grid, h.imag)
+    wr = ref.omega_rad_s
+    d_model = wr ** 2 - w ** 2 - 2j * zeta_model * wr * w
+    forcing = np.abs(hc * d_model) ** 2 * jonswap(1.0, sea.tp_s, sea.gamma, w).s_m2s_rad
+    return random_decrement_mode(values, WINDOW_RATE_HZ, wr, forcing)
+
+
 def work_out_window(request: WindowRequest, model: CraneModel) -> WindowResult:
     """
     Return what a window of measured motions says of the model and the sea (pure).
@@ -107,6 +129,7 @@ def work_out_window(request: WindowRequest, model: CraneModel) -> WindowResult:
     barge_refs = [ref for ref in refs if ref.label in MODE_CHANNELS]
     fitted: Dict[str, tuple] = {}
     sea = None
+    rd = None
     if zeta_model:                          # the barge's radiation damping and excitation
         grid = system.frequency_grid(model, np.array([ref.omega_rad_s for ref in refs]))
         table = transfer(model, cfg, grid, r.roll_damping_ratio, SEA_CHANNELS,
@@ -148,6 +171,10 @@ def work_out_window(request: WindowRequest, model: CraneModel) -> WindowResult:
             fitted = new
         if sea is not None and sea.hs_m <= 0.0:
             sea = None
+        roll = [ref for ref in barge_refs if ref.label == 'barge roll']
+        if sea is not None and roll and 'barge roll' in zeta_model:
+            rd = _roll_random_decrement(roll[0], channels['barge_roll'], table, grid, sea,
+                                        zeta_model['barge roll'])
     out = []
     for ref in refs:
         if ref.label in MODE_CHANNELS:
@@ -177,5 +204,7 @@ def work_out_window(request: WindowRequest, model: CraneModel) -> WindowResult:
         ratio_std = zeta_std / per_unit['barge roll']
     order = {ref.label: i for i, ref in enumerate(refs)}
     out.sort(key=lambda m: order[m.label])
+    rd_zeta, rd_std = (math.nan, math.nan) if rd is None else (rd[1], rd[3])
     return WindowResult(r.key, r.end_s, duration, tuple(out), sea, stds, omega_spec, spectra,
-                        ratio, ratio_std, roll_zeta)
+                        ratio, ratio_std, roll_zeta, roll_zeta_rd=rd_zeta,
+                        roll_zeta_rd_std=rd_std)

@@ -899,7 +899,10 @@ class Monitor:
                              rising: Level) -> str:
         """Return the alert's sentence: the prediction's, or why its level is held."""
         if decision.level == Level.STALE:
-            return f'Assessment stale: {"; ".join(decision.stale_inputs)}.'
+            # the drift and the calibration hold whatever input is old (issue 24)
+            said = list(decision.stale_inputs) + ([self.model_check] if self.model_check
+                                                  else [])
+            return f'Assessment stale: {"; ".join(said)}.'
         s = self.settings
         clauses = self._measured_clauses()
         if is_clearing(decision):

@@ -225,6 +225,9 @@ class MeasuredState:
                         f'(model {m.model_period_s:.4g})') for m in r.modes if m.identified]
             values += [(f'{m.label}: zeta', f'{m.zeta:.3g} +- {m.zeta_std:.2g}')
                        for m in r.modes if m.identified]
+            if math.isfinite(r.roll_zeta_rd):     # the cross-check by random decrement
+                values.append(('barge roll: zeta_random_decrement',
+                               f'{r.roll_zeta_rd:.3g} +- {r.roll_zeta_rd_std:.2g}'))
             if r.sea is not None:
                 values += [('estimated_hs_m', f'{r.sea.hs_m:.3g}'),
                            ('estimated_tp_s', f'{r.sea.tp_s:.3g}'),

@@ -93,6 +93,11 @@ def test_roll_period_and_damping_of_the_truth(model, true_windows, roll_ratio):
         m = _by(w)['barge roll']
         assert abs(m.zeta - zetas['barge roll']) < 3.0 * m.zeta_std, (m, z_err)
     assert abs(z_err.mean()) < 0.2, z_err
+    # random decrement of the sea-whitened roll, beside it: the mean within 20 % too
+    # (20 min: +3 % and -13 %; windows -52 to +62 %), its period within 3 %
+    rd = np.array([w.roll_zeta_rd / zetas['barge roll'] - 1.0 for w in windows])
+    assert np.all(np.isfinite(rd)), rd
+    assert abs(rd.mean()) < 0.2, rd
     # the calibrated roll damping ratio tells the half from the assumed 5 %
     ratios = np.array([w.roll_damping_ratio for w in windows])
     assert abs(ratios.mean() - roll_ratio) < 0.3 * roll_ratio, ratios

@@ -150,3 +150,21 @@ def test_the_measured_state_gives_the_clause_and_logs_it_in_its_status():
     state.apply(_result(2, 120.0, 10.8, ratio=0.0561, std=0.01))
     assert state.alert_clause() == f'{DRIFT}; roll damping ratio 0.0561 measured from the barge'
     assert dict(state.status(120.0, 'hw').values)[ALERT_CLAUSE_KEY] == state.alert_clause()
+
+
+def test_the_clause_is_in_the_stale_sentence_too(consistent):
+    """A stale input: 'Assessment stale: ...; <the drift clause>.', one sentence."""
+    monitor = monitor_of(consistent, spectrum_max_age_s=600.0)
+    monitor.on_joint_state(0.0, *joints())
+    assert monitor.on_spectrum(0.5, *fields(WIND_SEA)).alert.level == Level.OK
+    monitor.on_model_check(10.0, DRIFT)
+    monitor.on_joint_state(700.0, *joints())
+    stale = monitor.tick(700.0).alert
+    assert stale is not None and stale.level == Level.STALE, stale
+    assert stale.message.startswith('Assessment stale: wave spectrum '), stale.message
+    assert stale.message.endswith(f' old, limit 600 s; {DRIFT}.'), stale.message
+    assert '. ' not in stale.message
+    # the clause withdrawn: the stale sentence as before
+    cleared = monitor.on_model_check(701.0, '').alert
+    assert cleared is not None and cleared.level == Level.STALE
+    assert cleared.message.endswith('old, limit 600 s.'), cleared.message
