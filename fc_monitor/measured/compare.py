@@ -160,3 +160,62 @@ def predicted_spectra(prediction: ResponsePrediction, spectrum, names: Sequence[
         r = prediction.responses[RESPONSE_NAMES.index(name)]
         out[name] = np.interp(omega_rad_s, w, np.abs(r.rao) ** 2 * s, left=0.0, right=0.0)
     return out
+
+
+#: the modes whose periods say the load's mass: the wire-load counter-swing (the waves
+#: excite it, SSI-cov identifies it within 0.5 %; a 20 % heavier load moves it 3-4 %)
+MASS_MODES = ('wire-load counter-swing, longitudinal', 'wire-load counter-swing, transverse')
+#: the load mass ratio the sensitivity of each period is taken at (a finite difference)
+MASS_STEP = 1.2
+
+
+def with_load_mass(model: CraneModel, factor: float) -> CraneModel:
+    """Return ``model`` with its load ``factor`` times as heavy (its own mass matrix too)."""
+    from dataclasses import replace
+    added = model.load_added_mass
+    if added is not None:
+        added = replace(added, own_mass_matrix=added.own_mass_matrix * factor)
+    return replace(model, load_mass_kg=float(model.load_mass_kg * factor),
+                   load_mass_matrix=model.load_mass_matrix * factor, load_added_mass=added)
+
+
+def load_mass_factor(model: CraneModel, modes: ModalResult, identified: Sequence,
+                     formulation: Optional[str] = None) -> Optional[Tuple[float, float]]:
+    """
+    Return the load's mass over the configured one that the counter-swing periods say.
+
+    Each period T_j of :data:`MASS_MODES` moves with the load mass m as
+    d ln T_j = s_j d ln m, s_j taken from the model at m and :data:`MASS_STEP` m (about
+    about -0.2 on the consistent model: a heavier load, a shorter period); each identified period gives
+    ln(m / m_model) = ln(T_j / T_j,model) / s_j, their mean weighted by the inverse of
+    their variances (std of ln T_j over s_j) is the estimate. The counter-swing's period
+    also moves with the wire length and the hook's mass: the factor is the load mass
+    that would explain the periods, not a weighing.
+
+    Returns
+    -------
+    (factor, std) or None
+        None when no counter-swing mode is identified with a finite uncertainty.
+    """
+    from fc_monitor.model.modes import solve
+    cfg = Configuration(slew_deg=modes.slew_deg, wire_length_m=modes.wire_length_m)
+    heavy = {m.label: m.omega_rad_s for m in solve(with_load_mass(model, MASS_STEP), cfg,
+                                                   formulation or modes.formulation).modes}
+    base = {m.label: m.omega_rad_s for m in modes.modes}
+    num = den = 0.0
+    for m in identified:
+        if m.label not in MASS_MODES or not (m.identified and math.isfinite(m.period_std_s)
+                                             and m.period_std_s > 0.0):
+            continue
+        if m.label not in heavy or m.label not in base:
+            continue
+        s = math.log(base[m.label] / heavy[m.label]) / math.log(MASS_STEP)
+        if not abs(s) > 0.02:            # the period hardly moves with the mass
+            continue
+        value = math.log(m.period_s / m.model_period_s) / s
+        var = (m.period_std_s / m.period_s / s) ** 2
+        num += value / var
+        den += 1.0 / var
+    if den <= 0.0:
+        return None
+    return math.exp(num / den), math.exp(num / den) * math.sqrt(1.0 / den)

@@ -11,6 +11,10 @@ one counted before it, a window length or more earlier): the windows slide each
 minute, and two that share most of their samples are not two observations. It clears
 at the first non-overlapping window in which the mode does not drift.
 
+The load's mass that the counter-swing periods say (a window's ``load_mass_factor``) is
+judged the same way against its own tolerance (default 10 % of the configured mass):
+a wrong load moves no period by 5 % on this crane, but its mass shows.
+
 Pure: the windows' times are the input's; no clock.
 """
 
@@ -26,6 +30,13 @@ DEFAULT_TOLERANCE = 0.05
 SIGNIFICANCE = 2.0
 #: windows in a row (not overlapping) in which a mode drifts before the WARN
 WINDOWS = 2
+#: the tolerance on the load mass the counter-swing periods say, a fraction of the
+#: configured mass: a 20 % heavier load moves no period by 5 % on this crane (the
+#: barge's roll 0.7-1 %, the counter-swing 3-4 %), but the mass the counter-swing
+#: says is within 2 % of the truth (its std 0.5-2 %: docs/measured.md)
+DEFAULT_MASS_TOLERANCE = 0.10
+#: the drift's label of the load mass
+LOAD_MASS = 'load mass'
 
 
 @dataclass(frozen=True)
@@ -42,7 +53,10 @@ class Drift:
         return drift_clause([self])
 
     def periods(self) -> str:
-        """Return 'barge roll period 10.6 s, model 9.9 s'."""
+        """Return 'barge roll period 10.6 s, model 9.9 s' (or the load mass's words)."""
+        if self.label == LOAD_MASS:
+            return (f'load mass {self.period_s:.3g} x configured (from the wire-load '
+                    f'counter-swing periods)')
         return f'{self.label} period {self.period_s:.3g} s, model {self.model_period_s:.3g} s'
 
 
@@ -84,6 +98,7 @@ class DriftTracker:
 
     tolerance: float = DEFAULT_TOLERANCE
     windows: int = WINDOWS
+    mass_tolerance: float = DEFAULT_MASS_TOLERANCE
     _counted_end_s: Optional[float] = None
     _runs: Dict[str, int] = field(default_factory=dict)
     _last: Dict[str, IdentifiedMode] = field(default_factory=dict)
@@ -92,10 +107,18 @@ class DriftTracker:
         if not (math.isfinite(self.tolerance) and 0.0 < self.tolerance < 1.0):
             raise ValueError(f'drift tolerance {self.tolerance!r} is outside 0 to 1 '
                              f"(a fraction of the model's period)")
+        if not (math.isfinite(self.mass_tolerance) and 0.0 < self.mass_tolerance < 1.0):
+            raise ValueError(f'load mass tolerance {self.mass_tolerance!r} is outside 0 to 1')
 
-    def update(self, end_s: float, duration_s: float,
-               modes: Sequence[IdentifiedMode]) -> bool:
-        """Count a window ending at ``end_s`` (input time); return whether it was counted."""
+    def update(self, end_s: float, duration_s: float, modes: Sequence[IdentifiedMode],
+               load_mass: Optional[Tuple[float, float]] = None) -> bool:
+        """
+        Count a window ending at ``end_s`` (input time); return whether it was counted.
+
+        ``load_mass``: (factor, std) of the load's mass over the configured one that the
+        window's counter-swing says (:func:`fc_monitor.measured.compare.load_mass_factor`),
+        judged as a period is, against :attr:`mass_tolerance`; None: not identified.
+        """
         start = end_s - duration_s
         if self._counted_end_s is not None:
             if end_s < self._counted_end_s:          # the input's clock stepped back
@@ -103,8 +126,14 @@ class DriftTracker:
             elif start < self._counted_end_s - 1e-6:
                 return False
         self._counted_end_s = end_s
-        for mode in modes:
-            if drifts(mode, self.tolerance):
+        judged = [(mode, self.tolerance) for mode in modes]
+        if load_mass is not None and all(math.isfinite(x) for x in load_mass):
+            judged.append((IdentifiedMode(LOAD_MASS, 1.0, True, float(load_mass[0]),
+                                          float(load_mass[1])), self.mass_tolerance))
+        else:
+            judged.append((IdentifiedMode(LOAD_MASS, 1.0, False), self.mass_tolerance))
+        for mode, tolerance in judged:
+            if drifts(mode, tolerance):
                 self._runs[mode.label] = self._runs.get(mode.label, 0) + 1
             else:
                 self._runs[mode.label] = 0

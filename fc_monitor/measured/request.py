@@ -64,3 +64,6 @@ class WindowResult:
     #: the roll mode's damping ratio by random decrement, and its std (NaN: none)
     roll_zeta_rd: float = math.nan
     roll_zeta_rd_std: float = math.nan
+    #: the load's mass over the configured one that the counter-swing says, its std
+    load_mass_factor: float = math.nan
+    load_mass_std: float = math.nan

@@ -23,7 +23,10 @@ The order of the work:
 4. the roll damping ratio that makes the model's roll damping the identified one;
 5. the roll damping again by random decrement of the roll whitened by the sea
    (:func:`fc_monitor.measured.identify.random_decrement_mode`): a second estimate
-   beside the fit's, reported, not used by the calibration (docs/measured.md).
+   beside the fit's, reported, not used by the calibration (docs/measured.md);
+6. the load's mass the counter-swing periods say, over the configured one
+   (:func:`fc_monitor.measured.compare.load_mass_factor`): what the drift of a wrong
+   load is judged on.
 
 Pure: no clock, no I/O; about 0.3-0.6 s of numpy for a 20 min window.
 """
@@ -33,8 +36,8 @@ from typing import Dict, Optional
 
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.measured.channels import window_channels, WINDOW_RATE_HZ
-from fc_monitor.measured.compare import (calibrated_roll_damping, measured_spectra,
-                                         model_damping, model_references)
+from fc_monitor.measured.compare import (calibrated_roll_damping, load_mass_factor,
+                                         measured_spectra, model_damping, model_references)
 from fc_monitor.measured.identify import (fit_mode, IdentifiedMode, identify, modal_factor,
                                           periodogram, random_decrement_mode)
 from fc_monitor.measured.request import WindowRequest, WindowResult
@@ -204,7 +207,10 @@ def work_out_window(request: WindowRequest, model: CraneModel) -> WindowResult:
         ratio_std = zeta_std / per_unit['barge roll']
     order = {ref.label: i for i, ref in enumerate(refs)}
     out.sort(key=lambda m: order[m.label])
+    mass = load_mass_factor(model, modes, out, r.formulation or None)
+    mass_factor, mass_std = (math.nan, math.nan) if mass is None else mass
     rd_zeta, rd_std = (math.nan, math.nan) if rd is None else (rd[1], rd[3])
     return WindowResult(r.key, r.end_s, duration, tuple(out), sea, stds, omega_spec, spectra,
                         ratio, ratio_std, roll_zeta, roll_zeta_rd=rd_zeta,
-                        roll_zeta_rd_std=rd_std)
+                        roll_zeta_rd_std=rd_std, load_mass_factor=mass_factor,
+                        load_mass_std=mass_std)

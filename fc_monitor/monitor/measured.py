@@ -162,7 +162,8 @@ class MeasuredState:
             self.last_failure = failure
             return
         self.result = result
-        self.drift.update(result.end_s, result.duration_s, result.modes)
+        self.drift.update(result.end_s, result.duration_s, result.modes,
+                          (result.load_mass_factor, result.load_mass_std))
         s = self.settings
         if (s.roll_damping_source == 'measured' and math.isfinite(result.roll_damping_ratio)
                 and math.isfinite(result.roll_damping_std)
@@ -225,6 +226,9 @@ class MeasuredState:
                         f'(model {m.model_period_s:.4g})') for m in r.modes if m.identified]
             values += [(f'{m.label}: zeta', f'{m.zeta:.3g} +- {m.zeta_std:.2g}')
                        for m in r.modes if m.identified]
+            if math.isfinite(r.load_mass_factor):
+                values.append(('load_mass_factor',
+                               f'{r.load_mass_factor:.3g} +- {r.load_mass_std:.2g}'))
             if math.isfinite(r.roll_zeta_rd):     # the cross-check by random decrement
                 values.append(('barge roll: zeta_random_decrement',
                                f'{r.roll_zeta_rd:.3g} +- {r.roll_zeta_rd_std:.2g}'))

@@ -59,3 +59,23 @@ def test_two_modes_that_drift_are_one_clause_with_the_advice_said_once():
         'wire-load counter-swing, transverse period 4.21 s, model 3.9 s: '
         "check the load and the barge's loading")
     assert drift_clause(()) == ''
+
+
+def test_the_load_mass_is_judged_against_its_own_tolerance():
+    """A load mass 1.2 (std 0.01) drifts at 10 %, in two windows; 1.05 does not."""
+    t = DriftTracker()
+    assert t.update(1200.0, 1200.0, [_roll(9.95)], (1.2, 0.01))
+    assert t.active() == ()
+    assert t.update(2400.0, 1200.0, [_roll(9.95)], (1.21, 0.012))
+    (drift,) = t.active()
+    assert drift.label == 'load mass'
+    assert drift.clause() == ("measured load mass 1.21 x configured (from the wire-load "
+                              "counter-swing periods): check the load and the barge's loading")
+    assert t.update(3600.0, 1200.0, [_roll(9.95)], (1.05, 0.01))
+    assert t.active() == ()
+    # not identified (NaN) or too loose (std 6 %, above half the tolerance): not judged
+    for mass in ((float('nan'), float('nan')), (1.3, 0.06), None):
+        t = DriftTracker()
+        t.update(1200.0, 1200.0, [], mass)
+        t.update(2400.0, 1200.0, [], mass)
+        assert t.active() == (), mass

@@ -48,9 +48,9 @@ SEEDS = tuple(range(1, 7))
 CHANNELS = ('barge_roll', 'barge_pitch', 'barge_heave', 'load_tilt_x', 'load_tilt_y')
 
 
-def _window(model, truth, seed, k, heading_deg=HEADING_DEG, hs_m=HS_M):
-    barge, load = record(model, truth, SLEW_DEG, heading_deg, hs_m, TP_S, seed, load=True)
-    req = WindowRequest(k, (k + 1) * WINDOW_S, barge, load, BARGE_MOUNT.position_m, SLEW_DEG,
+def _window(model, truth, seed, k, heading_deg=HEADING_DEG, hs_m=HS_M, slew_deg=SLEW_DEG):
+    barge, load = record(model, truth, slew_deg, heading_deg, hs_m, TP_S, seed, load=True)
+    req = WindowRequest(k, (k + 1) * WINDOW_S, barge, load, BARGE_MOUNT.position_m, slew_deg,
                         model.default_wire_length_m, 0.05, '')
     return work_out_window(req, model)
 
@@ -169,37 +169,49 @@ def test_sea_from_head_and_beam_seas(model, heading_deg):
 
 
 def test_no_drift_warn_with_the_true_model(model, true_windows):
-    """Ten hours of windows (30 of 20 min, seeds 1 to 30) of the model's crane: no WARN."""
+    """
+    Ten hours of windows (30 of 20 min, seeds 1 to 30) of the model's crane: no WARN.
+
+    Neither at the periods' 5 % (nor 3 %) nor at the load mass's 10 %: the mass the
+    counter-swing says is within 5 % of the configured one in every window.
+    """
     trackers = (DriftTracker(), DriftTracker(tolerance=0.03))
     truth = T.Truth(load_gust_force_n=GUST_N)
     windows = list(true_windows) + [_window(model, truth, s, k)
                                     for k, s in enumerate(range(7, 31), start=len(SEEDS))]
     assert len(windows) == 30
+    masses = np.array([w.load_mass_factor for w in windows])
+    assert np.all(np.abs(masses - 1.0) < 0.05), masses
     for w in windows:
         for tracker in trackers:
-            assert tracker.update(w.end_s, w.duration_s, w.modes)
+            assert tracker.update(w.end_s, w.duration_s, w.modes,
+                                  (w.load_mass_factor, w.load_mass_std))
             assert tracker.active() == (), (tracker.tolerance, tracker.active())
 
 
-def test_heavier_load_gives_the_drift_warn_within_two_windows(model):
+@pytest.mark.parametrize('slew_deg', [180.0, 90.0])
+def test_heavier_load_gives_the_drift_warn_within_two_windows(model, slew_deg):
     """
-    A load 20 % heavier than configured: the counter-swing's WARN at the second window.
+    A load 20 % heavier than configured: the load mass's WARN at the second window.
 
-    With a drift tolerance of 3 %: the heavier load moves the counter-swing modes by
-    3.4 and 4.2 %, identified within 0.7 %; the barge's modes move by 1.5 % or less, and
-    the pendulum's shift (8 % in the model) does not show in a sea of 1 m. At the
-    default 5 % it is not found (docs/measured.md).
+    No period moves by the default 5 %: the barge's roll 0.7-1 %, the counter-swing
+    -3.2 to -4.3 % (identified within 0.7 %), the pendulum 1-2 % in a sea of 1 m. The
+    mass the counter-swing periods say is 1.19-1.21 (std 0.5-2.2 %), against the
+    tolerance of 10 %: the WARN at the second window that does not overlap the first.
     """
     truth = T.Truth(load_mass_kg=1.2 * model.load_mass_kg, load_gust_force_n=GUST_N)
-    tracker, default = DriftTracker(tolerance=0.03), DriftTracker()
-    for k, seed in enumerate((1, 2)):
-        w = _window(model, truth, seed, k)
-        assert tracker.update(w.end_s, w.duration_s, w.modes)
-        default.update(w.end_s, w.duration_s, w.modes)
+    tracker = DriftTracker()
+    windows = [_window(model, truth, seed, k, slew_deg=slew_deg)
+               for k, seed in enumerate((1, 2))]
+    for k, w in enumerate(windows):
+        assert abs(w.load_mass_factor - 1.2) < 0.03, (w.load_mass_factor, w.load_mass_std)
+        assert w.load_mass_std < 0.03, w.load_mass_std
+        assert tracker.update(w.end_s, w.duration_s, w.modes,
+                              (w.load_mass_factor, w.load_mass_std))
         assert (tracker.active() == ()) == (k == 0), tracker.active()
     labels = {d.label: d for d in tracker.active()}
-    assert 'wire-load counter-swing, transverse' in labels, [
-        (m.label, m.period_s, m.period_std_s) for m in w.modes]
-    assert labels['wire-load counter-swing, transverse'].clause().startswith(
-        'measured wire-load counter-swing, transverse period 3.5')
-    assert default.active() == ()
+    assert set(labels) == {'load mass'}, labels
+    clause = labels['load mass'].clause()
+    assert clause.startswith('measured load mass 1.2'), clause
+    assert clause.endswith(" x configured (from the wire-load counter-swing periods): check "
+                           "the load and the barge's loading"), clause
