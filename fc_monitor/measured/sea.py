@@ -54,6 +54,9 @@ GAMMA = 3.3
 FIT_BAND_RAD_S = (0.25, 2.1)
 #: Welch segments of the cross-spectra, s
 SEGMENT_S = 256.0
+#: Hs is taken from the frequencies where the channels' pooled RAO squared is at least
+#: this share of its largest (periods above about 6.5 s for this barge in a 8 s sea)
+SEEN_SHARE = 0.05
 
 
 @dataclass(frozen=True)
@@ -190,7 +193,7 @@ def estimate_sea(omega_rad_s: np.ndarray, phi: np.ndarray, table: Transfer,
     heading = _refine_circular(residual[:, it], table.headings_deg, ih)
     tp = _refine(residual[ih], np.asarray(tp_grid_s), it)
     hs = math.sqrt(hs2[ih, it])
-    # Hs by the channels' variances in the band (areas, not ordinates squared: the least
+    # Hs by the channels' spectra in the band (areas, not ordinates squared: the least
     # squares above weigh the narrow roll peak most, whose few degrees of freedom scatter)
     d_w = np.gradient(w)
     shape = jonswap(1.0, tp, gamma, w).s_m2s_rad
@@ -198,13 +201,17 @@ def estimate_sea(omega_rad_s: np.ndarray, phi: np.ndarray, table: Transfer,
     if correction is not None:
         h_at = h_at * np.abs(correction(w)) ** 2
     meas_auto = np.einsum('kii->ki', meas.real)                         # (k, m)
-    model_auto = h_at * shape[:, None]
-    meas_var = meas_auto.T @ d_w
-    model_var = model_auto.T @ d_w
-    # pooled over the channels in their units (m, deg): each counts by its size, so a
-    # channel the sea barely reaches (pitch in a beam sea, 0.02 deg) says little of Hs
-    if hs > 0.0 and model_var.sum() > 0.0:
-        hs = math.sqrt(float(meas_var.sum() / model_var.sum()))
+    # the sea's spectrum line by line where the barge sees it (the channels' auto-spectra
+    # over their RAOs squared, pooled in their units, m and deg: each counts by its size,
+    # so a channel the sea barely reaches, pitch in a beam sea, says little), the
+    # JONSWAP's share of it outside: a sea whose shape is not the fitted one (a short
+    # record's, or a Tp fitted long) keeps its Hs where the barge responds
+    num = meas_auto.sum(axis=1)
+    den = h_at.sum(axis=1)
+    seen = den >= SEEN_SHARE * den.max() if den.size and den.max() > 0.0 else den > 0.0
+    shape_seen = float((shape * d_w)[seen].sum())
+    if hs > 0.0 and shape_seen > 0.0:
+        hs = math.sqrt(float((num[seen] / den[seen] * d_w[seen]).sum()) / shape_seen)
     return EstimatedSea(hs, tp, heading % 360.0, gamma,
                         float(residual[ih, it] / total) if total > 0 else 1.0,
                         jonswap(hs, tp, gamma) if hs > 0.0 else None)

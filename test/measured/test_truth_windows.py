@@ -16,8 +16,8 @@ Tolerances, and why (docs/measured.md gives the figures):
   its stated standard deviations (one window of 20 min holds some 16 roll cycles' worth
   of bandwidth: its damping scatters by about 20 % of itself, the Cramer-Rao order for
   a mode of 6.7 % damping, and one window in six here is 72 % off);
-- the sea: Tp within 10 % and mean direction within 15 deg in every window, Hs within
-  10 % of the record's own sea in 5 windows of 6 (see the test);
+- the sea: Hs within 10 % of the record's own sea, Tp within 10 % and mean direction
+  within 15 deg in every window (1 m and 0.3 m seas);
 - heave and pitch (damped 15-25 % of critical): only within 10 % in period, their
   damping not checked (it is not identified within 20 %: a stated limit);
 - the load's counter-swing modes within 1 % in period (SSI-cov, well excited by the
@@ -133,31 +133,49 @@ def test_heave_pitch_and_load_modes_of_the_truth(model, true_windows):
 
 def test_sea_from_the_barge_motion(model, true_windows):
     """
-    Tp within 10 % and direction within 15 deg in every window; Hs within 10 % of the sea.
+    Hs within 10 % of the record's own sea, Tp within 10 %, direction within 15 deg.
 
     Hs against the record's own sea (a 20 min record of a 1 m sea holds 0.92 to 1.03 m:
-    :func:`~fc_monitor.measured.truth.realized_sea`) in 5 of the 6 windows and within
-    25 % in all: seed 6 gives 0.80 m for 0.97 m (Tp 8.6 s), the one miss, said in
-    docs/measured.md.
+    :func:`~fc_monitor.measured.truth.realized_sea`), in every window: -8 to +3 % (Hs
+    from the sea's spectrum line by line where the barge responds; the JONSWAP's
+    variance matched on the channels instead gave -18 % in seed 6).
     """
-    misses = 0
     for seed, w in zip(SEEDS, true_windows):
         sea = w.sea
         assert sea is not None
         hs, _ = T.realized_sea(model, T.Truth(load_gust_force_n=GUST_N),
                                Configuration(slew_deg=SLEW_DEG), jonswap(HS_M, TP_S),
                                WINDOW_S, IMU_RATE_HZ, seed)
-        misses += abs(sea.hs_m / hs - 1.0) >= 0.10
-        assert abs(sea.hs_m / hs - 1.0) < 0.25, (seed, hs, sea)
+        assert abs(sea.hs_m / hs - 1.0) < 0.10, (seed, hs, sea)
         assert abs(sea.tp_s / TP_S - 1.0) < 0.10, sea
         off = (sea.direction_deg - HEADING_DEG + 180.0) % 360.0 - 180.0
         assert abs(off) < 15.0, sea
-    assert misses <= 1
+
+
+def test_sea_of_a_small_sea_from_the_barge_motion(model):
+    """
+    A 0.3 m sea (no wind on the load, no load IMU), 20 min windows: the same targets.
+
+    Hs -7 to +3 % of the record's own, Tp -3 to +8 %, direction within 3 deg. (Windows
+    of 5 min scatter -27 to +18 %: docs/measured.md.)
+    """
+    truth = T.Truth()
+    for k, seed in enumerate(SEEDS):
+        barge, _ = record(model, truth, SLEW_DEG, HEADING_DEG, 0.3, TP_S, seed)
+        req = WindowRequest(k, (k + 1) * WINDOW_S, barge, None, BARGE_MOUNT.position_m,
+                            SLEW_DEG, model.default_wire_length_m, 0.05, '')
+        sea = work_out_window(req, model).sea
+        hs, _ = T.realized_sea(model, truth, Configuration(slew_deg=SLEW_DEG),
+                               jonswap(0.3, TP_S), WINDOW_S, IMU_RATE_HZ, seed)
+        assert abs(sea.hs_m / hs - 1.0) < 0.10, (seed, hs, sea)
+        assert abs(sea.tp_s / TP_S - 1.0) < 0.10, sea
+        off = (sea.direction_deg - HEADING_DEG + 180.0) % 360.0 - 180.0
+        assert abs(off) < 15.0, sea
 
 
 @pytest.mark.parametrize('heading_deg', [0.0, 90.0])
 def test_sea_from_head_and_beam_seas(model, heading_deg):
-    """The head and the beam sea too (one window each, seed 7: its sea is 0.91 m)."""
+    """The head and the beam sea too (one window each, seed 7: its sea is 0.91 m; +7, -8 %)."""
     truth = T.Truth(load_gust_force_n=GUST_N)
     w = _window(model, truth, 7, 0, heading_deg=heading_deg)
     hs, _ = T.realized_sea(model, truth, Configuration(slew_deg=SLEW_DEG), jonswap(HS_M, TP_S),
