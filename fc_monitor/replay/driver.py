@@ -35,7 +35,9 @@ from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.settings import (BY_NAME, logged_value, MonitorSettings, node_fqn,
                                          read_params_file, settings_from_values)
 from fc_monitor.replay.episodes import DecisionPoint, Episode, EpisodeTracker
+from fc_monitor.replay.windows import imu_topics, ReplayWindows
 from fc_monitor.response.limit_advice import advise_limits
+from fc_monitor.response.waves import has_excitation
 from fc_monitor.ros import messages, outputs
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
 from fc_monitor.ros.outputs import INPUTS, OUTPUTS
@@ -301,6 +303,16 @@ class _Run:
         self.log.write(topic, msg, time_ns)
         self.written += 1
 
+    def record_result(self, topic: str, type_name: str, msg: Any, time_ns: int) -> None:
+        """Write a result the replay worked out (an IMU window's) on its own topic."""
+        if self.log is None:
+            return
+        if topic not in self.added:
+            self.log.add_topic(topic, type_name, outputs.LATCHED)
+            self.added.add(topic)
+        self.log.write(topic, msg, time_ns)
+        self.written += 1
+
     def start(self, time_ns: int) -> None:
         self.start_ns = time_ns
         t = time_ns * 1e-9
@@ -549,13 +561,16 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     names = {role: used.get(role, _absolute(ns + default))
              for role, (default, _) in ROLES.items()}
     notes: List[str] = []
+    node_values: Dict[str, Any] = {}          # the node's parameters (the IMU windows')
     if params_file is not None:
         given = read_params_file(params_file, node_fqn(ns))
+        node_values.update(given.values)
         settings = settings_from_values(
             {k: v for k, v in given.values.items() if BY_NAME[k].setting}, settings)
         notes += given.warnings
     if node_parameters:
         settings = settings_from_values(node_parameters, settings)
+        node_values.update(node_parameters)
     settings = replace(settings, joint_state_topic=names['joint_states'],
                        spectrum_topic=names['wave_spectrum'],
                        wave_direction_topic=names['wave_direction'],
@@ -573,6 +588,17 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     topics.update({topic: topic for topic in roles})
     measured = {ns + name for name in MEASURED_TOPICS} & set(bag.topics)    # issue 24
     topics.update({topic: topic for topic in measured})
+    # issue 24: IMUs without the node's logged results (a simulated bag): replay works
+    # the windows out itself (fc_monitor.replay.windows)
+    imus = imu_topics(bag.topics, ns) if not measured and used else {}
+    windows = None
+    if imus and has_excitation(model):
+        windows = ReplayWindows(model, monitor, node_values, imus, ns)
+        topics.update({topic: topic for topic in imus})
+        skipped = [s for s in skipped if s.topic not in imus]
+        notes.append('the IMU windows were worked out by the replay (the bag has no logged '
+                     'results of a live node): each applied at the IMU message that asked '
+                     'for it')
     if ns + WEATHER_TOPIC in bag.topics:
         topics[ns + WEATHER_TOPIC] = ns + WEATHER_TOPIC
     elif any(name.endswith('/' + INPUTS['wave_forecast'].name) for name in bag.topics):
@@ -643,6 +669,12 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
                     run.handle(monitor.apply_weather(m.log_time_ns * 1e-9, sentence),
                                m.log_time_ns, True)
                 continue
+            if windows is not None and m.topic in imus:
+                run.record(m.topic, m.data, m.log_time_ns)
+                windows.on_imu(m.topic, m.data, m.log_time_ns,
+                               lambda update, t_ns: run.handle(update, t_ns, True),
+                               run.record_result)
+                continue
             role = roles.get(m.topic)
             if role is None:
                 continue
@@ -679,6 +711,9 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
             log.close()
     if run.advice_failed > MAX_ADVICE_NOTES:
         notes.append(f'the advice on limits failed {run.advice_failed} times in all')
+    if windows is not None and windows.failed:
+        notes.append(f'{len(windows.failed)} IMU windows could not be worked out (first: '
+                     f'{windows.failed[0]})')
     if skipped_ticks:
         notes.append(f'{skipped_ticks} ticks were left out in gaps of the recording longer '
                      f'than {gap_ticks} s (nothing changes there without input)')

@@ -18,8 +18,8 @@ SCENARIOS = sorted(BAGS.glob('*.yaml'))
 REGENERATE = 'regenerate on purpose with: python -m fc_monitor.replay.golden'
 
 
-def test_two_or_three_scenarios_are_shipped_with_bags_under_2_mb():
-    assert 2 <= len(SCENARIOS) <= 3
+def test_two_to_four_scenarios_are_shipped_with_bags_under_2_mb():
+    assert 2 <= len(SCENARIOS) <= 4
     for scenario in SCENARIOS:
         bag = scenario.with_suffix('.mcap')
         assert bag.is_file() and bag.stat().st_size < 2 * 1024 * 1024, bag
