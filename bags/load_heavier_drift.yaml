@@ -10,15 +10,15 @@ description: >-
   at 2400 s the second window that does not overlap the first says it again, and the
   alert's sentence ends with the drift's clause ("measured load mass 1.2 x configured
   (from the wire-load counter-swing periods): check the load and the barge's loading").
-duration_s: 2430
+duration_s: 2520
 start_time_utc: '2024-06-01T10:00:00Z'
 joint_state_rate_hz: 1
 spectrum_period_s: 120
 slew_noise_deg: 0.02
 wire_noise_m: 0.002
 seed: 24
-slew_deg: [[0, 180], [2430, 180]]
-wire_length_m: [[0, 12.837], [2430, 12.837]]
+slew_deg: [[0, 180], [2520, 180]]
+wire_length_m: [[0, 12.837], [2520, 12.837]]
 seas:
   - {start_s: 0, hs_m: 0.3, tp_s: 8.0, gamma: 3.3, heading_deg: 135}
 truth: {load_mass_kg: 243720, load_gust_force_n: 20000}
