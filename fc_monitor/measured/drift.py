@@ -55,7 +55,7 @@ class Drift:
     def periods(self) -> str:
         """Return 'barge roll period 10.6 s, model 9.9 s' (or the load mass's words)."""
         if self.label == LOAD_MASS:
-            return (f'load mass {self.period_s:.3g} x configured (from the wire-load '
+            return (f'load mass {self.period_s:.2g} x configured (from the wire-load '
                     f'counter-swing periods)')
         return f'{self.label} period {self.period_s:.3g} s, model {self.model_period_s:.3g} s'
 

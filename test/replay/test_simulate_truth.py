@@ -85,10 +85,12 @@ def test_the_bag_holds_the_true_cranes_imus_and_they_roll_as_the_truth(model, tm
     load = np.array([[m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w]
                      for _, m in imus['/load/imu']])
     np.testing.assert_allclose(np.linalg.norm(load, axis=1), 1.0, atol=1e-9)
-    # replay of the bag: the IMUs are skipped with why (their windows are the node's)
+    # replay of the bag: no live node's logged window results, so replay works the
+    # IMU windows out itself (fc_monitor.replay.windows), and says so
     summary = replay(bag.path, model, advice=False)
     skipped = {s.topic: s.reason for s in summary.topics_skipped}
-    assert 'logged results' in skipped['/barge/imu'], skipped
+    assert '/barge/imu' not in skipped and '/load/imu' not in skipped, skipped
+    assert any('worked out by the replay' in note for note in summary.notes), summary.notes
     assert summary.decisions > 0
 
 
