@@ -16,8 +16,8 @@ Tolerances, and why (docs/measured.md gives the figures):
   its stated standard deviations (one window of 20 min holds some 16 roll cycles' worth
   of bandwidth: its damping scatters by about 20 % of itself, the Cramer-Rao order for
   a mode of 6.7 % damping, and one window in six here is 72 % off);
-- the sea: Tp within 10 % and mean direction within 15 deg in every window, Hs within
-  10 % of the record's own sea in 5 windows of 6 (see the test);
+- the sea: Hs within 10 % of the record's own sea, Tp within 10 % and mean direction
+  within 15 deg in every window (1 m and 0.3 m seas);
 - heave and pitch (damped 15-25 % of critical): only within 10 % in period, their
   damping not checked (it is not identified within 20 %: a stated limit);
 - the load's counter-swing modes within 1 % in period (SSI-cov, well excited by the
@@ -48,9 +48,9 @@ SEEDS = tuple(range(1, 7))
 CHANNELS = ('barge_roll', 'barge_pitch', 'barge_heave', 'load_tilt_x', 'load_tilt_y')
 
 
-def _window(model, truth, seed, k, heading_deg=HEADING_DEG, hs_m=HS_M):
-    barge, load = record(model, truth, SLEW_DEG, heading_deg, hs_m, TP_S, seed, load=True)
-    req = WindowRequest(k, (k + 1) * WINDOW_S, barge, load, BARGE_MOUNT.position_m, SLEW_DEG,
+def _window(model, truth, seed, k, heading_deg=HEADING_DEG, hs_m=HS_M, slew_deg=SLEW_DEG):
+    barge, load = record(model, truth, slew_deg, heading_deg, hs_m, TP_S, seed, load=True)
+    req = WindowRequest(k, (k + 1) * WINDOW_S, barge, load, BARGE_MOUNT.position_m, slew_deg,
                         model.default_wire_length_m, 0.05, '')
     return work_out_window(req, model)
 
@@ -93,6 +93,11 @@ def test_roll_period_and_damping_of_the_truth(model, true_windows, roll_ratio):
         m = _by(w)['barge roll']
         assert abs(m.zeta - zetas['barge roll']) < 3.0 * m.zeta_std, (m, z_err)
     assert abs(z_err.mean()) < 0.2, z_err
+    # random decrement of the sea-whitened roll, beside it: the mean within 20 % too
+    # (20 min: +3 % and -13 %; windows -52 to +62 %), its period within 3 %
+    rd = np.array([w.roll_zeta_rd / zetas['barge roll'] - 1.0 for w in windows])
+    assert np.all(np.isfinite(rd)), rd
+    assert abs(rd.mean()) < 0.2, rd
     # the calibrated roll damping ratio tells the half from the assumed 5 %
     ratios = np.array([w.roll_damping_ratio for w in windows])
     assert abs(ratios.mean() - roll_ratio) < 0.3 * roll_ratio, ratios
@@ -128,31 +133,49 @@ def test_heave_pitch_and_load_modes_of_the_truth(model, true_windows):
 
 def test_sea_from_the_barge_motion(model, true_windows):
     """
-    Tp within 10 % and direction within 15 deg in every window; Hs within 10 % of the sea.
+    Hs within 10 % of the record's own sea, Tp within 10 %, direction within 15 deg.
 
     Hs against the record's own sea (a 20 min record of a 1 m sea holds 0.92 to 1.03 m:
-    :func:`~fc_monitor.measured.truth.realized_sea`) in 5 of the 6 windows and within
-    25 % in all: seed 6 gives 0.80 m for 0.97 m (Tp 8.6 s), the one miss, said in
-    docs/measured.md.
+    :func:`~fc_monitor.measured.truth.realized_sea`), in every window: -8 to +3 % (Hs
+    from the sea's spectrum line by line where the barge responds; the JONSWAP's
+    variance matched on the channels instead gave -18 % in seed 6).
     """
-    misses = 0
     for seed, w in zip(SEEDS, true_windows):
         sea = w.sea
         assert sea is not None
         hs, _ = T.realized_sea(model, T.Truth(load_gust_force_n=GUST_N),
                                Configuration(slew_deg=SLEW_DEG), jonswap(HS_M, TP_S),
                                WINDOW_S, IMU_RATE_HZ, seed)
-        misses += abs(sea.hs_m / hs - 1.0) >= 0.10
-        assert abs(sea.hs_m / hs - 1.0) < 0.25, (seed, hs, sea)
+        assert abs(sea.hs_m / hs - 1.0) < 0.10, (seed, hs, sea)
         assert abs(sea.tp_s / TP_S - 1.0) < 0.10, sea
         off = (sea.direction_deg - HEADING_DEG + 180.0) % 360.0 - 180.0
         assert abs(off) < 15.0, sea
-    assert misses <= 1
+
+
+def test_sea_of_a_small_sea_from_the_barge_motion(model):
+    """
+    A 0.3 m sea (no wind on the load, no load IMU), 20 min windows: the same targets.
+
+    Hs -7 to +3 % of the record's own, Tp -3 to +8 %, direction within 3 deg. (Windows
+    of 5 min scatter -27 to +18 %: docs/measured.md.)
+    """
+    truth = T.Truth()
+    for k, seed in enumerate(SEEDS):
+        barge, _ = record(model, truth, SLEW_DEG, HEADING_DEG, 0.3, TP_S, seed)
+        req = WindowRequest(k, (k + 1) * WINDOW_S, barge, None, BARGE_MOUNT.position_m,
+                            SLEW_DEG, model.default_wire_length_m, 0.05, '')
+        sea = work_out_window(req, model).sea
+        hs, _ = T.realized_sea(model, truth, Configuration(slew_deg=SLEW_DEG),
+                               jonswap(0.3, TP_S), WINDOW_S, IMU_RATE_HZ, seed)
+        assert abs(sea.hs_m / hs - 1.0) < 0.10, (seed, hs, sea)
+        assert abs(sea.tp_s / TP_S - 1.0) < 0.10, sea
+        off = (sea.direction_deg - HEADING_DEG + 180.0) % 360.0 - 180.0
+        assert abs(off) < 15.0, sea
 
 
 @pytest.mark.parametrize('heading_deg', [0.0, 90.0])
 def test_sea_from_head_and_beam_seas(model, heading_deg):
-    """The head and the beam sea too (one window each, seed 7: its sea is 0.91 m)."""
+    """The head and the beam sea too (one window each, seed 7: its sea is 0.91 m; +7, -8 %)."""
     truth = T.Truth(load_gust_force_n=GUST_N)
     w = _window(model, truth, 7, 0, heading_deg=heading_deg)
     hs, _ = T.realized_sea(model, truth, Configuration(slew_deg=SLEW_DEG), jonswap(HS_M, TP_S),
@@ -164,37 +187,49 @@ def test_sea_from_head_and_beam_seas(model, heading_deg):
 
 
 def test_no_drift_warn_with_the_true_model(model, true_windows):
-    """Ten hours of windows (30 of 20 min, seeds 1 to 30) of the model's crane: no WARN."""
+    """
+    Ten hours of windows (30 of 20 min, seeds 1 to 30) of the model's crane: no WARN.
+
+    Neither at the periods' 5 % (nor 3 %) nor at the load mass's 10 %: the mass the
+    counter-swing says is within 5 % of the configured one in every window.
+    """
     trackers = (DriftTracker(), DriftTracker(tolerance=0.03))
     truth = T.Truth(load_gust_force_n=GUST_N)
     windows = list(true_windows) + [_window(model, truth, s, k)
                                     for k, s in enumerate(range(7, 31), start=len(SEEDS))]
     assert len(windows) == 30
+    masses = np.array([w.load_mass_factor for w in windows])
+    assert np.all(np.abs(masses - 1.0) < 0.05), masses
     for w in windows:
         for tracker in trackers:
-            assert tracker.update(w.end_s, w.duration_s, w.modes)
+            assert tracker.update(w.end_s, w.duration_s, w.modes,
+                                  (w.load_mass_factor, w.load_mass_std))
             assert tracker.active() == (), (tracker.tolerance, tracker.active())
 
 
-def test_heavier_load_gives_the_drift_warn_within_two_windows(model):
+@pytest.mark.parametrize('slew_deg', [180.0, 90.0])
+def test_heavier_load_gives_the_drift_warn_within_two_windows(model, slew_deg):
     """
-    A load 20 % heavier than configured: the counter-swing's WARN at the second window.
+    A load 20 % heavier than configured: the load mass's WARN at the second window.
 
-    With a drift tolerance of 3 %: the heavier load moves the counter-swing modes by
-    3.4 and 4.2 %, identified within 0.7 %; the barge's modes move by 1.5 % or less, and
-    the pendulum's shift (8 % in the model) does not show in a sea of 1 m. At the
-    default 5 % it is not found (docs/measured.md).
+    No period moves by the default 5 %: the barge's roll 0.7-1 %, the counter-swing
+    -3.2 to -4.3 % (identified within 0.7 %), the pendulum 1-2 % in a sea of 1 m. The
+    mass the counter-swing periods say is 1.19-1.21 (std 0.5-2.2 %), against the
+    tolerance of 10 %: the WARN at the second window that does not overlap the first.
     """
     truth = T.Truth(load_mass_kg=1.2 * model.load_mass_kg, load_gust_force_n=GUST_N)
-    tracker, default = DriftTracker(tolerance=0.03), DriftTracker()
-    for k, seed in enumerate((1, 2)):
-        w = _window(model, truth, seed, k)
-        assert tracker.update(w.end_s, w.duration_s, w.modes)
-        default.update(w.end_s, w.duration_s, w.modes)
+    tracker = DriftTracker()
+    windows = [_window(model, truth, seed, k, slew_deg=slew_deg)
+               for k, seed in enumerate((1, 2))]
+    for k, w in enumerate(windows):
+        assert abs(w.load_mass_factor - 1.2) < 0.03, (w.load_mass_factor, w.load_mass_std)
+        assert w.load_mass_std < 0.03, w.load_mass_std
+        assert tracker.update(w.end_s, w.duration_s, w.modes,
+                              (w.load_mass_factor, w.load_mass_std))
         assert (tracker.active() == ()) == (k == 0), tracker.active()
     labels = {d.label: d for d in tracker.active()}
-    assert 'wire-load counter-swing, transverse' in labels, [
-        (m.label, m.period_s, m.period_std_s) for m in w.modes]
-    assert labels['wire-load counter-swing, transverse'].clause().startswith(
-        'measured wire-load counter-swing, transverse period 3.5')
-    assert default.active() == ()
+    assert set(labels) == {'load mass'}, labels
+    clause = labels['load mass'].clause()
+    assert clause.startswith('measured load mass 1.2'), clause
+    assert clause.endswith(" x configured (from the wire-load counter-swing periods): check "
+                           "the load and the barge's loading"), clause
