@@ -1,5 +1,5 @@
 """
-Benchmarks of the node's workers (issue 23): the advice as its worker runs it; the weather behind it.
+Benchmarks of the node's workers (issue 23): the advice, and the weather behind it.
 
 The advice over every configuration is timed in a process spawned as the node spawns
 the advice's worker (numpy on one BLAS thread: in a process whose BLAS runs threads, the

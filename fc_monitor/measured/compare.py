@@ -186,9 +186,9 @@ def load_mass_factor(model: CraneModel, modes: ModalResult, identified: Sequence
 
     Each period T_j of :data:`MASS_MODES` moves with the load mass m as
     d ln T_j = s_j d ln m, s_j taken from the model at m and :data:`MASS_STEP` m (about
-    about -0.2 on the consistent model: a heavier load, a shorter period); each identified period gives
-    ln(m / m_model) = ln(T_j / T_j,model) / s_j, their mean weighted by the inverse of
-    their variances (std of ln T_j over s_j) is the estimate. The counter-swing's period
+    -0.2 on the consistent model: a heavier load, a shorter period); each identified
+    period gives ln(m / m_model) = ln(T_j / T_j,model) / s_j, their mean weighted by the
+    inverse of their variances (std of ln T_j over s_j) is the estimate. The counter-swing's period
     also moves with the wire length and the hook's mass: the factor is the load mass
     that would explain the periods, not a weighing.
 

@@ -18,7 +18,7 @@ in the same order, at other times (docs/measured.md).
 
 from dataclasses import replace
 import math
-from typing import Any, Callable, Dict, List, Mapping, Optional
+from typing import Any, Callable, Dict, List, Mapping
 
 from fc_monitor.errors import ConfigurationError, FcMonitorError
 from fc_monitor.model import CraneModel
@@ -127,7 +127,7 @@ class ReplayWindows:
 
     def _into_monitor(self, time_ns: int, handle: Callable[[Update, int], None],
                       record: Callable[[str, str, Any, int], None]) -> None:
-        """The node's order: the roll damping change, ``~/measured``, ``~/estimated_sea``."""
+        """Apply in the node's order: roll damping change, ``~/measured``, ``~/estimated_sea``."""
         t = time_ns * 1e-9
         state, monitor = self.state, self.monitor
         ratio = state.calibrated(monitor.settings.roll_damping_ratio)

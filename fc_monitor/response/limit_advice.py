@@ -10,8 +10,9 @@ every combination of them
 headings); and the sentence an operator can act on: "wire <= 9 m or slew 95-160 deg
 brings it within limits", "slew 120-140 deg with wire 16-20 m brings it within limits
 (no slew, wire length or heading on its own does)". Pure and batched: the configurations
-of a line are assembled and solved together (one numpy solve of all their frequencies), cheap enough to run beside the
-node (it must run off the node's executor thread; wiring it is the node's business).
+of a line are assembled and solved together (one numpy solve of all their frequencies),
+cheap enough to run beside the node (it must run off the node's executor thread; wiring it
+is the node's business).
 
 Approximations, each stated in docs/response.md:
 

@@ -69,7 +69,7 @@ def test_the_load_mass_is_judged_against_its_own_tolerance():
     assert t.update(2400.0, 1200.0, [_roll(9.95)], (1.21, 0.012))
     (drift,) = t.active()
     assert drift.label == 'load mass'
-    assert drift.clause() == ("measured load mass 1.2 x configured (from the wire-load "
+    assert drift.clause() == ('measured load mass 1.2 x configured (from the wire-load '
                               "counter-swing periods): check the load and the barge's loading")
     assert t.update(3600.0, 1200.0, [_roll(9.95)], (1.05, 0.01))
     assert t.active() == ()

@@ -70,6 +70,7 @@ def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(proc
     def caught_up():
         taken = peer.values('fc_monitor: measured').get('barge_imu_taken', '0')
         return int(taken) >= sent - 40
+
     def window_done(step):
         return lambda: float(peer.values('fc_monitor: measured').get(
             'window_end_s', 'nan')) >= step - 61.0

@@ -231,5 +231,5 @@ def test_heavier_load_gives_the_drift_warn_within_two_windows(model, slew_deg):
     assert set(labels) == {'load mass'}, labels
     clause = labels['load mass'].clause()
     assert clause.startswith('measured load mass 1.2'), clause
-    assert clause.endswith(" x configured (from the wire-load counter-swing periods): check "
+    assert clause.endswith(' x configured (from the wire-load counter-swing periods): check '
                            "the load and the barge's loading"), clause
