@@ -167,30 +167,32 @@ def raise_keyboard_interrupt_on_sigterm() -> None:
     """
     Make SIGTERM and SIGINT end a command as Ctrl-C does (clean-up runs, exit 130).
 
-    The handler remembers the signal as well as raising: Python drops an exception raised
-    while it runs a finaliser or a weakref callback (seen in CI: SIGTERM arriving inside
-    importlib's module-lock callback, and the replay ran on to exit 0). The remembered signal
-    is raised again by :func:`raise_if_interrupted` before an output is moved into place and
-    when the command returns, so a swallowed signal still ends it as interrupted.
+    Python drops an exception raised while it runs a finaliser or a weakref callback (seen
+    in CI: SIGTERM arriving inside importlib's module-lock callback, and the replay ran on to
+    exit 0), and hands it to ``sys.unraisablehook``: there our own KeyboardInterrupt is
+    remembered (and not printed), and :func:`raise_if_interrupted` raises it again before an
+    output is moved into place and when the command returns, so a swallowed signal still
+    ends the command as interrupted. One that arrived and was handled (``view`` ends on
+    Ctrl-C as its normal stop) is not raised again.
     """
     def handler(signum: int, frame: object) -> None:
-        name = signal.Signals(signum).name
-        _signalled.append(name)
-        raise KeyboardInterrupt(name)
+        raise KeyboardInterrupt(signal.Signals(signum).name)
     signal.signal(signal.SIGTERM, handler)
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, handler)
     printed = sys.unraisablehook
 
     def quiet_about_our_own(unraisable: object) -> None:
-        if not (_signalled and isinstance(getattr(unraisable, 'exc_value', None),
-                                          KeyboardInterrupt)):
+        err = getattr(unraisable, 'exc_value', None)
+        if isinstance(err, KeyboardInterrupt) and str(err) in ('SIGTERM', 'SIGINT'):
+            _signalled.append(str(err))     # ours, swallowed: raised again later
+        else:
             printed(unraisable)             # not ours: Python's own "Exception ignored"
     sys.unraisablehook = quiet_about_our_own
 
 
 def raise_if_interrupted() -> None:
-    """Raise the KeyboardInterrupt of a signal that came, if its own was lost."""
+    """Raise the KeyboardInterrupt of a signal whose own was swallowed by Python."""
     if _signalled:
         raise KeyboardInterrupt(_signalled[0])
 

@@ -41,3 +41,26 @@ def test_a_signal_swallowed_in_a_finaliser_still_interrupts_and_writes_nothing(t
     assert not out.exists()
     assert list(tmp_path.iterdir()) == []               # nor its temporary folder
     assert 'Traceback' not in done.stderr and 'Exception ignored' not in done.stderr
+
+
+HANDLED = textwrap.dedent("""
+    import os, signal
+    from fc_monitor.cli import outputs
+
+    outputs.raise_keyboard_interrupt_on_sigterm()
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        signal.pause()
+    except KeyboardInterrupt as err:
+        print('handled', err, flush=True)   # a command's own stop (view ends so on Ctrl-C)
+    outputs.raise_if_interrupted()
+    print('finished')
+""")
+
+
+@pytest.mark.timeout(60)
+def test_a_signal_the_command_handled_is_not_raised_again():
+    done = subprocess.run([sys.executable, '-c', HANDLED], capture_output=True, text=True,
+                          timeout=50)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.splitlines() == ['handled SIGINT', 'finished']
