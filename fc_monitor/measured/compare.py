@@ -196,6 +196,7 @@ def load_mass_factor(model: CraneModel, modes: ModalResult, identified: Sequence
     -------
     (factor, std) or None
         None when no counter-swing mode is identified with a finite uncertainty.
+
     """
     from fc_monitor.model.modes import solve
     cfg = Configuration(slew_deg=modes.slew_deg, wire_length_m=modes.wire_length_m)

@@ -75,6 +75,7 @@ class ReplayWindows:
         ------
         ConfigurationError
             A measured parameter the node would refuse.
+
         """
         self.model = model
         self.monitor = monitor
