@@ -33,14 +33,16 @@ def bags(tmp_path_factory):
 @pytest.mark.slow
 def test_replay_reads_a_lone_mcap_zstd_and_a_message_compressed_folder(fc_monitor, bags,
                                                                        tmp_path):
-    plain = json.loads(fc_monitor('replay', bags['none'], '--json').stdout)
+    # (the reading is what is tested: the advice, seconds a decision where no single change
+    # helps, is left out)
+    plain = json.loads(fc_monitor('replay', bags['none'], '--json', '--no-advice').stdout)
     lone = fc_monitor('replay', bags['file'] / 'file.mcap.zstd', '--out', tmp_path / 'f.mcap',
-                      '--json')
+                      '--json', '--no-advice')
     assert lone.returncode == 0, lone.stderr
     doc = json.loads(lone.stdout)
     assert doc['compression'] == {'files': ['file.mcap.zstd'], 'messages': 0}
     assert doc['alerts'] == plain['alerts'] and doc['decisions'] == plain['decisions'] > 0
-    folder = fc_monitor('replay', bags['message'])
+    folder = fc_monitor('replay', bags['message'], '--no-advice')
     assert folder.returncode == 0, folder.stderr
     assert 'zstd frames (rosbag2 compression mode message)' in folder.stdout
     assert 'alert timeline' in folder.stdout
@@ -82,7 +84,7 @@ def test_recover_makes_plain_mcap_of_a_cut_zstd_file(fc_monitor, bags, tmp_path)
 @pytest.mark.slow
 def test_report_draws_compressed_decision_logs(fc_monitor, bags, tmp_path):
     log = tmp_path / 'decisions.mcap'
-    assert fc_monitor('replay', bags['none'], '--out', log).returncode == 0
+    assert fc_monitor('replay', bags['none'], '--out', log, '--no-advice').returncode == 0
     whole = tmp_path / 'decisions.mcap.zstd'                 # rosbag2 file mode
     whole.write_bytes(zstandard.ZstdCompressor().compress(log.read_bytes()))
     framed = tmp_path / 'framed.mcap'                        # rosbag2 message mode

@@ -82,7 +82,7 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
         'slew_deg': [[0, 90], [7.95, 90], [8.0, 180], [20, 180]],
         'wire_length_m': [[0, 12.837]],
         'seas': [{'start_s': 0, 'hs_m': 0.3, 'tp_s': 5.0, 'heading_deg': 0},
-                 {'start_s': 4, 'hs_m': 2.5, 'tp_s': 26.5, 'heading_deg': 0}],
+                 {'start_s': 4, 'hs_m': 2.2, 'tp_s': 26.5, 'heading_deg': 0}],
         'topics': {'joint_states': f'{ns}/crane/joint_states',
                    'wave_spectrum': f'{ns}/wave_spectrum',
                    'wave_direction': f'{ns}/wave_direction'}})
@@ -101,7 +101,10 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
     # the node has taken every sea played (reliable topics: its inputs status counts them
     # all; a best-effort joint state may be lost) and said the advice on limits of the
     # last decision (from its advice process; on a loaded machine the alert may already be
-    # STALE again, 2 s after the last joint state played, when the check looks)
+    # STALE again, 2 s after the last joint state played, when the check looks). The swell
+    # (Hs 2.2 m, utilisation about 1.05) is one that a single change clears: at Hs 2.5 m none
+    # does and the advice works out every configuration, seconds in a process niced at 15,
+    # and a new sea every second asks for another before it is done on a busy machine)
     reliable = Counter(topic.rsplit('/', 1)[-1] for topic, *_ in log_messages(bag)
                        if not topic.endswith('joint_states'))
 

@@ -94,7 +94,10 @@ def test_a_bag_directory_of_several_files_is_read_in_log_time_order(model, tmp_p
     assert times == sorted(times) and len(times) == 206
     single = tmp_path / 'single.mcap'
     _write_raw(single, CompressionType.ZSTD)
-    assert replay(folder, model).alerts == replay(single, model).alerts
+    # (the reading is what is tested: the advice, seconds a decision in this sea where no
+    # single change helps, is left out of both)
+    assert replay(folder, model, advice=False).alerts == replay(single, model,
+                                                                advice=False).alerts
 
 
 @pytest.mark.slow
@@ -104,7 +107,7 @@ def test_an_unfinished_file_is_read_as_far_as_it_goes(model, tmp_path):
     data = whole.read_bytes()
     cut = tmp_path / 'cut.mcap'
     cut.write_bytes(data[:len(data) * 2 // 3])           # the recorder was killed
-    summary = replay(cut, model)
+    summary = replay(cut, model, advice=False)         # the reading, not the advice
     assert 0 < summary.message_count < 206
     assert len(summary.stops) == 1
     stop = summary.stops[0]
