@@ -36,7 +36,9 @@ def forms(tmp_path_factory):
 def plain_replay(forms, model, tmp_path_factory):
     """Return the replay of the uncompressed bag and its decision log."""
     out = tmp_path_factory.mktemp('plain') / 'plain.mcap'
-    return replay(forms['none'], model, out=out), decoded_log(out)
+    # (every replay here leaves the advice out: the reading is what is tested, and the
+    # advice, where no single change helps this sea, works out every configuration)
+    return replay(forms['none'], model, out=out, advice=False), decoded_log(out)
 
 
 def _messages(bag):
@@ -64,7 +66,7 @@ def test_every_form_gives_the_same_messages_and_decisions(
     assert bag.topics == plain.topics
     assert _messages(bag) == _messages(plain)          # the CDR, decompressed
     expected, expected_log = plain_replay
-    summary = replay(forms[form], model, out=tmp_path / 'form.mcap')
+    summary = replay(forms[form], model, out=tmp_path / 'form.mcap', advice=False)
     assert summary.messages_read == expected.messages_read
     assert summary.decisions == expected.decisions > 0
     assert summary.alerts == expected.alerts and summary.alerts[-1].level.name != 'OK'
@@ -100,8 +102,8 @@ def test_a_compressed_file_cut_short_is_read_as_far_as_it_goes(forms, model, tmp
     plain = small_chunks.read_bytes()
     cut = tmp_path / 'cut.mcap.zstd'                  # the recorder died while compressing
     cut.write_bytes(zstandard.ZstdCompressor().compress(plain[:len(plain) * 2 // 3]))
-    summary = replay(cut, model)
-    whole = replay(small_chunks, model)
+    summary = replay(cut, model, advice=False)
+    whole = replay(small_chunks, model, advice=False)
     assert 0 < summary.message_count < whole.message_count
     (stop,) = summary.stops
     assert stop.compression == 'zstd' and stop.messages == summary.message_count
@@ -137,7 +139,7 @@ def test_a_damaged_message_frame_is_undecodable_and_the_rest_replays(
     source = forms['message'] / 'message.mcap'
     damaged = tmp_path / 'damaged.mcap'
     _rewrite(source, damaged, lambda i, data: data[:12] if i == 30 else data)
-    summary = replay(damaged, model)
+    summary = replay(damaged, model, advice=False)
     assert summary.undecodable == {'/crane/joint_states': 1}
     assert summary.message_count == plain_replay[0].message_count
 
