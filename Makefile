@@ -14,7 +14,7 @@ NPM_STAMP := $(VIEW_CLIENT)/node_modules/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 
-.PHONY: venv test check portable run bench lint clean model view-picture
+.PHONY: venv test check portable run bench test-cpu lint clean model view-picture
 
 venv: $(STAMP) $(NPM_STAMP)
 
@@ -80,6 +80,13 @@ model: venv
 
 bench: venv
 	$(BIN)/fc-monitor bench
+
+# where the suite's CPU goes (test/cpu_timing.py): every test, as make test runs them,
+# with its CPU and that of the processes it started; the table in build/test_cpu.txt
+test-cpu: venv
+	rm -rf build/test_cpu
+	PYTHONPATH=test $(ONE_BLAS_THREAD) $(BIN)/python -m pytest -q -n $(TEST_WORKERS) -p cpu_timing
+	$(BIN)/python test/cpu_timing.py build/test_cpu | tee build/test_cpu.txt
 
 # the picture of the operator's view (docs/view.md): a shipped bag replayed, its decision
 # log served as `fc-monitor view` serves it, drawn from what the real client received
