@@ -324,19 +324,34 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
     r = len(rows)
     util = np.empty((n_s, n_w, len(heads)))
     lim_all = limits[:, rows].reshape(n_s, n_w, r)
+    moments = np.stack((weights, weights * omega ** 2))                  # (2, n)
     for i, slew in enumerate(slews):
         z = np.concatenate((fb, _wave_at_load(model, geo.p_C[i * n_w], omega, heads)), axis=-1)
-        rao = a[i * n_w:(i + 1) * n_w] @ np.moveaxis(z, 0, -1)[None]    # (W, n, R', H)
-        power = (rao.real ** 2 + rao.imag ** 2).reshape(n_w, n, -1)
-        # einsum's own loop, not BLAS: a matrix-vector product this size goes to threaded
-        # BLAS, which on a busy machine costs more than the sum
-        m0 = np.einsum('wnk,n->wk', power, weights).reshape(n_w, r, len(heads))
-        m2 = np.einsum('wnk,n->wk', power, weights * omega ** 2).reshape(n_w, r, len(heads))
-        _, _, mpm = statistics_of_moments(m0, m2, settings.duration_s)
-        lim = lim_all[i][:, :, None]
-        util[i] = np.where(np.isfinite(lim), mpm / np.where(np.isfinite(lim), lim, 1.0),
-                           0.0).max(axis=1)
+        util[i] = _heading_utilisation(a[i * n_w:(i + 1) * n_w], z, moments, lim_all[i],
+                                       settings.duration_s)
     return util
+
+
+def _heading_utilisation(a, z, moments, limits, duration_s) -> np.ndarray:
+    """
+    Largest utilisation of one slew sector's wire lengths at every heading: (W, H).
+
+    ``a`` (W, n, R, 9) the responses' maps, ``z`` (H, n, 9) the headings' inputs,
+    ``moments`` (2, n) S d omega and omega^2 S d omega, ``limits`` (W, R). One matrix
+    product per frequency (all wire lengths and responses by all headings), the
+    squares in place and both moments in one product over the frequencies.
+    """
+    n_w, n, r = a.shape[:3]
+    h = z.shape[0]
+    rao = np.ascontiguousarray(np.moveaxis(a, 1, 0)).reshape(n, n_w * r, 9) @ \
+        np.ascontiguousarray(np.moveaxis(z, 0, -1))                   # (n, W R, H)
+    parts = rao.view(float)                                           # (n, W R, 2 H)
+    np.square(parts, out=parts)
+    m = (moments @ parts.reshape(n, -1)).reshape(2, n_w, r, h, 2).sum(axis=-1)
+    _, _, mpm = statistics_of_moments(m[0], m[1], duration_s)          # (W, R, H)
+    lim = limits[:, :, None]
+    ok = np.isfinite(lim)
+    return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=1)
 
 
 @dataclass(frozen=True)
