@@ -30,7 +30,9 @@ from fc_monitor.assessment.spectrum import WaveSpectrum
 from fc_monitor.environment import deep_water_wavenumber
 from fc_monitor.errors import ConfigurationError
 from fc_monitor.model.configuration import geometry
-from fc_monitor.model.matrices import ACTIVE_DOFS, load_transform, stiffness_matrix
+from fc_monitor.model.matrices import (ACTIVE_DOFS, buoyancy_point, load_transform,
+                                       moment_stiffness, resolve_formulation, skew,
+                                       stiffness_matrix)
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import accepted, solve_batch
 from fc_monitor.response import system, waves
@@ -160,11 +162,15 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
         fb = waves.barge_excitations(model.barge_added_mass_by_frequency, heads, omega)
     load = _LoadParts(model, float(slews[0]), wires[used], omega, held_drag(prediction),
                       settings)
-    per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
-    for start in range(0, len(slews), per_chunk):
-        part = np.arange(start, min(start + per_chunk, len(slews)))
-        out[np.ix_(part, used)] = _sectors(model, slews[part], load, heads, fb, weights,
-                                           settings, require_barge_excitation)
+    fast = _product_woodbury(model, slews, load, heads, fb, weights, settings)
+    if fast is not None:
+        out[:, used] = fast
+    else:
+        per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
+        for start in range(0, len(slews), per_chunk):
+            part = np.arange(start, min(start + per_chunk, len(slews)))
+            out[np.ix_(part, used)] = _sectors(model, slews[part], load, heads, fb, weights,
+                                               settings, require_barge_excitation)
     out[~accepted] = np.nan
     return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
 
@@ -263,9 +269,14 @@ class _LoadParts:
             (count * value.shape[0],) + value.shape[1:])
 
 
-def _sectors(model, slews, load, heads, fb, weights, settings,
-             require_barge_excitation) -> np.ndarray:
-    """Largest utilisation of some slew sectors' wire lengths at every heading: (S, W, H)."""
+def _systems(model, slews, load, settings) -> tuple:
+    """
+    Assemble the configurations slews x wires: geometry, assembly, system, inputs' columns.
+
+    Returns the geometry, the assembly, the :class:`~fc_monitor.response.system.Prepared`
+    system (the held drag in its matrix) and the right-hand sides of the 9 inputs
+    (N, n, 11, 9): the barge's six unit forces and the load's forces per unit of c.
+    """
     omega, n_s, n_w = load.omega, len(slews), len(load.wires)
     geo = geometry(model, np.repeat(slews, n_w), np.tile(load.wires, n_s))
     n_cfg, n = len(geo), len(omega)
@@ -300,7 +311,6 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
                                                                      settings.formulation),
                                              settings.extra_zeta)[0]
     prep = system.prepare(asm, extra)                  # the held drag in the matrix
-    load_map = load.tiled('load_map', n_s)                                # (N, n, 6, 3)
     dw = prep._weighted(load.tiled('drag', n_s))                          # (N, 2q)
     g = prep.strip_map                                                    # (N, 2q, 11)
     e = np.zeros((n_cfg, n, 11, 9), dtype=complex)
@@ -311,6 +321,20 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
     load_cols = np.swapaxes(t_a, 1, 2) @ load.tiled('map_wide', n_s) + np.swapaxes(
         g * dw[:, :, None], 1, 2) @ load.tiled('basis_wide', n_s)           # (N, 11, n 3)
     e[:, :, :, 6:9] = np.moveaxis(load_cols.reshape(n_cfg, 11, n, 3), 2, 1)
+    return geo, asm, prep, e
+
+
+def _sectors(model, slews, load, heads, fb, weights, settings,
+             require_barge_excitation) -> np.ndarray:
+    """
+    Largest utilisation of some slew sectors' wire lengths at every heading: (S, W, H).
+
+    By direct solves (one per configuration and frequency, 9 right-hand sides): what
+    :func:`_product_woodbury` stands in for where it applies.
+    """
+    omega, n_s, n_w = load.omega, len(slews), len(load.wires)
+    geo, asm, prep, e = _systems(model, slews, load, settings)
+    load_map = load.tiled('load_map', n_s)                                # (N, n, 6, 3)
     x = np.linalg.solve(prep.base, e)                                     # (N, n, 11, 9)
     limits = limit_values(settings, static_tension_n(geo))                # (N, R)
     rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
@@ -352,6 +376,230 @@ def _heading_utilisation(a, z, moments, limits, duration_s) -> np.ndarray:
     lim = limits[:, :, None]
     ok = np.isfinite(lim)
     return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=1)
+
+
+#: The slews whose systems give the responses' and the tip's dependence on the slew
+#: (exactly a + b cos s + c sin s), and one more that checks it, deg.
+_TRIG_SLEWS_DEG = (0.0, 90.0, 180.0)
+_CHECK_SLEW_DEG = 45.0
+#: Round-off allowed in the checks of the structure the update relies on (relative).
+_STRUCTURE_TOLERANCE = 1e-9
+#: Frequencies of the responses' maps held at once for the headings' products
+#: (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
+FREQUENCY_BLOCK = 16
+
+
+def _poly_mul(p: dict, q: dict) -> dict:
+    """Multiply two polynomials in (cos s, sin s) of matrices: {(i, j): coefficient}."""
+    out: dict = {}
+    for (i1, j1), a in p.items():
+        for (i2, j2), b in q.items():
+            key = (i1 + i2, j1 + j2)
+            out[key] = out[key] + a @ b if key in out else a @ b
+    return out
+
+
+def _poly_stack(p: dict, lead: tuple) -> tuple:
+    """Return a polynomial's monomials and its coefficients (n, W, monomials, flat) complex."""
+    keys = sorted(p)
+    value = np.stack([np.broadcast_to(p[k], lead + p[k].shape[-2:]) for k in keys], axis=2)
+    value = value.reshape(lead + (len(keys), -1)).astype(complex)
+    return keys, np.ascontiguousarray(np.swapaxes(value, 0, 1))
+
+
+def _poly_basis(keys, slews_deg) -> np.ndarray:
+    """Return the monomials cos^i s sin^j s at the slews: (S, monomials)."""
+    s = np.radians(np.asarray(slews_deg, dtype=float))
+    return np.stack([np.cos(s) ** i * np.sin(s) ** j for i, j in keys], axis=-1)
+
+
+def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.ndarray:
+    """Evaluate stacked coefficients (W, monomials, flat) at the slews: (W, S) + shape."""
+    flat = basis @ coefficients.view(float)                              # real products
+    return flat.view(complex).reshape(coefficients.shape[:1] + basis.shape[:1] + shape)
+
+
+def _inv3(k: np.ndarray) -> np.ndarray:
+    """Invert stacked 3 x 3 matrices (..., 3, 3) by their adjugate (elementwise, no loop)."""
+    a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
+    d, e, f = k[..., 1, 0], k[..., 1, 1], k[..., 1, 2]
+    g, h, i = k[..., 2, 0], k[..., 2, 1], k[..., 2, 2]
+    out = np.empty_like(k)
+    out[..., 0, 0] = e * i - f * h
+    out[..., 0, 1] = c * h - b * i
+    out[..., 0, 2] = b * f - c * e
+    out[..., 1, 0] = f * g - d * i
+    out[..., 1, 1] = a * i - c * g
+    out[..., 1, 2] = c * d - a * f
+    out[..., 2, 0] = d * h - e * g
+    out[..., 2, 1] = b * g - a * h
+    out[..., 2, 2] = a * e - b * d
+    det = a * out[..., 0, 0] + b * out[..., 1, 0] + c * out[..., 2, 0]
+    return out / det[..., None, None]
+
+
+def _close(a: np.ndarray, b: np.ndarray, scale: Optional[np.ndarray] = None) -> bool:
+    """Return whether a and b agree to the structure's round-off, relative to b's size."""
+    size = float(np.abs(b if scale is None else scale).max())
+    return bool(np.abs(a - b).max() <= _STRUCTURE_TOLERANCE * max(size, 1e-300))
+
+
+def _woodbury_parts(model, load, settings):
+    """
+    Return what of the product does not depend on the slew, or None where it does not apply.
+
+    With the tip's translation y = x^C - [p^C]x alpha^C in place of the barge's, the
+    load (its masses, stiffness, drag, wave force) does not depend on the slew; the
+    barge's own system Z_b (mass, added mass, radiation and roll damping, hydrostatics,
+    and the consistent formulation's moment of the tip load, the same at every slew)
+    does not depend on it either. Condensing the load's five coordinates leaves, per
+    wire length and frequency, the tip's dynamic stiffness G (3 x 3) and force g, and
+    per configuration the barge's system Z_b + T^T G T, T = [I, -[p^C]x]: a rank-3
+    update of Z_b, inverted by the Woodbury identity with one 3 x 3 matrix
+    K = I + G T Z_b^-1 T^T per configuration and frequency. The responses' rows and
+    T are a + b cos s + c sin s in the slew s: every map but K^-1 is a polynomial in
+    (cos s, sin s) of matrices, worked out once per wire length and frequency.
+    """
+    if settings.extra_zeta > 0.0 or resolve_formulation(model, settings.formulation) \
+            != 'consistent':
+        return None
+    parts = []
+    for slew in _TRIG_SLEWS_DEG + (_CHECK_SLEW_DEG,):
+        geo, asm, prep, e = _systems(model, np.array([slew]), load, settings)
+        limits = limit_values(settings, static_tension_n(geo))
+        rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
+        op, _ = response_operators(model, geo, asm)
+        f = geo.G_L + geo.F_LB0
+        k_c = moment_stiffness(f, geo.p_C) + moment_stiffness(-f, buoyancy_point(model, geo))
+        parts.append((geo, asm, prep, e, op[:, :, rows[:, None], ACTIVE_DOFS], k_c))
+        if rows.size == 0:
+            return None
+    geo, asm, prep, e, _, k_c = parts[0]
+    # the responses' rows and the tip: a + b cos s + c sin s, checked at a fourth slew
+    op0, op90, op180 = (p[4] for p in parts[:3])
+    ops = {(0, 0): 0.5 * (op0 + op180), (1, 0): 0.5 * (op0 - op180)}
+    ops[(0, 1)] = op90 - ops[(0, 0)]
+    p0, p90, p180 = (p[0].p_C[0] for p in parts[:3])
+    tips = {(0, 0): 0.5 * (p0 + p180), (1, 0): 0.5 * (p0 - p180)}
+    tips[(0, 1)] = p90 - tips[(0, 0)]
+    c, s = np.cos(np.radians(_CHECK_SLEW_DEG)), np.sin(np.radians(_CHECK_SLEW_DEG))
+    check = ops[(0, 0)] + c * ops[(1, 0)] + s * ops[(0, 1)]
+    tip = tips[(0, 0)] + c * tips[(1, 0)] + s * tips[(0, 1)]
+    if not (_close(check, parts[3][4]) and _close(tip, parts[3][0].p_C[0])
+            and all(_close(p[5], k_c) for p in parts[1:])):
+        return None
+    omega = load.omega
+    n_w, n = len(load.wires), len(omega)
+    table = model.barge_added_mass_by_frequency
+    own = model.barge_mass_matrix if table is None else table.own_mass_matrix
+    w = omega[:, None, None]
+    z_b = np.broadcast_to(model.barge_stiffness_matrix - w ** 2 * own, (n, 6, 6)) \
+        - w ** 2 * asm.added_mass_barge[:, 0:6, 0:6] \
+        - 1j * w * asm.radiation_damping[:, 0:6, 0:6]
+    roll = system.roll_damping(model, 1, settings.roll_damping_ratio)
+    if roll is not None:
+        z_b = z_b - 1j * w * roll[0, 0:6, 0:6]
+    z_b = np.repeat(z_b[None], n_w, axis=0)                               # (W, n, 6, 6)
+    z_b[:, :, 3:6, 3:6] += k_c[:, None]
+    # the load's part in the tip's coordinates (S^-T (Z - Z_b) S^-1): none on alpha^C
+    s_inv = np.broadcast_to(np.eye(11), (n_w, 11, 11)).copy()
+    s_inv[:, 0:3, 3:6] = skew(geo.p_C)
+    load_part = prep.base.copy()
+    load_part[:, :, 0:6, 0:6] -= z_b
+    lt = np.swapaxes(s_inv, 1, 2)[:, None] @ load_part @ s_inv[:, None]   # (W, n, 11, 11)
+    f_t = np.swapaxes(s_inv, 1, 2)[:, None] @ e[:, :, :, 6:9]           # (W, n, 11, 3)
+    if not (_close(lt[:, :, 3:6, :], 0.0, lt) and _close(lt[:, :, :, 3:6], 0.0, lt)
+            and _close(f_t[:, :, 3:6], 0.0, f_t)):
+        return None
+    t, q = slice(0, 3), slice(6, 11)
+    qq = np.linalg.solve(lt[:, :, q, q], np.concatenate((lt[:, :, q, t], f_t[:, :, q]),
+                                                        axis=-1))        # (W, n, 5, 6)
+    cond = lt[:, :, t, q] @ qq
+    big_g = lt[:, :, t, t] - cond[..., 0:3]                             # (W, n, 3, 3)
+    small_g = f_t[:, :, t] - cond[..., 3:6]                             # (W, n, 3, 3)
+    y = np.linalg.inv(z_b)                                               # (W, n, 6, 6)
+    tt = {}
+    for key, p in tips.items():                                         # T = [I, -[p]x]
+        tt[key] = np.zeros((3, 6))
+        tt[key][:, 3:6] = -skew(p)
+    tt[(0, 0)][:, 0:3] = np.eye(3)
+    tt_t = {key: v.T for key, v in tt.items()}
+    op_b = {key: v[..., 0:6] for key, v in ops.items()}
+    op_q = {key: v[..., 6:11] for key, v in ops.items()}
+    j = _poly_mul(op_q, {(0, 0): qq[..., 0:3]})
+    omega_p = dict(op_b)
+    for key, v in _poly_mul(j, tt).items():
+        omega_p[key] = omega_p[key] - v if key in omega_p else -v
+    v_p = _poly_mul({(0, 0): y}, tt_t)                                  # Y T^T
+    lam = _poly_mul(omega_p, v_p)                                       # Omega Y T^T
+    gm = _poly_mul({(0, 0): big_g}, _poly_mul(tt, v_p))                 # G T Y T^T
+    a_l0 = _poly_mul(op_q, {(0, 0): qq[..., 3:6]})                      # (W, n, R', 3)
+    if _TENSION in rows:                      # the tension's direct term: minus F_z
+        a_l0[(0, 0)][:, :, int(np.flatnonzero(rows == _TENSION)[0])] -= \
+            load.load_map[:, :, 2, :] / 1000.0
+    lead = (n_w, n)
+    return {'rows': rows, 'limits': limits[:, rows], 'y': np.swapaxes(y, 0, 1).copy(),
+            'gg': np.ascontiguousarray(np.swapaxes(np.concatenate((big_g, small_g), axis=-1),
+                                                   0, 1)),
+            'omega': _poly_stack(omega_p, lead), 'lam': _poly_stack(lam, lead),
+            'gm': _poly_stack(gm, lead), 'a_l0': _poly_stack(a_l0, lead), 'tips': tips}
+
+
+def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
+    """
+    Largest utilisation of every slew sector and wire length at every heading, (S, W, H).
+
+    By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
+    stiffness formulation whose tip-load moment turns with the slew): per frequency, the
+    maps of all configurations from those parts, one 3 x 3 inverse each; then, per
+    sector, the headings' products over a block of frequencies.
+    """
+    parts = _woodbury_parts(model, load, settings)
+    if parts is None:
+        return None
+    omega = load.omega
+    n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
+    rows = parts['rows']
+    r = len(rows)
+    bases = {name: _poly_basis(parts[name][0], slews)
+             for name in ('omega', 'lam', 'gm', 'a_l0')}
+    keys = sorted(parts['tips'])
+    p_c = _poly_basis(keys, slews) @ np.stack([parts['tips'][k] for k in keys])   # (S, 3)
+    z = np.empty((n_s, n, 9, n_h), dtype=complex)
+    for i in range(n_s):
+        z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
+                                          axis=-1), 0, -1)
+    moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
+    m = np.zeros((n_s, 2, n_w, r, n_h))
+    eye = np.eye(3)
+    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
+        for start in range(0, n, FREQUENCY_BLOCK):
+            block = range(start, min(start + FREQUENCY_BLOCK, n))
+            a = np.empty((n_s, len(block), n_w, r, 9), dtype=complex)
+            for jb, k in enumerate(block):
+                om = _poly_at(bases['omega'], parts['omega'][1][k], (r, 6))    # (W, S, R', 6)
+                lam = _poly_at(bases['lam'], parts['lam'][1][k], (r, 3))
+                kk = _poly_at(bases['gm'], parts['gm'][1][k], (3, 3)) + eye
+                a_l = _poly_at(bases['a_l0'], parts['a_l0'][1][k], (r, 3))
+                lam_k = lam @ _inv3(kk)                                  # Lambda K^-1
+                xg = (lam_k.reshape(n_w, n_s * r, 3) @ parts['gg'][k]).reshape(
+                    n_w, n_s, r, 6)                                      # [Xi | Lambda K^-1 g]
+                xi = xg[..., 0:3]
+                om[..., 0:3] -= xi                                       # Omega - Xi T
+                om[..., 3:6] += np.cross(xi, p_c[None, :, None, :])
+                a_b = (om.reshape(n_w, n_s * r, 6) @ parts['y'][k]).reshape(n_w, n_s, r, 6)
+                a[:, jb, :, :, 0:6] = np.swapaxes(a_b, 0, 1)
+                a[:, jb, :, :, 6:9] = np.swapaxes(a_l + xg[..., 3:6], 0, 1)
+            w2 = moments[:, start:start + len(block)]
+            for i in range(n_s):
+                rao = a[i].reshape(len(block), n_w * r, 9) @ z[i, start:start + len(block)]
+                sq = rao.view(float)
+                np.square(sq, out=sq)
+                m[i] += (w2 @ sq.reshape(len(block), -1)).reshape(2, n_w, r, n_h, 2).sum(-1)
+        _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
+    lim = parts['limits'][None, :, :, None]
+    ok = np.isfinite(lim)
+    return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=2)
 
 
 @dataclass(frozen=True)
