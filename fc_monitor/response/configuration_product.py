@@ -384,9 +384,18 @@ _TRIG_SLEWS_DEG = (0.0, 90.0, 180.0)
 _CHECK_SLEW_DEG = 45.0
 #: Round-off allowed in the checks of the structure the update relies on (relative).
 _STRUCTURE_TOLERANCE = 1e-9
-#: Frequencies of the responses' maps held at once for the headings' products
-#: (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
-FREQUENCY_BLOCK = 16
+#: Frequencies of the responses' maps worked out at once, then used in the headings'
+#: products (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
+FREQUENCY_BLOCK = 8
+
+
+def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return a @ b, as one matrix product where either is a single matrix."""
+    if b.ndim == 2:
+        return (a.reshape(-1, a.shape[-1]) @ b).reshape(a.shape[:-1] + b.shape[-1:])
+    if a.ndim == 2:
+        return np.swapaxes(_mm(np.swapaxes(b, -1, -2), a.T), -1, -2)
+    return a @ b
 
 
 def _poly_mul(p: dict, q: dict) -> dict:
@@ -395,16 +404,29 @@ def _poly_mul(p: dict, q: dict) -> dict:
     for (i1, j1), a in p.items():
         for (i2, j2), b in q.items():
             key = (i1 + i2, j1 + j2)
-            out[key] = out[key] + a @ b if key in out else a @ b
+            out[key] = out[key] + _mm(a, b) if key in out else _mm(a, b)
     return out
 
 
-def _poly_stack(p: dict, lead: tuple) -> tuple:
-    """Return a polynomial's monomials and its coefficients (n, W, monomials, flat) complex."""
-    keys = sorted(p)
-    value = np.stack([np.broadcast_to(p[k], lead + p[k].shape[-2:]) for k in keys], axis=2)
-    value = value.reshape(lead + (len(keys), -1)).astype(complex)
-    return keys, np.ascontiguousarray(np.swapaxes(value, 0, 1))
+def _poly_stack(lead: tuple, *columns: dict) -> tuple:
+    """
+    Return polynomials' monomials and coefficients side by side: (n, W, monomials, flat).
+
+    ``columns``: polynomials of matrices (W, n, rows, k_i) with the same rows, joined
+    along their columns (a monomial one of them lacks is zero there).
+    """
+    keys = sorted(set().union(*columns))
+    shapes = [next(iter(c.values())).shape[-2:] for c in columns]
+    rows, width = shapes[0][0], sum(k for _, k in shapes)
+    out = np.zeros((lead[1], lead[0], len(keys), rows, width), dtype=complex)
+    for m, key in enumerate(keys):
+        col = 0
+        for c, (_, k) in zip(columns, shapes):
+            if key in c:
+                out[:, :, m, :, col:col + k] = np.swapaxes(
+                    np.broadcast_to(c[key], lead + (rows, k)), 0, 1)
+            col += k
+    return keys, out.reshape(out.shape[:3] + (-1,))
 
 
 def _poly_basis(keys, slews_deg) -> np.ndarray:
@@ -414,9 +436,9 @@ def _poly_basis(keys, slews_deg) -> np.ndarray:
 
 
 def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.ndarray:
-    """Evaluate stacked coefficients (W, monomials, flat) at the slews: (W, S) + shape."""
+    """Evaluate stacked coefficients (..., monomials, flat) at the slews: (..., S) + shape."""
     flat = basis @ coefficients.view(float)                              # real products
-    return flat.view(complex).reshape(coefficients.shape[:1] + basis.shape[:1] + shape)
+    return flat.view(complex).reshape(coefficients.shape[:-2] + basis.shape[:1] + shape)
 
 
 def _inv3(k: np.ndarray) -> np.ndarray:
@@ -527,22 +549,25 @@ def _woodbury_parts(model, load, settings):
     op_b = {key: v[..., 0:6] for key, v in ops.items()}
     op_q = {key: v[..., 6:11] for key, v in ops.items()}
     j = _poly_mul(op_q, {(0, 0): qq[..., 0:3]})
-    omega_p = dict(op_b)
+    omega_p = dict(op_b)                                                # op_b - J T
     for key, v in _poly_mul(j, tt).items():
         omega_p[key] = omega_p[key] - v if key in omega_p else -v
-    v_p = _poly_mul({(0, 0): y}, tt_t)                                  # Y T^T
-    lam = _poly_mul(omega_p, v_p)                                       # Omega Y T^T
-    gm = _poly_mul({(0, 0): big_g}, _poly_mul(tt, v_p))                 # G T Y T^T
+    omega_y = _poly_mul(omega_p, {(0, 0): y})                           # Omega Y
+    lam = _poly_mul(omega_y, tt_t)                                      # Omega Y T^T
+    gm = _poly_mul({(0, 0): big_g}, _poly_mul(tt, _poly_mul({(0, 0): y}, tt_t)))
     a_l0 = _poly_mul(op_q, {(0, 0): qq[..., 3:6]})                      # (W, n, R', 3)
     if _TENSION in rows:                      # the tension's direct term: minus F_z
         a_l0[(0, 0)][:, :, int(np.flatnonzero(rows == _TENSION)[0])] -= \
             load.load_map[:, :, 2, :] / 1000.0
+    # [A_b | A_l] = [Omega Y | A_l0] + Lambda K^-1 [-G T Y | g]: the update's right
+    # factor, a + b cos s + c sin s
+    update = {key: np.concatenate((-big_g @ _mm(v, y), small_g if key == (0, 0) else
+                                   np.zeros_like(small_g)), axis=-1)
+              for key, v in tt.items()}
     lead = (n_w, n)
-    return {'rows': rows, 'limits': limits[:, rows], 'y': np.swapaxes(y, 0, 1).copy(),
-            'gg': np.ascontiguousarray(np.swapaxes(np.concatenate((big_g, small_g), axis=-1),
-                                                   0, 1)),
-            'omega': _poly_stack(omega_p, lead), 'lam': _poly_stack(lam, lead),
-            'gm': _poly_stack(gm, lead), 'a_l0': _poly_stack(a_l0, lead), 'tips': tips}
+    return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
+            'update': _poly_stack(lead, update), 'direct': _poly_stack(lead, omega_y, a_l0),
+            'lam': _poly_stack(lead, lam), 'gm': _poly_stack(lead, gm)}
 
 
 def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
@@ -550,9 +575,9 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     Largest utilisation of every slew sector and wire length at every heading, (S, W, H).
 
     By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
-    stiffness formulation whose tip-load moment turns with the slew): per frequency, the
-    maps of all configurations from those parts, one 3 x 3 inverse each; then, per
-    sector, the headings' products over a block of frequencies.
+    stiffness formulation whose tip-load moment turns with the slew): per block of
+    frequencies, the maps of all configurations from those parts (one 3 x 3 inverse
+    each), then per sector the headings' products over the block.
     """
     parts = _woodbury_parts(model, load, settings)
     if parts is None:
@@ -562,7 +587,7 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     rows = parts['rows']
     r = len(rows)
     bases = {name: _poly_basis(parts[name][0], slews)
-             for name in ('omega', 'lam', 'gm', 'a_l0')}
+             for name in ('direct', 'lam', 'gm', 'update')}
     keys = sorted(parts['tips'])
     p_c = _poly_basis(keys, slews) @ np.stack([parts['tips'][k] for k in keys])   # (S, 3)
     z = np.empty((n_s, n, 9, n_h), dtype=complex)
@@ -570,32 +595,26 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
         z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
                                           axis=-1), 0, -1)
     moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
-    m = np.zeros((n_s, 2, n_w, r, n_h))
+    m = np.zeros((n_s, 2, n_w * r * n_h * 2))
     eye = np.eye(3)
     with np.errstate(all='ignore'):       # refused configurations: masked by the caller
         for start in range(0, n, FREQUENCY_BLOCK):
-            block = range(start, min(start + FREQUENCY_BLOCK, n))
-            a = np.empty((n_s, len(block), n_w, r, 9), dtype=complex)
-            for jb, k in enumerate(block):
-                om = _poly_at(bases['omega'], parts['omega'][1][k], (r, 6))    # (W, S, R', 6)
-                lam = _poly_at(bases['lam'], parts['lam'][1][k], (r, 3))
-                kk = _poly_at(bases['gm'], parts['gm'][1][k], (3, 3)) + eye
-                a_l = _poly_at(bases['a_l0'], parts['a_l0'][1][k], (r, 3))
-                lam_k = lam @ _inv3(kk)                                  # Lambda K^-1
-                xg = (lam_k.reshape(n_w, n_s * r, 3) @ parts['gg'][k]).reshape(
-                    n_w, n_s, r, 6)                                      # [Xi | Lambda K^-1 g]
-                xi = xg[..., 0:3]
-                om[..., 0:3] -= xi                                       # Omega - Xi T
-                om[..., 3:6] += np.cross(xi, p_c[None, :, None, :])
-                a_b = (om.reshape(n_w, n_s * r, 6) @ parts['y'][k]).reshape(n_w, n_s, r, 6)
-                a[:, jb, :, :, 0:6] = np.swapaxes(a_b, 0, 1)
-                a[:, jb, :, :, 6:9] = np.swapaxes(a_l + xg[..., 3:6], 0, 1)
-            w2 = moments[:, start:start + len(block)]
+            k = slice(start, min(start + FREQUENCY_BLOCK, n))
+            nb = k.stop - k.start
+            a = _poly_at(bases['direct'], parts['direct'][1][k], (r * 9,))   # (nb, W, S, R' 9)
+            lam = _poly_at(bases['lam'], parts['lam'][1][k], (r, 3))
+            inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][k], (3, 3)) + eye)
+            right = _poly_at(bases['update'], parts['update'][1][k], (3, 9))
+            a = a.reshape(nb, n_w, n_s, r, 9)
+            a += lam @ (inv @ right)                        # Lambda K^-1 [-G T Y | g]
+            a = np.ascontiguousarray(np.moveaxis(a, 2, 0))
+            w2 = moments[:, k]
             for i in range(n_s):
-                rao = a[i].reshape(len(block), n_w * r, 9) @ z[i, start:start + len(block)]
+                rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
                 sq = rao.view(float)
                 np.square(sq, out=sq)
-                m[i] += (w2 @ sq.reshape(len(block), -1)).reshape(2, n_w, r, n_h, 2).sum(-1)
+                m[i] += w2 @ sq.reshape(nb, -1)
+        m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = parts['limits'][None, :, :, None]
     ok = np.isfinite(lim)
