@@ -590,7 +590,7 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
              for name in ('direct', 'lam', 'gm', 'update')}
     keys = sorted(parts['tips'])
     p_c = _poly_basis(keys, slews) @ np.stack([parts['tips'][k] for k in keys])   # (S, 3)
-    z = np.empty((n_s, n, 9, n_h), dtype=complex)
+    z = np.empty((n_s, n, 9, n_h), dtype=np.complex64)
     for i in range(n_s):
         z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
                                           axis=-1), 0, -1)
@@ -607,13 +607,13 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
             right = _poly_at(bases['update'], parts['update'][1][k], (3, 9))
             a = a.reshape(nb, n_w, n_s, r, 9)
             a += lam @ (inv @ right)                        # Lambda K^-1 [-G T Y | g]
-            a = np.ascontiguousarray(np.moveaxis(a, 2, 0))
+            a = np.ascontiguousarray(np.moveaxis(a, 2, 0), dtype=np.complex64)
             w2 = moments[:, k]
             for i in range(n_s):
                 rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
-                sq = rao.view(float)
+                sq = rao.view(np.float32)
                 np.square(sq, out=sq)
-                m[i] += w2 @ sq.reshape(nb, -1)
+                m[i] += w2.astype(np.float32) @ sq.reshape(nb, -1)
         m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = parts['limits'][None, :, :, None]
