@@ -408,37 +408,48 @@ def _poly_mul(p: dict, q: dict) -> dict:
     return out
 
 
+#: cos^i s sin^j s as a sum of harmonics: {(i, j): {(m, kind): factor}}, kind 0 cos m s,
+#: 1 sin m s (fewer terms than the monomials: 5 to degree 2, 7 to degree 3)
+_HARMONICS = {(0, 0): {(0, 0): 1.0}, (1, 0): {(1, 0): 1.0}, (0, 1): {(1, 1): 1.0},
+              (2, 0): {(0, 0): 0.5, (2, 0): 0.5}, (1, 1): {(2, 1): 0.5},
+              (0, 2): {(0, 0): 0.5, (2, 0): -0.5},
+              (3, 0): {(1, 0): 0.75, (3, 0): 0.25}, (2, 1): {(1, 1): 0.25, (3, 1): 0.25},
+              (1, 2): {(1, 0): 0.25, (3, 0): -0.25}, (0, 3): {(1, 1): 0.75, (3, 1): -0.25}}
+
+
 def _poly_stack(lead: tuple, *columns: dict) -> tuple:
     """
-    Return polynomials' monomials and coefficients side by side: (n, W, monomials, flat).
+    Return polynomials as harmonics of the slew side by side: (keys, (F, n, W, flat)).
 
     ``columns``: polynomials of matrices (W, n, rows, k_i) with the same rows, joined
-    along their columns (a monomial one of them lacks is zero there).
+    along their columns (a term one of them lacks is zero there); ``keys`` the
+    harmonics (m, kind) of the coefficients' first axis.
     """
-    keys = sorted(set().union(*columns))
+    keys = sorted({h for c in columns for key in c for h in _HARMONICS[key]})
+    index = {h: i for i, h in enumerate(keys)}
     shapes = [next(iter(c.values())).shape[-2:] for c in columns]
     rows, width = shapes[0][0], sum(k for _, k in shapes)
-    out = np.zeros((lead[1], lead[0], len(keys), rows, width), dtype=complex)
-    for m, key in enumerate(keys):
-        col = 0
-        for c, (_, k) in zip(columns, shapes):
-            if key in c:
-                out[:, :, m, :, col:col + k] = np.swapaxes(
-                    np.broadcast_to(c[key], lead + (rows, k)), 0, 1)
-            col += k
+    out = np.zeros((len(keys), lead[1], lead[0], rows, width), dtype=complex)
+    col = 0
+    for c, (_, k) in zip(columns, shapes):
+        for key, value in c.items():
+            value = np.swapaxes(np.broadcast_to(value, lead + (rows, k)), 0, 1)
+            for h, factor in _HARMONICS[key].items():
+                out[index[h], :, :, :, col:col + k] += factor * value
+        col += k
     return keys, out.reshape(out.shape[:3] + (-1,))
 
 
 def _poly_basis(keys, slews_deg) -> np.ndarray:
-    """Return the monomials cos^i s sin^j s at the slews: (S, monomials)."""
+    """Return the harmonics cos m s, sin m s at the slews: (S, F)."""
     s = np.radians(np.asarray(slews_deg, dtype=float))
-    return np.stack([np.cos(s) ** i * np.sin(s) ** j for i, j in keys], axis=-1)
+    return np.stack([np.sin(m * s) if kind else np.cos(m * s) for m, kind in keys], axis=-1)
 
 
 def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.ndarray:
-    """Evaluate stacked coefficients (..., monomials, flat) at the slews: (..., S) + shape."""
-    flat = basis @ coefficients.view(float)                              # real products
-    return flat.view(complex).reshape(coefficients.shape[:-2] + basis.shape[:1] + shape)
+    """Evaluate coefficients (F, ..., flat) at the slews in one product: (S, ...) + shape."""
+    flat = basis @ coefficients.reshape(len(coefficients), -1).view(float)   # real products
+    return flat.view(complex).reshape(basis.shape[:1] + coefficients.shape[1:-1] + shape)
 
 
 def _inv3(k: np.ndarray) -> np.ndarray:
@@ -588,8 +599,9 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     r = len(rows)
     bases = {name: _poly_basis(parts[name][0], slews)
              for name in ('direct', 'lam', 'gm', 'update')}
-    keys = sorted(parts['tips'])
-    p_c = _poly_basis(keys, slews) @ np.stack([parts['tips'][k] for k in keys])   # (S, 3)
+    tips = parts['tips']
+    s_rad = np.radians(slews)[:, None]
+    p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
     z = np.empty((n_s, n, 9, n_h), dtype=np.complex64)
     for i in range(n_s):
         z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
@@ -601,13 +613,11 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
         for start in range(0, n, FREQUENCY_BLOCK):
             k = slice(start, min(start + FREQUENCY_BLOCK, n))
             nb = k.stop - k.start
-            a = _poly_at(bases['direct'], parts['direct'][1][k], (r * 9,))   # (nb, W, S, R' 9)
-            lam = _poly_at(bases['lam'], parts['lam'][1][k], (r, 3))
-            inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][k], (3, 3)) + eye)
-            right = _poly_at(bases['update'], parts['update'][1][k], (3, 9))
-            a = a.reshape(nb, n_w, n_s, r, 9)
-            a += lam @ (inv @ right)                        # Lambda K^-1 [-G T Y | g]
-            a = np.ascontiguousarray(np.moveaxis(a, 2, 0), dtype=np.complex64)
+            a = _poly_at(bases['direct'], parts['direct'][1][:, k], (r, 9))  # (S, nb, W, R', 9)
+            lam = _poly_at(bases['lam'], parts['lam'][1][:, k], (r, 3))
+            inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][:, k], (3, 3)) + eye)
+            right = _poly_at(bases['update'], parts['update'][1][:, k], (3, 9))
+            a = np.add(a, lam @ (inv @ right), dtype=np.complex64)   # Lambda K^-1 [-G T Y | g]
             w2 = moments[:, k]
             for i in range(n_s):
                 rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
