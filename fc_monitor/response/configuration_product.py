@@ -421,7 +421,7 @@ def _poly_stack(lead: tuple, *columns: dict) -> tuple:
     """
     Return polynomials as harmonics of the slew side by side: (keys, (F, n, W, flat)).
 
-    ``columns``: polynomials of matrices (W, n, rows, k_i) with the same rows, joined
+    ``columns``: polynomials of matrices (n, W, rows, k_i) with the same rows, joined
     along their columns (a term one of them lacks is zero there); ``keys`` the
     harmonics (m, kind) of the coefficients' first axis.
     """
@@ -429,13 +429,16 @@ def _poly_stack(lead: tuple, *columns: dict) -> tuple:
     index = {h: i for i, h in enumerate(keys)}
     shapes = [next(iter(c.values())).shape[-2:] for c in columns]
     rows, width = shapes[0][0], sum(k for _, k in shapes)
-    out = np.zeros((len(keys), lead[1], lead[0], rows, width), dtype=complex)
+    out = np.zeros((len(keys),) + lead + (rows, width), dtype=complex)
     col = 0
     for c, (_, k) in zip(columns, shapes):
         for key, value in c.items():
-            value = np.swapaxes(np.broadcast_to(value, lead + (rows, k)), 0, 1)
             for h, factor in _HARMONICS[key].items():
-                out[index[h], :, :, :, col:col + k] += factor * value
+                part = out[index[h], :, :, :, col:col + k]
+                if factor == 1.0:
+                    part += value
+                else:
+                    part += factor * value
         col += k
     return keys, out.reshape(out.shape[:3] + (-1,))
 
@@ -496,33 +499,37 @@ def _woodbury_parts(model, load, settings):
     if settings.extra_zeta > 0.0 or resolve_formulation(model, settings.formulation) \
             != 'consistent':
         return None
-    parts = []
+    geo, asm, prep, e = _systems(model, np.array([_TRIG_SLEWS_DEG[0]]), load, settings)
+    limits = limit_values(settings, static_tension_n(geo))
+    rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
+    if rows.size == 0:
+        return None
+    f = geo.G_L + geo.F_LB0
+    k_c = moment_stiffness(f, geo.p_C) + moment_stiffness(-f, buoyancy_point(model, geo))
+    # the responses' rows and the tip at the other slews (the load's parts are the same)
+    found = []
     for slew in _TRIG_SLEWS_DEG + (_CHECK_SLEW_DEG,):
-        geo, asm, prep, e = _systems(model, np.array([slew]), load, settings)
-        limits = limit_values(settings, static_tension_n(geo))
-        rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
-        op, _ = response_operators(model, geo, asm)
-        f = geo.G_L + geo.F_LB0
-        k_c = moment_stiffness(f, geo.p_C) + moment_stiffness(-f, buoyancy_point(model, geo))
-        parts.append((geo, asm, prep, e, op[:, :, rows[:, None], ACTIVE_DOFS], k_c))
-        if rows.size == 0:
+        geo_s = geometry(model, np.full(len(load.wires), slew), load.wires)
+        op, _ = response_operators(model, geo_s, replace(asm, load_transform=load_transform(
+            geo_s)))
+        k_s = moment_stiffness(f, geo_s.p_C) + moment_stiffness(
+            -f, buoyancy_point(model, geo_s))
+        if not _close(k_s, k_c):        # the tip load's moment turns with the slew
             return None
-    geo, asm, prep, e, _, k_c = parts[0]
-    # the responses' rows and the tip: a + b cos s + c sin s, checked at a fourth slew
-    op0, op90, op180 = (p[4] for p in parts[:3])
+        found.append((np.swapaxes(op[:, :, rows[:, None], ACTIVE_DOFS], 0, 1), geo_s.p_C[0]))
+    # a + b cos s + c sin s, checked at a fourth slew
+    (op0, p0), (op90, p90), (op180, p180), (op45, p45) = found
     ops = {(0, 0): 0.5 * (op0 + op180), (1, 0): 0.5 * (op0 - op180)}
     ops[(0, 1)] = op90 - ops[(0, 0)]
-    p0, p90, p180 = (p[0].p_C[0] for p in parts[:3])
     tips = {(0, 0): 0.5 * (p0 + p180), (1, 0): 0.5 * (p0 - p180)}
     tips[(0, 1)] = p90 - tips[(0, 0)]
     c, s = np.cos(np.radians(_CHECK_SLEW_DEG)), np.sin(np.radians(_CHECK_SLEW_DEG))
-    check = ops[(0, 0)] + c * ops[(1, 0)] + s * ops[(0, 1)]
-    tip = tips[(0, 0)] + c * tips[(1, 0)] + s * tips[(0, 1)]
-    if not (_close(check, parts[3][4]) and _close(tip, parts[3][0].p_C[0])
-            and all(_close(p[5], k_c) for p in parts[1:])):
+    if not (_close(ops[(0, 0)] + c * ops[(1, 0)] + s * ops[(0, 1)], op45)
+            and _close(tips[(0, 0)] + c * tips[(1, 0)] + s * tips[(0, 1)], p45)):
         return None
     omega = load.omega
     n_w, n = len(load.wires), len(omega)
+    lead = (n, n_w)                       # frequency first: blocks of it are contiguous
     table = model.barge_added_mass_by_frequency
     own = model.barge_mass_matrix if table is None else table.own_mass_matrix
     w = omega[:, None, None]
@@ -532,25 +539,25 @@ def _woodbury_parts(model, load, settings):
     roll = system.roll_damping(model, 1, settings.roll_damping_ratio)
     if roll is not None:
         z_b = z_b - 1j * w * roll[0, 0:6, 0:6]
-    z_b = np.repeat(z_b[None], n_w, axis=0)                               # (W, n, 6, 6)
-    z_b[:, :, 3:6, 3:6] += k_c[:, None]
+    z_b = np.repeat(z_b[:, None], n_w, axis=1)                            # (n, W, 6, 6)
+    z_b[:, :, 3:6, 3:6] += k_c[None]
     # the load's part in the tip's coordinates (S^-T (Z - Z_b) S^-1): none on alpha^C
-    s_inv = np.broadcast_to(np.eye(11), (n_w, 11, 11)).copy()
-    s_inv[:, 0:3, 3:6] = skew(geo.p_C)
-    load_part = prep.base.copy()
+    s_inv = np.eye(11)
+    s_inv[0:3, 3:6] = skew(geo.p_C[0])
+    load_part = np.swapaxes(prep.base, 0, 1).copy()
     load_part[:, :, 0:6, 0:6] -= z_b
-    lt = np.swapaxes(s_inv, 1, 2)[:, None] @ load_part @ s_inv[:, None]   # (W, n, 11, 11)
-    f_t = np.swapaxes(s_inv, 1, 2)[:, None] @ e[:, :, :, 6:9]           # (W, n, 11, 3)
+    lt = _mm(s_inv.T, _mm(load_part, s_inv))                             # (n, W, 11, 11)
+    f_t = _mm(s_inv.T, np.swapaxes(e[:, :, :, 6:9], 0, 1))               # (n, W, 11, 3)
     if not (_close(lt[:, :, 3:6, :], 0.0, lt) and _close(lt[:, :, :, 3:6], 0.0, lt)
             and _close(f_t[:, :, 3:6], 0.0, f_t)):
         return None
     t, q = slice(0, 3), slice(6, 11)
     qq = np.linalg.solve(lt[:, :, q, q], np.concatenate((lt[:, :, q, t], f_t[:, :, q]),
-                                                        axis=-1))        # (W, n, 5, 6)
+                                                        axis=-1))        # (n, W, 5, 6)
     cond = lt[:, :, t, q] @ qq
-    big_g = lt[:, :, t, t] - cond[..., 0:3]                             # (W, n, 3, 3)
-    small_g = f_t[:, :, t] - cond[..., 3:6]                             # (W, n, 3, 3)
-    y = np.linalg.inv(z_b)                                               # (W, n, 6, 6)
+    big_g = lt[:, :, t, t] - cond[..., 0:3]                             # (n, W, 3, 3)
+    small_g = f_t[:, :, t] - cond[..., 3:6]                             # (n, W, 3, 3)
+    y = np.linalg.inv(z_b)                                               # (n, W, 6, 6)
     tt = {}
     for key, p in tips.items():                                         # T = [I, -[p]x]
         tt[key] = np.zeros((3, 6))
@@ -560,22 +567,22 @@ def _woodbury_parts(model, load, settings):
     op_b = {key: v[..., 0:6] for key, v in ops.items()}
     op_q = {key: v[..., 6:11] for key, v in ops.items()}
     j = _poly_mul(op_q, {(0, 0): qq[..., 0:3]})
-    omega_p = dict(op_b)                                                # op_b - J T
-    for key, v in _poly_mul(j, tt).items():
-        omega_p[key] = omega_p[key] - v if key in omega_p else -v
-    omega_y = _poly_mul(omega_p, {(0, 0): y})                           # Omega Y
+    u = _poly_mul(tt, {(0, 0): y})                                      # T Y
+    # Omega Y = (op_b - J T) Y = op_b Y - J T Y
+    omega_y = _poly_mul(op_b, {(0, 0): y})
+    for key, v in _poly_mul(j, u).items():
+        omega_y[key] = omega_y[key] - v if key in omega_y else -v
     lam = _poly_mul(omega_y, tt_t)                                      # Omega Y T^T
-    gm = _poly_mul({(0, 0): big_g}, _poly_mul(tt, _poly_mul({(0, 0): y}, tt_t)))
-    a_l0 = _poly_mul(op_q, {(0, 0): qq[..., 3:6]})                      # (W, n, R', 3)
+    gm = _poly_mul({(0, 0): big_g}, _poly_mul(u, tt_t))                 # G T Y T^T
+    a_l0 = _poly_mul(op_q, {(0, 0): qq[..., 3:6]})                      # (n, W, R', 3)
     if _TENSION in rows:                      # the tension's direct term: minus F_z
         a_l0[(0, 0)][:, :, int(np.flatnonzero(rows == _TENSION)[0])] -= \
-            load.load_map[:, :, 2, :] / 1000.0
+            np.swapaxes(load.load_map[:, :, 2, :], 0, 1) / 1000.0
     # [A_b | A_l] = [Omega Y | A_l0] + Lambda K^-1 [-G T Y | g]: the update's right
     # factor, a + b cos s + c sin s
-    update = {key: np.concatenate((-big_g @ _mm(v, y), small_g if key == (0, 0) else
+    update = {key: np.concatenate((-big_g @ v, small_g if key == (0, 0) else
                                    np.zeros_like(small_g)), axis=-1)
-              for key, v in tt.items()}
-    lead = (n_w, n)
+              for key, v in u.items()}
     return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
             'update': _poly_stack(lead, update), 'direct': _poly_stack(lead, omega_y, a_l0),
             'lam': _poly_stack(lead, lam), 'gm': _poly_stack(lead, gm)}
