@@ -1,8 +1,11 @@
 """The full product of slew sectors, wire lengths and headings: direct solves, the combination."""
 
+from dataclasses import replace
+
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.model import Configuration
-from fc_monitor.response import limit_advice, predict, ResponseSettings, system
+from fc_monitor.response import (configuration_product, limit_advice, predict,
+                                 ResponseSettings, system)
 from fc_monitor.response.configuration_product import (
     advice_grid, ADVICE_POINTS, ConfigurationProduct, held_drag, nearest_combination,
     product_utilisation)
@@ -64,6 +67,45 @@ def test_product_on_the_synthetic_model_with_modal_damping(synthetic_model):
             assert np.array_equal(np.isnan(direct), np.isnan(got))
             ok = np.isfinite(direct)
             assert ok.any() and np.abs(got[ok] - direct[ok]).max() <= TOLERANCE
+
+
+@pytest.mark.timeout(120)
+def test_the_woodbury_update_in_the_water_equals_the_direct_solves(synthetic_model):
+    """The rank-3 update (consistent formulation, no modal damping), the load's drag held."""
+    model = replace(synthetic_model, formulation='consistent')
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(model, Configuration(150.0), sea, 0.0, settings)
+    assert pred.immersion_m > 0.0                        # the held drag is in the system
+    wires = np.arange(4.0, 40.0, 5.0)
+    slews, heads = [40.0, 150.0, 275.0], [0.0, 75.0, 200.0]
+    load = configuration_product._LoadParts(model, 40.0, wires, advice_grid(model, 50),
+                                            held_drag(pred), settings)
+    assert configuration_product._woodbury_parts(model, load, settings) is not None
+    product = product_utilisation(model, pred, sea, settings, slews_deg=slews,
+                                  wire_lengths_m=wires, headings_deg=heads)
+    for i, slew in enumerate(slews):
+        for k, heading in enumerate(heads):
+            direct = _direct(model, pred, sea, settings, slew, wires, heading)
+            got = product.utilisation[i, :, k]
+            assert np.array_equal(np.isnan(direct), np.isnan(got))
+            ok = np.isfinite(direct)
+            assert ok.any() and np.abs(got[ok] - direct[ok]).max() <= TOLERANCE
+
+
+def test_the_update_is_left_to_direct_solves_where_it_does_not_hold(synthetic_model):
+    """The paper's tip-load moment turns with the slew; a modal damping is per configuration."""
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(synthetic_model, Configuration(150.0), sea, 0.0, settings)
+    load = configuration_product._LoadParts(synthetic_model, 40.0, np.array([10.0, 20.0]),
+                                            advice_grid(synthetic_model, 20), held_drag(pred),
+                                            settings)
+    assert synthetic_model.formulation == 'paper'
+    assert configuration_product._woodbury_parts(synthetic_model, load, settings) is None
+    consistent = replace(synthetic_model, formulation='consistent')
+    assert configuration_product._woodbury_parts(
+        consistent, load, replace(settings, extra_zeta=0.03)) is None
 
 
 def _product(util):
