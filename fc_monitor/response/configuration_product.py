@@ -399,12 +399,26 @@ def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _poly_mul(p: dict, q: dict) -> dict:
-    """Multiply two polynomials in (cos s, sin s) of matrices: {(i, j): coefficient}."""
+    """
+    Multiply two polynomials in (cos s, sin s) of matrices: {(i, j): coefficient}.
+
+    Stacked coefficients (one matrix per wire length and frequency) are multiplied in
+    one product of the terms side by side, not one per pair of terms.
+    """
     out: dict = {}
-    for (i1, j1), a in p.items():
-        for (i2, j2), b in q.items():
-            key = (i1 + i2, j1 + j2)
-            out[key] = out[key] + _mm(a, b) if key in out else _mm(a, b)
+    kp, kq = list(p), list(q)
+    if all(v.ndim > 2 for v in p.values()) and all(v.ndim > 2 for v in q.values()) and \
+            len(kp) * len(kq) > 1:
+        a, c = p[kp[0]].shape[-2], q[kq[0]].shape[-1]
+        both = np.concatenate([p[k] for k in kp], axis=-2) @ \
+            np.concatenate([q[k] for k in kq], axis=-1)
+        terms = {(k1, k2): both[..., i * a:(i + 1) * a, j * c:(j + 1) * c]
+                 for i, k1 in enumerate(kp) for j, k2 in enumerate(kq)}
+    else:
+        terms = {(k1, k2): _mm(p[k1], q[k2]) for k1 in kp for k2 in kq}
+    for ((i1, j1), (i2, j2)), v in terms.items():
+        key = (i1 + i2, j1 + j2)
+        out[key] = out[key] + v if key in out else v
     return out
 
 
@@ -566,7 +580,8 @@ def _woodbury_parts(model, load, settings):
     tt_t = {key: v.T for key, v in tt.items()}
     op_b = {key: v[..., 0:6] for key, v in ops.items()}
     op_q = {key: v[..., 6:11] for key, v in ops.items()}
-    j = _poly_mul(op_q, {(0, 0): qq[..., 0:3]})
+    j_a = _poly_mul(op_q, {(0, 0): qq})                                 # [J | A_l0]
+    j = {key: v[..., 0:3] for key, v in j_a.items()}
     u = _poly_mul(tt, {(0, 0): y})                                      # T Y
     # Omega Y = (op_b - J T) Y = op_b Y - J T Y
     omega_y = _poly_mul(op_b, {(0, 0): y})
@@ -574,7 +589,7 @@ def _woodbury_parts(model, load, settings):
         omega_y[key] = omega_y[key] - v if key in omega_y else -v
     lam = _poly_mul(omega_y, tt_t)                                      # Omega Y T^T
     gm = _poly_mul({(0, 0): big_g}, _poly_mul(u, tt_t))                 # G T Y T^T
-    a_l0 = _poly_mul(op_q, {(0, 0): qq[..., 3:6]})                      # (n, W, R', 3)
+    a_l0 = {key: v[..., 3:6].copy() for key, v in j_a.items()}          # (n, W, R', 3)
     if _TENSION in rows:                      # the tension's direct term: minus F_z
         a_l0[(0, 0)][:, :, int(np.flatnonzero(rows == _TENSION)[0])] -= \
             np.swapaxes(load.load_map[:, :, 2, :], 0, 1) / 1000.0
