@@ -13,12 +13,28 @@ configuration's response to a long-crested wave from any heading is linear in 9
 numbers per frequency, z = (fb, c): the barge's wave force fb (6, from its table) and
 the wave at the load c = phase (1, cos b, sin b) (b the direction of travel, the phase
 the incident wave's at the boom tip's plan position; :mod:`fc_monitor.response.
-directional`). One solve per configuration and frequency, with 9 right-hand sides,
-gives the responses' maps A (R x 9); every heading is then A z(heading), and the
-configurations of one slew sector share z. Only the frequencies that carry the sea
-are solved: those whose S d omega is at least :data:`BAND` of the largest (a response
-there would need an RAO a thousand times its value at the peak to move a utilisation
-by 1e-3; the test compares with the advice's direct solves on every frequency).
+directional`). The responses' maps A (R x 9) of a configuration and frequency give
+every heading as A z(heading), and the configurations of one slew sector share z. Only
+the frequencies that carry the sea are solved: those whose S d omega is at least
+:data:`BAND` of the largest (a response there would need an RAO a thousand times its
+value at the peak to move a utilisation by 1e-3; the test compares with the advice's
+direct solves on every frequency).
+
+The maps without a solve per configuration (:func:`_woodbury_parts`): with the boom
+tip's translation in place of the barge's, the load's part of the system (masses,
+stiffness, held drag, wave force) does not depend on the slew, nor does the barge's own
+(mass, added mass, radiation and roll damping, hydrostatics, and the consistent
+formulation's moment of the tip load). Condensing the load's five coordinates leaves,
+per wire length and frequency, the tip's 3 x 3 dynamic stiffness G, and per
+configuration the barge's system Z_b + T^T G T (T = [I, -[p^C]x]): a rank-3 update of
+one matrix per wire length and frequency, inverted by the Woodbury identity with one
+3 x 3 inverse per configuration and frequency. Every other map is a + b cos s + c sin s
+and products of such in the slew s, worked out once per wire length and frequency as
+harmonics of s. The headings' products are in single precision (the maps and the sums
+over frequencies in double: utilisations within 1e-5 of an all-double product). Where
+that structure does not hold (the paper's and the symmetric formulations, whose
+tip-load moment turns with the slew; a modal damping, per configuration) every
+configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
 Pure: numpy only, no files, no clock.
 """
 
@@ -48,8 +64,9 @@ BAND = 1e-6
 #: Slew sectors every 5 deg, headings every 15 deg (as the three lines).
 SECTOR_STEP_DEG = 5.0
 HEADING_STEP_DEG = 15.0
-#: Configurations assembled and solved together (a few slew sectors of every wire length):
-#: bounds the memory (about 0.4 MB per configuration at 150 frequencies).
+#: Configurations assembled and solved together where they are solved directly (a few
+#: slew sectors of every wire length): bounds the memory (about 0.4 MB per configuration
+#: at 150 frequencies).
 CHUNK_CONFIGURATIONS = 120
 #: Three headings whose waves at the load span every heading's, deg.
 _BASIS_DEG = (0.0, 90.0, 180.0)
