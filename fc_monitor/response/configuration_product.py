@@ -656,7 +656,8 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
             lam = _poly_at(bases['lam'], parts['lam'][1][:, k], (r, 3))
             inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][:, k], (3, 3)) + eye)
             right = _poly_at(bases['update'], parts['update'][1][:, k], (3, 9))
-            a = np.add(a, lam @ (inv @ right), dtype=np.complex64)   # Lambda K^-1 [-G T Y | g]
+            a = np.add(a, lam @ (inv @ right), out=np.empty(a.shape, np.complex64),
+                       casting='same_kind')                     # + Lambda K^-1 [-G T Y | g]
             w2 = moments[:, k]
             for i in range(n_s):
                 rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
