@@ -123,7 +123,7 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     combinations : bool
         Work out the full product (and the nearest safe combination) when the current
         configuration is over its limits and no single change (slew, wire length or
-        heading) brings it within them: seconds of numpy, where the lines take 0.4-0.9 s.
+        heading) brings it within them: 1.2-1.6 s of numpy, where the lines take 0.4-0.9 s.
 
     Returns
     -------
