@@ -344,10 +344,10 @@ def _systems(model, slews, load, settings) -> tuple:
 def _sectors(model, slews, load, heads, fb, weights, settings,
              require_barge_excitation) -> np.ndarray:
     """
-    Largest utilisation of some slew sectors' wire lengths at every heading: (S, W, H).
+    Return the largest utilisation of some slew sectors' wire lengths at every heading.
 
-    By direct solves (one per configuration and frequency, 9 right-hand sides): what
-    :func:`_product_woodbury` stands in for where it applies.
+    Shape (S, W, H), by direct solves (one per configuration and frequency, 9
+    right-hand sides): what :func:`_product_woodbury` stands in for where it applies.
     """
     omega, n_s, n_w = load.omega, len(slews), len(load.wires)
     geo, asm, prep, e = _systems(model, slews, load, settings)
@@ -375,9 +375,9 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
 
 def _heading_utilisation(a, z, moments, limits, duration_s) -> np.ndarray:
     """
-    Largest utilisation of one slew sector's wire lengths at every heading: (W, H).
+    Return the largest utilisation of one slew sector's wire lengths at every heading.
 
-    ``a`` (W, n, R, 9) the responses' maps, ``z`` (H, n, 9) the headings' inputs,
+    Shape (W, H). ``a`` (W, n, R, 9) the responses' maps, ``z`` (H, n, 9) the headings' inputs,
     ``moments`` (2, n) S d omega and omega^2 S d omega, ``limits`` (W, R). One matrix
     product per frequency (all wire lengths and responses by all headings), the
     squares in place and both moments in one product over the frequencies.
@@ -622,9 +622,9 @@ def _woodbury_parts(model, load, settings):
 
 def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
     """
-    Largest utilisation of every slew sector and wire length at every heading, (S, W, H).
+    Return the largest utilisation of every slew sector and wire length at every heading.
 
-    By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
+    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
     stiffness formulation whose tip-load moment turns with the slew): per block of
     frequencies, the maps of all configurations from those parts (one 3 x 3 inverse
     each), then per sector the headings' products over the block.
