@@ -13,12 +13,28 @@ configuration's response to a long-crested wave from any heading is linear in 9
 numbers per frequency, z = (fb, c): the barge's wave force fb (6, from its table) and
 the wave at the load c = phase (1, cos b, sin b) (b the direction of travel, the phase
 the incident wave's at the boom tip's plan position; :mod:`fc_monitor.response.
-directional`). One solve per configuration and frequency, with 9 right-hand sides,
-gives the responses' maps A (R x 9); every heading is then A z(heading), and the
-configurations of one slew sector share z. Only the frequencies that carry the sea
-are solved: those whose S d omega is at least :data:`BAND` of the largest (a response
-there would need an RAO a thousand times its value at the peak to move a utilisation
-by 1e-3; the test compares with the advice's direct solves on every frequency).
+directional`). The responses' maps A (R x 9) of a configuration and frequency give
+every heading as A z(heading), and the configurations of one slew sector share z. Only
+the frequencies that carry the sea are solved: those whose S d omega is at least
+:data:`BAND` of the largest (a response there would need an RAO a thousand times its
+value at the peak to move a utilisation by 1e-3; the test compares with the advice's
+direct solves on every frequency).
+
+The maps without a solve per configuration (:func:`_woodbury_parts`): with the boom
+tip's translation in place of the barge's, the load's part of the system (masses,
+stiffness, held drag, wave force) does not depend on the slew, nor does the barge's own
+(mass, added mass, radiation and roll damping, hydrostatics, and the consistent
+formulation's moment of the tip load). Condensing the load's five coordinates leaves,
+per wire length and frequency, the tip's 3 x 3 dynamic stiffness G, and per
+configuration the barge's system Z_b + T^T G T (T = [I, -[p^C]x]): a rank-3 update of
+one matrix per wire length and frequency, inverted by the Woodbury identity with one
+3 x 3 inverse per configuration and frequency. Every other map is a + b cos s + c sin s
+and products of such in the slew s, worked out once per wire length and frequency as
+harmonics of s. The headings' products are in single precision (the maps and the sums
+over frequencies in double: utilisations within 1e-5 of an all-double product). Where
+that structure does not hold (the paper's and the symmetric formulations, whose
+tip-load moment turns with the slew; a modal damping, per configuration) every
+configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
 Pure: numpy only, no files, no clock.
 """
 
@@ -30,7 +46,9 @@ from fc_monitor.assessment.spectrum import WaveSpectrum
 from fc_monitor.environment import deep_water_wavenumber
 from fc_monitor.errors import ConfigurationError
 from fc_monitor.model.configuration import geometry
-from fc_monitor.model.matrices import ACTIVE_DOFS, load_transform, stiffness_matrix
+from fc_monitor.model.matrices import (ACTIVE_DOFS, buoyancy_point, load_transform,
+                                       moment_stiffness, resolve_formulation, skew,
+                                       stiffness_matrix)
 from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.model.modes import accepted, solve_batch
 from fc_monitor.response import system, waves
@@ -46,8 +64,9 @@ BAND = 1e-6
 #: Slew sectors every 5 deg, headings every 15 deg (as the three lines).
 SECTOR_STEP_DEG = 5.0
 HEADING_STEP_DEG = 15.0
-#: Configurations assembled and solved together (a few slew sectors of every wire length):
-#: bounds the memory (about 0.4 MB per configuration at 150 frequencies).
+#: Configurations assembled and solved together where they are solved directly (a few
+#: slew sectors of every wire length): bounds the memory (about 0.4 MB per configuration
+#: at 150 frequencies).
 CHUNK_CONFIGURATIONS = 120
 #: Three headings whose waves at the load span every heading's, deg.
 _BASIS_DEG = (0.0, 90.0, 180.0)
@@ -160,11 +179,15 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
         fb = waves.barge_excitations(model.barge_added_mass_by_frequency, heads, omega)
     load = _LoadParts(model, float(slews[0]), wires[used], omega, held_drag(prediction),
                       settings)
-    per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
-    for start in range(0, len(slews), per_chunk):
-        part = np.arange(start, min(start + per_chunk, len(slews)))
-        out[np.ix_(part, used)] = _sectors(model, slews[part], load, heads, fb, weights,
-                                           settings, require_barge_excitation)
+    fast = _product_woodbury(model, slews, load, heads, fb, weights, settings)
+    if fast is not None:
+        out[:, used] = fast
+    else:
+        per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
+        for start in range(0, len(slews), per_chunk):
+            part = np.arange(start, min(start + per_chunk, len(slews)))
+            out[np.ix_(part, used)] = _sectors(model, slews[part], load, heads, fb, weights,
+                                               settings, require_barge_excitation)
     out[~accepted] = np.nan
     return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
 
@@ -263,9 +286,14 @@ class _LoadParts:
             (count * value.shape[0],) + value.shape[1:])
 
 
-def _sectors(model, slews, load, heads, fb, weights, settings,
-             require_barge_excitation) -> np.ndarray:
-    """Largest utilisation of some slew sectors' wire lengths at every heading: (S, W, H)."""
+def _systems(model, slews, load, settings) -> tuple:
+    """
+    Assemble the configurations slews x wires: geometry, assembly, system, inputs' columns.
+
+    Returns the geometry, the assembly, the :class:`~fc_monitor.response.system.Prepared`
+    system (the held drag in its matrix) and the right-hand sides of the 9 inputs
+    (N, n, 11, 9): the barge's six unit forces and the load's forces per unit of c.
+    """
     omega, n_s, n_w = load.omega, len(slews), len(load.wires)
     geo = geometry(model, np.repeat(slews, n_w), np.tile(load.wires, n_s))
     n_cfg, n = len(geo), len(omega)
@@ -300,7 +328,6 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
                                                                      settings.formulation),
                                              settings.extra_zeta)[0]
     prep = system.prepare(asm, extra)                  # the held drag in the matrix
-    load_map = load.tiled('load_map', n_s)                                # (N, n, 6, 3)
     dw = prep._weighted(load.tiled('drag', n_s))                          # (N, 2q)
     g = prep.strip_map                                                    # (N, 2q, 11)
     e = np.zeros((n_cfg, n, 11, 9), dtype=complex)
@@ -311,6 +338,20 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
     load_cols = np.swapaxes(t_a, 1, 2) @ load.tiled('map_wide', n_s) + np.swapaxes(
         g * dw[:, :, None], 1, 2) @ load.tiled('basis_wide', n_s)           # (N, 11, n 3)
     e[:, :, :, 6:9] = np.moveaxis(load_cols.reshape(n_cfg, 11, n, 3), 2, 1)
+    return geo, asm, prep, e
+
+
+def _sectors(model, slews, load, heads, fb, weights, settings,
+             require_barge_excitation) -> np.ndarray:
+    """
+    Return the largest utilisation of some slew sectors' wire lengths at every heading.
+
+    Shape (S, W, H), by direct solves (one per configuration and frequency, 9
+    right-hand sides): what :func:`_product_woodbury` stands in for where it applies.
+    """
+    omega, n_s, n_w = load.omega, len(slews), len(load.wires)
+    geo, asm, prep, e = _systems(model, slews, load, settings)
+    load_map = load.tiled('load_map', n_s)                                # (N, n, 6, 3)
     x = np.linalg.solve(prep.base, e)                                     # (N, n, 11, 9)
     limits = limit_values(settings, static_tension_n(geo))                # (N, R)
     rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
@@ -324,19 +365,310 @@ def _sectors(model, slews, load, heads, fb, weights, settings,
     r = len(rows)
     util = np.empty((n_s, n_w, len(heads)))
     lim_all = limits[:, rows].reshape(n_s, n_w, r)
+    moments = np.stack((weights, weights * omega ** 2))                  # (2, n)
     for i, slew in enumerate(slews):
         z = np.concatenate((fb, _wave_at_load(model, geo.p_C[i * n_w], omega, heads)), axis=-1)
-        rao = a[i * n_w:(i + 1) * n_w] @ np.moveaxis(z, 0, -1)[None]    # (W, n, R', H)
-        power = (rao.real ** 2 + rao.imag ** 2).reshape(n_w, n, -1)
-        # einsum's own loop, not BLAS: a matrix-vector product this size goes to threaded
-        # BLAS, which on a busy machine costs more than the sum
-        m0 = np.einsum('wnk,n->wk', power, weights).reshape(n_w, r, len(heads))
-        m2 = np.einsum('wnk,n->wk', power, weights * omega ** 2).reshape(n_w, r, len(heads))
-        _, _, mpm = statistics_of_moments(m0, m2, settings.duration_s)
-        lim = lim_all[i][:, :, None]
-        util[i] = np.where(np.isfinite(lim), mpm / np.where(np.isfinite(lim), lim, 1.0),
-                           0.0).max(axis=1)
+        util[i] = _heading_utilisation(a[i * n_w:(i + 1) * n_w], z, moments, lim_all[i],
+                                       settings.duration_s)
     return util
+
+
+def _heading_utilisation(a, z, moments, limits, duration_s) -> np.ndarray:
+    """
+    Return the largest utilisation of one slew sector's wire lengths at every heading.
+
+    Shape (W, H). ``a`` (W, n, R, 9) the responses' maps, ``z`` (H, n, 9) the headings' inputs,
+    ``moments`` (2, n) S d omega and omega^2 S d omega, ``limits`` (W, R). One matrix
+    product per frequency (all wire lengths and responses by all headings), the
+    squares in place and both moments in one product over the frequencies.
+    """
+    n_w, n, r = a.shape[:3]
+    h = z.shape[0]
+    rao = np.ascontiguousarray(np.moveaxis(a, 1, 0)).reshape(n, n_w * r, 9) @ \
+        np.ascontiguousarray(np.moveaxis(z, 0, -1))                   # (n, W R, H)
+    parts = rao.view(float)                                           # (n, W R, 2 H)
+    np.square(parts, out=parts)
+    m = (moments @ parts.reshape(n, -1)).reshape(2, n_w, r, h, 2).sum(axis=-1)
+    _, _, mpm = statistics_of_moments(m[0], m[1], duration_s)          # (W, R, H)
+    lim = limits[:, :, None]
+    ok = np.isfinite(lim)
+    return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=1)
+
+
+#: The slews whose systems give the responses' and the tip's dependence on the slew
+#: (exactly a + b cos s + c sin s), and one more that checks it, deg.
+_TRIG_SLEWS_DEG = (0.0, 90.0, 180.0)
+_CHECK_SLEW_DEG = 45.0
+#: Round-off allowed in the checks of the structure the update relies on (relative).
+_STRUCTURE_TOLERANCE = 1e-9
+#: Frequencies of the responses' maps worked out at once, then used in the headings'
+#: products (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
+FREQUENCY_BLOCK = 8
+
+
+def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return a @ b, as one matrix product where either is a single matrix."""
+    if b.ndim == 2:
+        return (a.reshape(-1, a.shape[-1]) @ b).reshape(a.shape[:-1] + b.shape[-1:])
+    if a.ndim == 2:
+        return np.swapaxes(_mm(np.swapaxes(b, -1, -2), a.T), -1, -2)
+    return a @ b
+
+
+def _poly_mul(p: dict, q: dict) -> dict:
+    """
+    Multiply two polynomials in (cos s, sin s) of matrices: {(i, j): coefficient}.
+
+    Stacked coefficients (one matrix per wire length and frequency) are multiplied in
+    one product of the terms side by side, not one per pair of terms.
+    """
+    out: dict = {}
+    kp, kq = list(p), list(q)
+    if all(v.ndim > 2 for v in p.values()) and all(v.ndim > 2 for v in q.values()) and \
+            len(kp) * len(kq) > 1:
+        a, c = p[kp[0]].shape[-2], q[kq[0]].shape[-1]
+        both = np.concatenate([p[k] for k in kp], axis=-2) @ \
+            np.concatenate([q[k] for k in kq], axis=-1)
+        terms = {(k1, k2): both[..., i * a:(i + 1) * a, j * c:(j + 1) * c]
+                 for i, k1 in enumerate(kp) for j, k2 in enumerate(kq)}
+    else:
+        terms = {(k1, k2): _mm(p[k1], q[k2]) for k1 in kp for k2 in kq}
+    for ((i1, j1), (i2, j2)), v in terms.items():
+        key = (i1 + i2, j1 + j2)
+        out[key] = out[key] + v if key in out else v
+    return out
+
+
+#: cos^i s sin^j s as a sum of harmonics: {(i, j): {(m, kind): factor}}, kind 0 cos m s,
+#: 1 sin m s (fewer terms than the monomials: 5 to degree 2, 7 to degree 3)
+_HARMONICS = {(0, 0): {(0, 0): 1.0}, (1, 0): {(1, 0): 1.0}, (0, 1): {(1, 1): 1.0},
+              (2, 0): {(0, 0): 0.5, (2, 0): 0.5}, (1, 1): {(2, 1): 0.5},
+              (0, 2): {(0, 0): 0.5, (2, 0): -0.5},
+              (3, 0): {(1, 0): 0.75, (3, 0): 0.25}, (2, 1): {(1, 1): 0.25, (3, 1): 0.25},
+              (1, 2): {(1, 0): 0.25, (3, 0): -0.25}, (0, 3): {(1, 1): 0.75, (3, 1): -0.25}}
+
+
+def _poly_stack(lead: tuple, *columns: dict) -> tuple:
+    """
+    Return polynomials as harmonics of the slew side by side: (keys, (F, n, W, flat)).
+
+    ``columns``: polynomials of matrices (n, W, rows, k_i) with the same rows, joined
+    along their columns (a term one of them lacks is zero there); ``keys`` the
+    harmonics (m, kind) of the coefficients' first axis.
+    """
+    keys = sorted({h for c in columns for key in c for h in _HARMONICS[key]})
+    index = {h: i for i, h in enumerate(keys)}
+    shapes = [next(iter(c.values())).shape[-2:] for c in columns]
+    rows, width = shapes[0][0], sum(k for _, k in shapes)
+    out = np.zeros((len(keys),) + lead + (rows, width), dtype=complex)
+    col = 0
+    for c, (_, k) in zip(columns, shapes):
+        for key, value in c.items():
+            for h, factor in _HARMONICS[key].items():
+                part = out[index[h], :, :, :, col:col + k]
+                if factor == 1.0:
+                    part += value
+                else:
+                    part += factor * value
+        col += k
+    return keys, out.reshape(out.shape[:3] + (-1,))
+
+
+def _poly_basis(keys, slews_deg) -> np.ndarray:
+    """Return the harmonics cos m s, sin m s at the slews: (S, F)."""
+    s = np.radians(np.asarray(slews_deg, dtype=float))
+    return np.stack([np.sin(m * s) if kind else np.cos(m * s) for m, kind in keys], axis=-1)
+
+
+def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.ndarray:
+    """Evaluate coefficients (F, ..., flat) at the slews in one product: (S, ...) + shape."""
+    flat = basis @ coefficients.reshape(len(coefficients), -1).view(float)   # real products
+    return flat.view(complex).reshape(basis.shape[:1] + coefficients.shape[1:-1] + shape)
+
+
+def _inv3(k: np.ndarray) -> np.ndarray:
+    """Invert stacked 3 x 3 matrices (..., 3, 3) by their adjugate (elementwise, no loop)."""
+    a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
+    d, e, f = k[..., 1, 0], k[..., 1, 1], k[..., 1, 2]
+    g, h, i = k[..., 2, 0], k[..., 2, 1], k[..., 2, 2]
+    out = np.empty_like(k)
+    out[..., 0, 0] = e * i - f * h
+    out[..., 0, 1] = c * h - b * i
+    out[..., 0, 2] = b * f - c * e
+    out[..., 1, 0] = f * g - d * i
+    out[..., 1, 1] = a * i - c * g
+    out[..., 1, 2] = c * d - a * f
+    out[..., 2, 0] = d * h - e * g
+    out[..., 2, 1] = b * g - a * h
+    out[..., 2, 2] = a * e - b * d
+    det = a * out[..., 0, 0] + b * out[..., 1, 0] + c * out[..., 2, 0]
+    return out / det[..., None, None]
+
+
+def _close(a: np.ndarray, b: np.ndarray, scale: Optional[np.ndarray] = None) -> bool:
+    """Return whether a and b agree to the structure's round-off, relative to b's size."""
+    size = float(np.abs(b if scale is None else scale).max())
+    return bool(np.abs(a - b).max() <= _STRUCTURE_TOLERANCE * max(size, 1e-300))
+
+
+def _woodbury_parts(model, load, settings):
+    """
+    Return what of the product does not depend on the slew, or None where it does not apply.
+
+    With the tip's translation y = x^C - [p^C]x alpha^C in place of the barge's, the
+    load (its masses, stiffness, drag, wave force) does not depend on the slew; the
+    barge's own system Z_b (mass, added mass, radiation and roll damping, hydrostatics,
+    and the consistent formulation's moment of the tip load, the same at every slew)
+    does not depend on it either. Condensing the load's five coordinates leaves, per
+    wire length and frequency, the tip's dynamic stiffness G (3 x 3) and force g, and
+    per configuration the barge's system Z_b + T^T G T, T = [I, -[p^C]x]: a rank-3
+    update of Z_b, inverted by the Woodbury identity with one 3 x 3 matrix
+    K = I + G T Z_b^-1 T^T per configuration and frequency. The responses' rows and
+    T are a + b cos s + c sin s in the slew s: every map but K^-1 is a polynomial in
+    (cos s, sin s) of matrices, worked out once per wire length and frequency.
+    """
+    if settings.extra_zeta > 0.0 or resolve_formulation(model, settings.formulation) \
+            != 'consistent':
+        return None
+    geo, asm, prep, e = _systems(model, np.array([_TRIG_SLEWS_DEG[0]]), load, settings)
+    limits = limit_values(settings, static_tension_n(geo))
+    rows = np.flatnonzero(np.isfinite(limits).any(axis=0))
+    if rows.size == 0:
+        return None
+    f = geo.G_L + geo.F_LB0
+    k_c = moment_stiffness(f, geo.p_C) + moment_stiffness(-f, buoyancy_point(model, geo))
+    # the responses' rows and the tip at the other slews (the load's parts are the same)
+    found = []
+    for slew in _TRIG_SLEWS_DEG + (_CHECK_SLEW_DEG,):
+        geo_s = geometry(model, np.full(len(load.wires), slew), load.wires)
+        op, _ = response_operators(model, geo_s, replace(asm, load_transform=load_transform(
+            geo_s)))
+        k_s = moment_stiffness(f, geo_s.p_C) + moment_stiffness(
+            -f, buoyancy_point(model, geo_s))
+        if not _close(k_s, k_c):        # the tip load's moment turns with the slew
+            return None
+        found.append((np.swapaxes(op[:, :, rows[:, None], ACTIVE_DOFS], 0, 1), geo_s.p_C[0]))
+    # a + b cos s + c sin s, checked at a fourth slew
+    (op0, p0), (op90, p90), (op180, p180), (op45, p45) = found
+    ops = {(0, 0): 0.5 * (op0 + op180), (1, 0): 0.5 * (op0 - op180)}
+    ops[(0, 1)] = op90 - ops[(0, 0)]
+    tips = {(0, 0): 0.5 * (p0 + p180), (1, 0): 0.5 * (p0 - p180)}
+    tips[(0, 1)] = p90 - tips[(0, 0)]
+    c, s = np.cos(np.radians(_CHECK_SLEW_DEG)), np.sin(np.radians(_CHECK_SLEW_DEG))
+    if not (_close(ops[(0, 0)] + c * ops[(1, 0)] + s * ops[(0, 1)], op45)
+            and _close(tips[(0, 0)] + c * tips[(1, 0)] + s * tips[(0, 1)], p45)):
+        return None
+    omega = load.omega
+    n_w, n = len(load.wires), len(omega)
+    lead = (n, n_w)                       # frequency first: blocks of it are contiguous
+    table = model.barge_added_mass_by_frequency
+    own = model.barge_mass_matrix if table is None else table.own_mass_matrix
+    w = omega[:, None, None]
+    z_b = np.broadcast_to(model.barge_stiffness_matrix - w ** 2 * own, (n, 6, 6)) \
+        - w ** 2 * asm.added_mass_barge[:, 0:6, 0:6] \
+        - 1j * w * asm.radiation_damping[:, 0:6, 0:6]
+    roll = system.roll_damping(model, 1, settings.roll_damping_ratio)
+    if roll is not None:
+        z_b = z_b - 1j * w * roll[0, 0:6, 0:6]
+    z_b = np.repeat(z_b[:, None], n_w, axis=1)                            # (n, W, 6, 6)
+    z_b[:, :, 3:6, 3:6] += k_c[None]
+    # the load's part in the tip's coordinates (S^-T (Z - Z_b) S^-1): none on alpha^C
+    s_inv = np.eye(11)
+    s_inv[0:3, 3:6] = skew(geo.p_C[0])
+    load_part = np.swapaxes(prep.base, 0, 1).copy()
+    load_part[:, :, 0:6, 0:6] -= z_b
+    lt = _mm(s_inv.T, _mm(load_part, s_inv))                             # (n, W, 11, 11)
+    f_t = _mm(s_inv.T, np.swapaxes(e[:, :, :, 6:9], 0, 1))               # (n, W, 11, 3)
+    if not (_close(lt[:, :, 3:6, :], 0.0, lt) and _close(lt[:, :, :, 3:6], 0.0, lt)
+            and _close(f_t[:, :, 3:6], 0.0, f_t)):
+        return None
+    t, q = slice(0, 3), slice(6, 11)
+    qq = np.linalg.solve(lt[:, :, q, q], np.concatenate((lt[:, :, q, t], f_t[:, :, q]),
+                                                        axis=-1))        # (n, W, 5, 6)
+    cond = lt[:, :, t, q] @ qq
+    big_g = lt[:, :, t, t] - cond[..., 0:3]                             # (n, W, 3, 3)
+    small_g = f_t[:, :, t] - cond[..., 3:6]                             # (n, W, 3, 3)
+    y = np.linalg.inv(z_b)                                               # (n, W, 6, 6)
+    tt = {}
+    for key, p in tips.items():                                         # T = [I, -[p]x]
+        tt[key] = np.zeros((3, 6))
+        tt[key][:, 3:6] = -skew(p)
+    tt[(0, 0)][:, 0:3] = np.eye(3)
+    tt_t = {key: v.T for key, v in tt.items()}
+    op_b = {key: v[..., 0:6] for key, v in ops.items()}
+    op_q = {key: v[..., 6:11] for key, v in ops.items()}
+    j_a = _poly_mul(op_q, {(0, 0): qq})                                 # [J | A_l0]
+    j = {key: v[..., 0:3] for key, v in j_a.items()}
+    u = _poly_mul(tt, {(0, 0): y})                                      # T Y
+    # Omega Y = (op_b - J T) Y = op_b Y - J T Y
+    omega_y = _poly_mul(op_b, {(0, 0): y})
+    for key, v in _poly_mul(j, u).items():
+        omega_y[key] = omega_y[key] - v if key in omega_y else -v
+    lam = _poly_mul(omega_y, tt_t)                                      # Omega Y T^T
+    gm = _poly_mul({(0, 0): big_g}, _poly_mul(u, tt_t))                 # G T Y T^T
+    a_l0 = {key: v[..., 3:6].copy() for key, v in j_a.items()}          # (n, W, R', 3)
+    if _TENSION in rows:                      # the tension's direct term: minus F_z
+        a_l0[(0, 0)][:, :, int(np.flatnonzero(rows == _TENSION)[0])] -= \
+            np.swapaxes(load.load_map[:, :, 2, :], 0, 1) / 1000.0
+    # [A_b | A_l] = [Omega Y | A_l0] + Lambda K^-1 [-G T Y | g]: the update's right
+    # factor, a + b cos s + c sin s
+    update = {key: np.concatenate((-big_g @ v, small_g if key == (0, 0) else
+                                   np.zeros_like(small_g)), axis=-1)
+              for key, v in u.items()}
+    return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
+            'update': _poly_stack(lead, update), 'direct': _poly_stack(lead, omega_y, a_l0),
+            'lam': _poly_stack(lead, lam), 'gm': _poly_stack(lead, gm)}
+
+
+def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
+    """
+    Return the largest utilisation of every slew sector and wire length at every heading.
+
+    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
+    stiffness formulation whose tip-load moment turns with the slew): per block of
+    frequencies, the maps of all configurations from those parts (one 3 x 3 inverse
+    each), then per sector the headings' products over the block.
+    """
+    parts = _woodbury_parts(model, load, settings)
+    if parts is None:
+        return None
+    omega = load.omega
+    n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
+    rows = parts['rows']
+    r = len(rows)
+    bases = {name: _poly_basis(parts[name][0], slews)
+             for name in ('direct', 'lam', 'gm', 'update')}
+    tips = parts['tips']
+    s_rad = np.radians(slews)[:, None]
+    p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
+    z = np.empty((n_s, n, 9, n_h), dtype=np.complex64)
+    for i in range(n_s):
+        z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
+                                          axis=-1), 0, -1)
+    moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
+    m = np.zeros((n_s, 2, n_w * r * n_h * 2))
+    eye = np.eye(3)
+    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
+        for start in range(0, n, FREQUENCY_BLOCK):
+            k = slice(start, min(start + FREQUENCY_BLOCK, n))
+            nb = k.stop - k.start
+            a = _poly_at(bases['direct'], parts['direct'][1][:, k], (r, 9))  # (S, nb, W, R', 9)
+            lam = _poly_at(bases['lam'], parts['lam'][1][:, k], (r, 3))
+            inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][:, k], (3, 3)) + eye)
+            right = _poly_at(bases['update'], parts['update'][1][:, k], (3, 9))
+            a = np.add(a, lam @ (inv @ right), out=np.empty(a.shape, np.complex64),
+                       casting='same_kind')                     # + Lambda K^-1 [-G T Y | g]
+            w2 = moments[:, k]
+            for i in range(n_s):
+                rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
+                sq = rao.view(np.float32)
+                np.square(sq, out=sq)
+                m[i] += w2.astype(np.float32) @ sq.reshape(nb, -1)
+        m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
+        _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
+    lim = parts['limits'][None, :, :, None]
+    ok = np.isfinite(lim)
+    return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=2)
 
 
 @dataclass(frozen=True)
