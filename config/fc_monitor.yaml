@@ -29,6 +29,7 @@ fc_monitor:
     measured_window_s: 1200.0      # the window of measured motions of an identification
     measured_update_period_s: 60.0 # a full window is worked out again this often
     drift_tolerance: 0.05          # identified period off the model's by this: a WARN
+    load_mass_tolerance: 0.1       # the load mass the counter-swing says off by this: a WARN
     imu_max_age_s: 2.0             # a silent barge IMU makes fc_monitor: measured STALE
     roll_damping_source: assumed   # measured: the identified roll damping replaces it
     roll_damping_max_std: 0.02     # ... once its standard deviation is below this

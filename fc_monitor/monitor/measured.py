@@ -31,7 +31,7 @@ the response's ``roll_damping_ratio`` (the node logs the change).
 
 from dataclasses import dataclass, replace
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 from fc_monitor.assessment import Level
 from fc_monitor.errors import ConfigurationError, InputError
@@ -39,6 +39,7 @@ from fc_monitor.measured.channels import MotionWindow, read_imu, WINDOW_RATE_HZ
 from fc_monitor.measured.drift import drift_clause, DriftTracker
 from fc_monitor.measured.request import WindowRequest, WindowResult
 from fc_monitor.model import ModalResult
+from fc_monitor.monitor.settings import BY_NAME
 from fc_monitor.monitor.status import Status
 from fc_monitor.response import RESPONSE_NAMES
 
@@ -61,6 +62,7 @@ class MeasuredSettings:
     window_s: float = 1200.0
     update_period_s: float = 60.0
     drift_tolerance: float = 0.05
+    load_mass_tolerance: float = 0.10
     imu_max_age_s: float = 2.0
     roll_damping_source: str = 'assumed'  # or 'measured'
     roll_damping_max_std: float = 0.02
@@ -79,6 +81,27 @@ class MeasuredSettings:
                                      f'is not above 0 and within the window')
 
 
+def measured_settings(values: Mapping[str, Any]) -> MeasuredSettings:
+    """
+    Return the measured motions' settings of node parameter values (defaults else).
+
+    One reader for the node (its parameters' values) and replay (the logged ones).
+    """
+    def p(name: str) -> Any:
+        return values.get(name, BY_NAME[name].default)
+    return MeasuredSettings(
+        imu_position_m=(float(p('barge_imu_x_m')), float(p('barge_imu_y_m')),
+                        float(p('barge_imu_z_m'))),
+        imu_yaw_deg=float(p('barge_imu_yaw_deg')), load_imu_yaw_deg=float(p('load_imu_yaw_deg')),
+        window_s=float(p('measured_window_s')),
+        update_period_s=float(p('measured_update_period_s')),
+        drift_tolerance=float(p('drift_tolerance')),
+        load_mass_tolerance=float(p('load_mass_tolerance')),
+        imu_max_age_s=float(p('imu_max_age_s')),
+        roll_damping_source=str(p('roll_damping_source')),
+        roll_damping_max_std=float(p('roll_damping_max_std')))
+
+
 class MeasuredState:
     """The barge's (and the load's) IMU windows, the windows' results and the drift."""
 
@@ -87,7 +110,8 @@ class MeasuredState:
         self.gravity_m_s2 = float(gravity_m_s2)
         self.barge = MotionWindow(3, settings.window_s)
         self.load = MotionWindow(3, settings.window_s)
-        self.drift = DriftTracker(tolerance=settings.drift_tolerance)
+        self.drift = DriftTracker(tolerance=settings.drift_tolerance,
+                                  mass_tolerance=settings.load_mass_tolerance)
         self.last_barge_s: Optional[float] = None
         self.last_load_s: Optional[float] = None
         self.taken = {'barge_imu': 0, 'load_imu': 0}

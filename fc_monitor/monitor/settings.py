@@ -252,6 +252,10 @@ PARAMETERS: Tuple[Parameter, ...] = (
     Parameter('drift_tolerance', DOUBLE, 0.05, '',
               "an identified period this far from the model's (a fraction), in two windows "
               'that do not overlap, is a WARN in fc_monitor: model', 0.005, 0.5),
+    Parameter('load_mass_tolerance', DOUBLE, 0.10, '',
+              "the load's mass the counter-swing periods say this far from the configured "
+              '(a fraction), in two windows that do not overlap, is a WARN in fc_monitor: '
+              'model', 0.01, 0.5),
     Parameter('imu_max_age_s', DOUBLE, 2.0, 's',
               'a barge IMU silent for longer makes fc_monitor: measured STALE', 0.05, 3600.0),
     Parameter('roll_damping_source', STRING, 'assumed', '',

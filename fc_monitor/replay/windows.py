@@ -23,8 +23,7 @@ from typing import Any, Callable, Dict, List, Mapping
 from fc_monitor.errors import ConfigurationError, FcMonitorError
 from fc_monitor.model import CraneModel
 from fc_monitor.monitor.core import Monitor, Update
-from fc_monitor.monitor.measured import MeasuredSettings, MeasuredState
-from fc_monitor.monitor.settings import BY_NAME
+from fc_monitor.monitor.measured import measured_settings, MeasuredState
 from fc_monitor.ros import messages
 
 #: the node's IMU inputs, relative to its namespace, and their keys
@@ -35,21 +34,6 @@ MAX_IMU_BYTES = 4096
 RESULT_TOPICS = {'measured': ('fc_monitor/measured', 'diagnostic_msgs/msg/DiagnosticStatus'),
                  'estimated_sea': ('fc_monitor/estimated_sea',
                                    'std_msgs/msg/Float64MultiArray')}
-
-
-def measured_settings(values: Mapping[str, Any]) -> MeasuredSettings:
-    """Return the measured motions' settings of node parameter values (defaults else)."""
-    def p(name: str) -> Any:
-        return values.get(name, BY_NAME[name].default)
-    return MeasuredSettings(
-        imu_position_m=(float(p('barge_imu_x_m')), float(p('barge_imu_y_m')),
-                        float(p('barge_imu_z_m'))),
-        imu_yaw_deg=float(p('barge_imu_yaw_deg')), load_imu_yaw_deg=float(p('load_imu_yaw_deg')),
-        window_s=float(p('measured_window_s')),
-        update_period_s=float(p('measured_update_period_s')),
-        drift_tolerance=float(p('drift_tolerance')), imu_max_age_s=float(p('imu_max_age_s')),
-        roll_damping_source=str(p('roll_damping_source')),
-        roll_damping_max_std=float(p('roll_damping_max_std')))
 
 
 def imu_topics(bag_topics: Mapping[str, Any], ns: str) -> Dict[str, str]:

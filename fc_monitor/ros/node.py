@@ -50,7 +50,7 @@ from fc_monitor.model import load_model
 from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.inputs import read_wave_forecast
-from fc_monitor.monitor.measured import MeasuredSettings, MeasuredState, with_drift
+from fc_monitor.monitor.measured import measured_settings, MeasuredState, with_drift
 from fc_monitor.monitor.settings import (BY_NAME, check_value, MonitorSettings, resolve,
                                          settings_from_values)
 from fc_monitor.monitor.weather import WeatherState
@@ -234,18 +234,8 @@ class MonitorNode(Node):
 
     def _start_measured(self) -> None:
         """Subscribe the IMUs; start the windows' worker (a model with wave excitation)."""
-        p = self.get_parameter
-        self._measured = MeasuredState(MeasuredSettings(
-            imu_position_m=(p('barge_imu_x_m').value, p('barge_imu_y_m').value,
-                            p('barge_imu_z_m').value),
-            imu_yaw_deg=p('barge_imu_yaw_deg').value,
-            load_imu_yaw_deg=p('load_imu_yaw_deg').value,
-            window_s=p('measured_window_s').value,
-            update_period_s=p('measured_update_period_s').value,
-            drift_tolerance=p('drift_tolerance').value,
-            imu_max_age_s=p('imu_max_age_s').value,
-            roll_damping_source=p('roll_damping_source').value,
-            roll_damping_max_std=p('roll_damping_max_std').value), self._model.gravity_m_s2)
+        values = {name: self.get_parameter(name).value for name in BY_NAME}
+        self._measured = MeasuredState(measured_settings(values), self._model.gravity_m_s2)
         for key, name in IMU_INPUTS.items():
             self.create_subscription(Imu, name, lambda data, k=key: self._on_imu(k, data),
                                      qos_profile_sensor_data, raw=True)

@@ -79,3 +79,15 @@ def test_the_load_mass_is_judged_against_its_own_tolerance():
         t.update(1200.0, 1200.0, [], mass)
         t.update(2400.0, 1200.0, [], mass)
         assert t.active() == (), mass
+
+
+@pytest.mark.parametrize('tolerance, warns', [(0.10, True), (0.25, False)])
+def test_the_load_mass_tolerance_parameter_reaches_the_tracker(tolerance, warns):
+    """The node's load_mass_tolerance, read as the node and replay read it (one reader)."""
+    from fc_monitor.monitor.measured import MeasuredState
+    from fc_monitor.monitor.measured import measured_settings
+    state = MeasuredState(measured_settings({'load_mass_tolerance': tolerance}), 9.81)
+    assert state.drift.mass_tolerance == tolerance
+    for end in (1200.0, 2400.0):                 # a load 20 % heavier, two windows
+        state.drift.update(end, 1200.0, [_roll(9.95)], (1.2, 0.01))
+    assert bool(state.drift.active()) is warns
