@@ -13,7 +13,8 @@
        ros/rosdistro jazzy/distribution.yaml, the Python ones of rosdep/python.yaml);
        test/test_package.py compares this list with the code's imports. The optional extras
        of setup.py (capytaine and xarray for hydro, mujoco for verify, dask and distributed
-       for the replay on a Dask cluster) are not here: only those commands import them. -->
+       for the replay on a Dask cluster, foxglove-sdk for view, wavespectra and netCDF4 for
+       spectra) are not here: only those commands import them. -->
   <depend>rclpy</depend>
   <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>

@@ -35,7 +35,11 @@ setup(
                     'verify': ['mujoco==4.0.0'],
                     'fleet': ['distributed==2026.11.0', 'dask==2026.11.0'],
                     # `pip install .[view]`: the operator's view (view_port, fc-monitor view)
-                    'view': ['foxglove-sdk==0.30.3']},
+                    'view': ['foxglove-sdk==0.30.3'],
+                    # `pip install .[spectra]`: SWAN and WAVEWATCH III spectral forecasts for
+                    # fc-monitor window (wavespectra; netCDF4 for WAVEWATCH III's netCDF-4),
+                    # unpinned: requirements.txt pins them
+                    'spectra': ['wavespectra', 'netCDF4']},
     entry_points={
         'console_scripts': [
             'fc-monitor = fc_monitor.cli.main:main',

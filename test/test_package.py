@@ -51,7 +51,8 @@ RUN_TIME_IMPORTS = {
 }
 #: imported only by the commands of setup.py's optional extras, by extra
 OPTIONAL_IMPORTS = {'capytaine': 'hydro', 'xarray': 'hydro', 'mujoco': 'verify',
-                    'dask': 'fleet', 'distributed': 'fleet', 'foxglove': 'view'}
+                    'dask': 'fleet', 'distributed': 'fleet', 'foxglove': 'view',
+                    'wavespectra': 'spectra'}
 #: ... and their PyPI names where the import's is another
 OPTIONAL_PYPI = {'foxglove': 'foxglove-sdk'}
 

@@ -112,6 +112,36 @@ def spreading_integral(s: float, step_deg: float = SPREADING_STEP_DEG) -> float:
                  * math.radians(step_deg))
 
 
+#: The broadest spreading a directional spread is read as: s = 1 (spread 57.3 deg).
+MIN_SPREAD_S = 1.0
+
+
+def spreading_of_spread(spread_deg: float) -> float:
+    """
+    Return the cos-2s exponent of a directional spread (the one-sided circular width).
+
+    The spread sigma of a sea (WAVEWATCH III's and wavespectra's ``dspr``) is
+    sqrt(2 (1 - m1)), m1 the length of its first circular moment; cos-2s has
+    m1 = s / (s + 1), so s = 2 / sigma^2 - 1 (sigma in rad): the cos-2s of the same first
+    moment. Clipped to [:data:`MIN_SPREAD_S`, :data:`MAX_SPREADING_S`]: a spread above
+    57.3 deg is taken as s = 1 (narrower: more of the sea from its mean direction), one
+    below 8.1 deg (a swell's, or a single direction bin's) as s = 100.
+
+    Raises
+    ------
+    SpectrumError
+        A spread that is not a finite number of 0 deg or more.
+
+    """
+    if not (math.isfinite(spread_deg) and spread_deg >= 0.0):
+        raise SpectrumError(f'directional spread {spread_deg!r} deg is not a finite width of '
+                            '0 deg or more')
+    sigma = math.radians(spread_deg)
+    if sigma <= 0.0:
+        return MAX_SPREADING_S
+    return min(max(2.0 / sigma ** 2 - 1.0, MIN_SPREAD_S), MAX_SPREADING_S)
+
+
 @dataclass(frozen=True, eq=False)
 class DirectionalSea:
     """

@@ -11,7 +11,9 @@ One row per partition per forecast time (rows of one time are the partitions of 
 sea state, on consecutive rows); ``gamma`` (3.3), ``from_deg`` (waves from, deg clockwise
 from true north; empty: not known) and ``spreading_s`` (cos-2s exponent; 0:
 long-crested) may be left out or empty. Blank lines and lines starting with # are
-skipped. A bad row is refused naming its line. The forecast itself is the pure core's
+skipped. A bad row is refused naming its line. SWAN and WAVEWATCH III spectral files
+are told from it by their content and read by :mod:`fc_monitor.cli.forecast_spectra`
+(:func:`read_forecast`). The forecast itself is the pure core's
 (:mod:`fc_monitor.assessment.forecast`); reading the file and its times is done here.
 """
 
@@ -24,9 +26,10 @@ from typing import Dict, List, Tuple
 
 from fc_monitor.assessment.directional import SeaPartition
 from fc_monitor.assessment.forecast import Forecast, forecast_of_rows, utc_text
+from fc_monitor.cli.forecast_spectra import read_spectral_forecast, spectral_format
 from fc_monitor.errors import read_small_text, SpectrumError
 
-__all__ = ['COLUMNS', 'parse_utc', 'read_forecast_csv', 'utc_text']
+__all__ = ['COLUMNS', 'parse_utc', 'read_forecast', 'read_forecast_csv', 'utc_text']
 
 #: The columns of a forecast file: the first three are required.
 COLUMNS = ('time_utc', 'hs_m', 'tp_s', 'gamma', 'from_deg', 'spreading_s')
@@ -130,3 +133,23 @@ def read_forecast_csv(path: str) -> Forecast:
         raise SpectrumError(f'forecast {path}: no header line (time_utc,hs_m,tp_s'
                             '[,gamma][,from_deg][,spreading_s])')
     return forecast_of_rows(rows, f'forecast {path}')
+
+
+def read_forecast(path: str) -> Tuple[Forecast, str]:
+    """
+    Read a forecast file of any format; return it and its format ('csv', 'swan', 'ww3').
+
+    By the file's content (:func:`fc_monitor.cli.forecast_spectra.spectral_format`): netCDF
+    is WAVEWATCH III spectra, a first line ``SWAN`` SWAN ASCII spectra, the rest the CSV.
+
+    Raises
+    ------
+    SpectrumError
+        As :func:`read_forecast_csv` or
+        :func:`fc_monitor.cli.forecast_spectra.read_spectral_forecast`.
+
+    """
+    fmt = spectral_format(path)
+    if fmt is None:
+        return read_forecast_csv(path), 'csv'
+    return read_spectral_forecast(path, fmt), fmt

@@ -11,8 +11,10 @@ import argparse
 import math
 from typing import Any, Dict, Optional, Tuple, Union
 
+from fc_monitor.assessment.forecast import Forecast
 from fc_monitor.cli.common import print_json
-from fc_monitor.cli.forecast import parse_utc, read_forecast_csv, utc_text
+from fc_monitor.cli.forecast import parse_utc, read_forecast, utc_text
+from fc_monitor.cli.forecast_spectra import FORMATS
 from fc_monitor.cli.outputs import check_new_output, new_output, plot_file
 from fc_monitor.cli.plan_options import plan_option
 from fc_monitor.cli.response import response_model
@@ -37,6 +39,9 @@ forecast file (CSV): a header line, then one row per sea partition per forecast 
 time_utc: ISO 8601 (2026-12-22T06:00Z; no offset: UTC); from_deg: waves from, deg
 clockwise from true north (empty: not known); spreading_s: cos-2s exponent (0 or
 empty: long-crested); gamma: JONSWAP peak enhancement (empty: 3.3). Up to 10 days.
+Or a spectral forecast of one site, told by its content: SWAN ASCII spectra (a first
+line SWAN) or WAVEWATCH III netCDF spectra, each time's spectrum split into partitions by
+wavespectra (optional extra: pip install .[spectra]; docs/planning.md).
 The plan (YAML) gives steps, contingency_s, alpha and optionally hs_limit_m
 (docs/planning.md)."""
 
@@ -59,7 +64,8 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser('window', help='weather window of a lift plan in a wave forecast',
                        formatter_class=argparse.RawDescriptionHelpFormatter,
                        description=DESCRIPTION, epilog=EPILOG)
-    p.add_argument('forecast', metavar='FORECAST', help='forecast file (CSV, format below)')
+    p.add_argument('forecast', metavar='FORECAST',
+                   help='forecast file (CSV, or SWAN or WAVEWATCH III spectra: below)')
     p.add_argument('--plan', metavar='PLAN.yaml', required=True,
                    help='lift plan: steps, contingency_s, alpha, hs_limit_m, limits')
     p.add_argument('--config', metavar='PATH',
@@ -96,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(heading, float):
         heading = check_heading(heading, '--heading')
     start = None if args.start is None else parse_utc(args.start, '--start')
-    forecast = read_forecast_csv(args.forecast)
+    forecast, fmt = read_forecast(args.forecast)
     if start is not None and start > forecast.states[-1].time_s:
         raise ConfigurationError(f'--start {args.start}: after the last time of '
                                  f'{forecast.source} ({utc_text(forecast.states[-1].time_s)})')
@@ -110,12 +116,12 @@ def run(args: argparse.Namespace) -> int:
             window_plot.save(result, forecast, partial)
     assumed = tuple(lim.name for lim in settings.limits if lim.assumed)
     if args.json:
-        print_json({**window_to_dict(result, args.forecast, args.plot),
+        print_json({**window_to_dict(result, args.forecast, args.plot, forecast, fmt),
                     'limits': [{'name': lim.name, 'limit': lim.value, 'unit': lim.unit,
                                 'limit_source': lim.source, 'limit_assumed': lim.assumed}
                                for lim in settings.limits]})
     else:
-        print(format_report(result, args.forecast, args.plot, assumed))
+        print(format_report(result, args.forecast, args.plot, assumed, fmt))
     return 0
 
 
@@ -128,8 +134,14 @@ def _windows(windows) -> list:
              'starts': w.starts} for w in windows]
 
 
-def window_to_dict(result: WindowPlan, source: str, plot: Optional[str]) -> Dict[str, Any]:
-    """Return the JSON object of ``fc-monitor window --json`` (keys of issue 23)."""
+def window_to_dict(result: WindowPlan, source: str, plot: Optional[str],
+                   forecast: Optional[Forecast] = None, fmt: str = 'csv') -> Dict[str, Any]:
+    """
+    Return the JSON object of ``fc-monitor window --json`` (keys of issue 23).
+
+    With the forecast read: ``forecast_format`` and ``forecast_partitions``, the partitions
+    of every forecast time as read (those of a spectral file as split).
+    """
     starts = []
     for s in result.starts:
         g = s.governing
@@ -161,6 +173,12 @@ def window_to_dict(result: WindowPlan, source: str, plot: Optional[str]) -> Dict
         'response_gain_hours': None if hs_hours is None else result.hours - hs_hours,
         'full_solves': result.refined, 'configurations': result.configurations,
         'plot': plot,
+        'forecast_format': fmt,
+        'forecast_partitions': None if forecast is None else [
+            {'time_utc': utc_text(state.time_s),
+             'partitions': [{'hs_m': p.hs_m, 'tp_s': p.tp_s, 'gamma': p.gamma,
+                             'from_deg': _num(p.from_deg), 'spreading_s': p.spreading_s}
+                            for p in state.partitions]} for state in forecast.states],
     }
 
 
@@ -175,13 +193,19 @@ def _heading_line(result: WindowPlan) -> str:
     return 'barge heading: not given, the worst of 24 headings (every 15 deg) at every time'
 
 
+def _read_as(fmt: str) -> str:
+    if fmt == 'csv':
+        return ''
+    return f' ({FORMATS[fmt]}, split into partitions by wavespectra)'
+
+
 def format_report(result: WindowPlan, source: str, plot: Optional[str],
-                  assumed: Tuple[str, ...] = ()) -> str:
+                  assumed: Tuple[str, ...] = (), fmt: str = 'csv') -> str:
     """Format the windows and every start's decision for people."""
     hours = result.t_pop_s / 3600.0, result.t_c_s / 3600.0, result.t_r_s / 3600.0
     lines = [f'lift plan: {result.plan_name}; T_POP {hours[0]:g} h + T_C {hours[1]:g} h = '
              f'T_R {hours[2]:g} h; alpha {result.alpha:g}',
-             f'forecast: {source}, {len(result.times_s)} forecast times from '
+             f'forecast: {source}{_read_as(fmt)}, {len(result.times_s)} forecast times from '
              f'{utc_text(result.times_s[0])} to {utc_text(result.times_s[-1])}',
              _heading_line(result)]
     if assumed:
