@@ -38,8 +38,13 @@ def spectrum(partitions):
     return e
 
 
-def write_swan(path, times, spectra):
-    """Write SWAN's ASCII spectral file (one location, time-dependent, NDIR, VaDens)."""
+def write_swan(path, times, spectra, cartesian=False):
+    """
+    Write SWAN's ASCII spectral file (one location, time-dependent, VaDens).
+
+    Its directions NDIR (nautical: where the waves come from, clockwise from north) or,
+    ``cartesian``, CDIR (where they go to, counter-clockwise from east: 270 - nautical).
+    """
     lines = ['SWAN   1                                Swan standard spectral file, version',
              '$   Data produced by a test of fc_monitor',
              'TIME                                    time-dependent data',
@@ -50,9 +55,11 @@ def write_swan(path, times, spectra):
              'AFREQ                                   absolute frequencies in Hz',
              f'{FREQ_HZ.size:6d}                                  number of frequencies']
     lines += [f'{f:11.5f}' for f in FREQ_HZ]
-    lines += ['NDIR                                    spectral nautical directions in degr',
+    lines += ['CDIR                                    spectral Cartesian directions in degr'
+              if cartesian else
+              'NDIR                                    spectral nautical directions in degr',
               f'{DIRS_DEG.size:6d}                                  number of directions']
-    lines += [f'{d:11.4f}' for d in DIRS_DEG]
+    lines += [f'{(270.0 - d) % 360.0 if cartesian else d:11.4f}' for d in DIRS_DEG]
     lines += ['QUANT', '     1                                  number of quantities in table',
               'VaDens                                  variance densities in m2/Hz/degr',
               'm2/Hz/degr                              unit',
@@ -234,3 +241,25 @@ def test_bad_spectral_files_are_one_sentence_naming_the_file(fc_monitor, refused
             str(tmp_path / 'sites.nc'), 'several sites (site 2)')
     refused(fc_monitor('window', tmp_path / 'junk.nc', '--plan', PLAN),
             str(tmp_path / 'junk.nc'), 'not WAVEWATCH III netCDF spectra')
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize('kind', ['swan-ndir', 'swan-cdir', 'ww3'])
+def test_a_sea_from_the_north_east_is_read_from_the_north_east(fc_monitor, tmp_path, kind):
+    # where the waves come from, clockwise from north, in every file's own convention:
+    # SWAN's NDIR (the same), CDIR (going to, counter-clockwise from east), WAVEWATCH
+    # III's netCDF (going to, clockwise from north); two seas 90 deg apart, to tell a
+    # turned or mirrored direction from the right one
+    times, spectra = _one_sea(tmp_path, ((1.0, 6.0, 3.3, 30.0, 6.0),
+                                         (0.6, 12.0, 3.3, 120.0, 20.0)))
+    path = tmp_path / ('f.nc' if kind == 'ww3' else 'f.spec')
+    if kind == 'ww3':
+        write_ww3(path, times, spectra, fmt='NETCDF3_64BIT')    # netCDF-3: scipy reads it
+    else:
+        write_swan(path, times, spectra, cartesian=kind == 'swan-cdir')
+    doc = _window(fc_monitor, path)
+    for state in doc['forecast_partitions']:
+        got = sorted(state['partitions'], key=lambda p: p['tp_s'])
+        assert [round(p['tp_s']) for p in got] == [6, 12]
+        assert _angle(got[0]['from_deg'], 30.0) <= 1.0 and _angle(got[1]['from_deg'],
+                                                                  120.0) <= 1.0, got
