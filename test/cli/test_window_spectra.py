@@ -26,6 +26,8 @@ PLAN = 'config/lift_plan_window_example.yaml'
 FREQ_HZ = 0.035 * 1.1 ** np.arange(32)
 DIRS_DEG = np.arange(5.0, 360.0, 10.0)
 pytest.importorskip('wavespectra', reason='the optional extra spectra (make venv installs it)')
+#: every test here runs the command (2 to 20 s): more than pytest.ini's 2 s
+pytestmark = pytest.mark.slow
 
 
 def spectrum(partitions):
@@ -130,7 +132,6 @@ def _angle(a, b):
     return abs((a - b + 180.0) % 360.0 - 180.0)
 
 
-@pytest.mark.slow
 @pytest.mark.timeout(600)
 @pytest.mark.parametrize('kind', ['swan', 'ww3'])
 def test_the_window_of_a_spectral_forecast_is_that_of_its_partitions(fc_monitor, tmp_path,
