@@ -166,7 +166,13 @@ def _times_s(efth, path: str) -> np.ndarray:
                             'calendar') from None
     if np.any(np.isnat(values)):
         raise SpectrumError(f'forecast {path}: a time is missing')
-    return values.astype(np.int64) / 1e9
+    times = values.astype(np.int64) / 1e9
+    for i in range(1, times.size):
+        if times[i] <= times[i - 1]:       # one spectrum a time, unlike the CSV's rows
+            raise SpectrumError(f'forecast {path} spectrum {i + 1} ({utc_text(times[i])}): '
+                                'the time is not after the one before (one spectrum a time, '
+                                'in time order)')
+    return times
 
 
 def _partitions(efth):

@@ -224,6 +224,11 @@ def _bad_swan(tmp_path):
 def test_bad_spectral_files_are_one_sentence_naming_the_file(fc_monitor, refused, tmp_path):
     cases = _bad_swan(tmp_path)
     # a sea steeper than a sea can be: refused as the CSV's (Hs 3 m at Tp 3 s)
+    # the second time written again as the third: one spectrum a time
+    blocks = _swan_text(tmp_path).split('20261222.')
+    blocks[3] = blocks[2]
+    cases['twice'] = ('20261222.'.join(blocks), ('spectrum 3 (2026-12-22T01:00:00Z)',
+                                                 'not after the one before'))
     cases['steep'] = (_swan_text(tmp_path, ((3.0, 3.0, 3.3, 30.0, 6.0),)),
                       ('spectrum 1 (2026-12-22T00:00:00Z) partition 1',
                        'steeper than a sea can be'))
