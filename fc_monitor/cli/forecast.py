@@ -22,7 +22,7 @@ from datetime import datetime, timezone
 import difflib
 import io
 import math
-from typing import Dict, List, Tuple
+from typing import Dict, List, Optional, Tuple
 
 from fc_monitor.assessment.directional import SeaPartition
 from fc_monitor.assessment.forecast import Forecast, forecast_of_rows, utc_text
@@ -135,12 +135,13 @@ def read_forecast_csv(path: str) -> Forecast:
     return forecast_of_rows(rows, f'forecast {path}')
 
 
-def read_forecast(path: str) -> Tuple[Forecast, str]:
+def read_forecast(path: str, site: Optional[int] = None) -> Tuple[Forecast, str]:
     """
     Read a forecast file of any format; return it and its format ('csv', 'swan', 'ww3').
 
     By the file's content (:func:`fc_monitor.cli.forecast_spectra.spectral_format`): netCDF
     is WAVEWATCH III spectra, a first line ``SWAN`` SWAN ASCII spectra, the rest the CSV.
+    ``site``: the site of a spectral file of several (1: the first); refused for the CSV.
 
     Raises
     ------
@@ -151,5 +152,8 @@ def read_forecast(path: str) -> Tuple[Forecast, str]:
     """
     fmt = spectral_format(path)
     if fmt is None:
+        if site is not None:
+            raise SpectrumError(f'--site picks the site of a spectral forecast; forecast '
+                                f'{path} is read as the CSV (one site)')
         return read_forecast_csv(path), 'csv'
-    return read_spectral_forecast(path, fmt), fmt
+    return read_spectral_forecast(path, fmt, site), fmt

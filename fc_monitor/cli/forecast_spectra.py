@@ -132,17 +132,26 @@ def _read(path: str, fmt: str):
     return efth
 
 
-def _squeezed(efth, path: str):
-    """Return the spectra as (time, freq, dir), refusing what is not one site's."""
+def _squeezed(efth, path: str, site: Optional[int] = None):
+    """Return the spectra as (time, freq, dir) of one site (``site``: 1 the first)."""
     for dim in ('time', 'freq', 'dir'):
         if dim not in efth.dims:
             raise SpectrumError(f'forecast {path}: the spectra have no {dim} dimension')
+    if site is not None:
+        count = efth.sizes.get('site', 1)
+        if not 1 <= site <= count:
+            raise SpectrumError(f'--site {site}: forecast {path} has {count} site'
+                                f'{"s" if count != 1 else ""} (1 to {count})')
+        if 'site' in efth.dims:
+            efth = efth.isel(site=site - 1)
     others = {d: n for d, n in efth.sizes.items() if d not in ('time', 'freq', 'dir')}
     several = {d: n for d, n in others.items() if n != 1}
     if several:
         sizes = ', '.join(f'{d} {n}' for d, n in several.items())
+        pick = ('--site N picks one' if list(several) == ['site'] else
+                'give a file of the lift site only')
         raise SpectrumError(f'forecast {path}: spectra of several sites ({sizes}); one site '
-                            'is read: give a file of the lift site only')
+                            f'is read: {pick}')
     efth = efth.squeeze(list(others), drop=True).transpose('time', 'freq', 'dir')
     freq = np.asarray(efth['freq'].values, dtype=float)
     dirs = np.asarray(efth['dir'].values, dtype=float)
@@ -188,15 +197,19 @@ def _partitions(efth):
     return values, total
 
 
-def read_spectral_forecast(path: str, fmt: str) -> Forecast:
+def read_spectral_forecast(path: str, fmt: str, site: Optional[int] = None) -> Forecast:
     """
     Read a spectral forecast file (``fmt`` of :func:`spectral_format`) as partitions.
+
+    ``site``: the site of a file of several stations or locations (1: the first, in the
+    file's order); None: the file must hold one.
 
     Raises
     ------
     SpectrumError
         In one sentence naming the file: wavespectra (or netCDF4) not installed (the extra
-        to install); too large; not a file wavespectra reads; spectra of several sites; not
+        to install); too large; not a file wavespectra reads; spectra of several sites
+        without ``site``, or a ``site`` it does not have; not
         directional; a variance density missing, not finite or negative; a time without
         waves; a partition refused as the CSV's are (its spectrum and time named).
 
@@ -208,7 +221,7 @@ def read_spectral_forecast(path: str, fmt: str) -> Forecast:
     if size > MAX_SPECTRAL_BYTES:
         raise SpectrumError(f'forecast {path}: {size >> 20} MiB; spectral files of at most '
                             f'{MAX_SPECTRAL_BYTES >> 20} MiB are read')
-    efth = _squeezed(_read(path, fmt), path)
+    efth = _squeezed(_read(path, fmt), path, site)
     times = _times_s(efth, path)
     density = np.asarray(efth.values, dtype=float)
     for i in range(density.shape[0]):

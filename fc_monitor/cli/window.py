@@ -66,6 +66,9 @@ def add_parser(sub: Any) -> None:
                        description=DESCRIPTION, epilog=EPILOG)
     p.add_argument('forecast', metavar='FORECAST',
                    help='forecast file (CSV, or SWAN or WAVEWATCH III spectra: below)')
+    p.add_argument('--site', type=int, metavar='N',
+                   help='the site of a spectral forecast of several stations or locations '
+                        "(1: the first, in the file's order)")
     p.add_argument('--plan', metavar='PLAN.yaml', required=True,
                    help='lift plan: steps, contingency_s, alpha, hs_limit_m, limits')
     p.add_argument('--config', metavar='PATH',
@@ -102,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(heading, float):
         heading = check_heading(heading, '--heading')
     start = None if args.start is None else parse_utc(args.start, '--start')
-    forecast, fmt = read_forecast(args.forecast)
+    forecast, fmt = read_forecast(args.forecast, args.site)
     if start is not None and start > forecast.states[-1].time_s:
         raise ConfigurationError(f'--start {args.start}: after the last time of '
                                  f'{forecast.source} ({utc_text(forecast.states[-1].time_s)})')

@@ -197,6 +197,26 @@ def test_without_the_extra_one_sentence_names_it(fc_monitor, refused, tmp_path):
         refused(out, str(tmp_path / path), 'pip install .[spectra]')
 
 
+def _two_sites(tmp_path):
+    """Write a WAVEWATCH III file of two stations: a sea from 30 deg, then from 120 deg."""
+    xr = pytest.importorskip('xarray')
+    stations = []
+    for n, from_deg in ((1, 30.0), (2, 120.0)):
+        times, spectra = _one_sea(tmp_path, ((1.0, 8.0, 3.3, from_deg, 6.0),))
+        write_ww3(tmp_path / f'station{n}.nc', times, spectra)
+        with xr.open_dataset(tmp_path / f'station{n}.nc') as one:
+            stations.append(one.assign_coords(station=[n]).load())
+    xr.concat(stations, dim='station').to_netcdf(tmp_path / 'sites.nc')
+    return tmp_path / 'sites.nc'
+
+
+def test_site_picks_one_station_of_several(fc_monitor, tmp_path):
+    doc = _window(fc_monitor, _two_sites(tmp_path), '--site', '2')
+    for state in doc['forecast_partitions']:
+        (p,) = state['partitions']
+        assert _angle(p['from_deg'], 120.0) <= 1.0, p       # station 2's sea, not 1's
+
+
 def _swan_text(tmp_path, partitions=((1.0, 8.0, 3.3, 30.0, 6.0),)):
     times, spectra = _one_sea(tmp_path, partitions)
     write_swan(tmp_path / 'good.spec', times, spectra)
@@ -232,19 +252,18 @@ def test_bad_spectral_files_are_one_sentence_naming_the_file(fc_monitor, refused
     cases['steep'] = (_swan_text(tmp_path, ((3.0, 3.0, 3.3, 30.0, 6.0),)),
                       ('spectrum 1 (2026-12-22T00:00:00Z) partition 1',
                        'steeper than a sea can be'))
-    times, spectra = _one_sea(tmp_path)
-    write_ww3(tmp_path / 'two.nc', times, spectra)
-    xr = pytest.importorskip('xarray')
-    with xr.open_dataset(tmp_path / 'two.nc') as one:
-        two = xr.concat([one, one], dim='station').assign_coords(station=[1, 2]).load()
-    two.to_netcdf(tmp_path / 'sites.nc')
+    sites = _two_sites(tmp_path)
     (tmp_path / 'junk.nc').write_bytes(b'CDF\x01' + b'\x00\x07junk' * 40)
     for name, (text, words) in cases.items():
         path = tmp_path / f'{name.replace(" ", "_")}.spec'
         path.write_text(text, encoding='ascii')
         refused(fc_monitor('window', path, '--plan', PLAN), str(path), *words)
-    refused(fc_monitor('window', tmp_path / 'sites.nc', '--plan', PLAN),
-            str(tmp_path / 'sites.nc'), 'several sites (site 2)')
+    refused(fc_monitor('window', sites, '--plan', PLAN), str(sites), 'several sites (site 2)',
+            '--site N picks one')
+    refused(fc_monitor('window', sites, '--plan', PLAN, '--site', '3'), '--site 3', str(sites),
+            'has 2 sites (1 to 2)')
+    refused(fc_monitor('window', 'config/forecast_example.csv', '--plan', PLAN, '--site', '1'),
+            '--site picks the site of a spectral forecast', 'read as the CSV')
     refused(fc_monitor('window', tmp_path / 'junk.nc', '--plan', PLAN),
             str(tmp_path / 'junk.nc'), 'not WAVEWATCH III netCDF spectra')
 
