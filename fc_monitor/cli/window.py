@@ -39,9 +39,10 @@ forecast file (CSV): a header line, then one row per sea partition per forecast 
 time_utc: ISO 8601 (2026-12-22T06:00Z; no offset: UTC); from_deg: waves from, deg
 clockwise from true north (empty: not known); spreading_s: cos-2s exponent (0 or
 empty: long-crested); gamma: JONSWAP peak enhancement (empty: 3.3). Up to 10 days.
-Or a spectral forecast of one site, told by its content: SWAN ASCII spectra (a first
-line SWAN) or WAVEWATCH III netCDF spectra, each time's spectrum split into partitions by
-wavespectra (optional extra: pip install .[spectra]; docs/planning.md).
+Or a spectral forecast, told by its content: SWAN ASCII spectra (a first line SWAN) or
+WAVEWATCH III netCDF spectra of one site (--site N picks one of several), each time's
+spectrum split into partitions by wavespectra (optional extra: pip install .[spectra];
+docs/planning.md).
 The plan (YAML) gives steps, contingency_s, alpha and optionally hs_limit_m
 (docs/planning.md)."""
 
