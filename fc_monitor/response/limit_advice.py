@@ -144,10 +144,17 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
         return _utilisation(model, slews, lengths, head, omega, weights, drag_depth,
                             drag_value, settings, require_barge_excitation)
 
-    sector_u = line(sectors, np.full_like(sectors, wire), heading)
-    wire_u = line(np.full_like(wires, slew), wires, heading)
-    heading_u = np.array([line(np.array([slew]), np.array([wire]), h)[0] for h in headings])
+    def through(slews, lengths, heads):
+        return product_utilisation(model, prediction, spectrum, settings, omega, lengths,
+                                   slews, heads, require_barge_excitation,
+                                   band=0.0).utilisation
+
     current = float(line(np.array([slew]), np.array([wire]), heading)[0])
+    wire_u = line(np.full_like(wires, slew), wires, heading)
+    # the slew and heading lines as products of one wire length: every slew's system
+    # from one wire length's parts, every heading from one solve (the whole grid)
+    sector_u = through(sectors, [wire], [heading])[:, 0, 0]
+    heading_u = through([slew], [wire], headings)[0, 0]
     product = combination = None
     single = any((u < 1.0).any() for u in (sector_u, wire_u, heading_u))
     if combinations and current >= 1.0 and not single:
