@@ -30,8 +30,10 @@ configuration the barge's system Z_b + T^T G T (T = [I, -[p^C]x]): a rank-3 upda
 one matrix per wire length and frequency, inverted by the Woodbury identity with one
 3 x 3 inverse per configuration and frequency. Every other map is a + b cos s + c sin s
 and products of such in the slew s, worked out once per wire length and frequency as
-harmonics of s. The headings' products are in single precision (the maps and the sums
-over frequencies in double: utilisations within 1e-5 of an all-double product). Where
+harmonics of s. The maps' evaluation at the slews (the 3 x 3 inverses, the update) and
+the headings' products are in single precision (the parts per wire length and
+frequency and the sums over frequencies in double: utilisations within 1e-5 of an
+all-double product). Where
 that structure does not hold (the paper's and the symmetric formulations, whose
 tip-load moment turns with the slew; a modal damping, per configuration) every
 configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
@@ -482,8 +484,9 @@ def _poly_basis(keys, slews_deg) -> np.ndarray:
 
 def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.ndarray:
     """Evaluate coefficients (F, ..., flat) at the slews in one product: (S, ...) + shape."""
-    flat = basis @ coefficients.reshape(len(coefficients), -1).view(float)   # real products
-    return flat.view(complex).reshape(basis.shape[:1] + coefficients.shape[1:-1] + shape)
+    flat = basis @ coefficients.reshape(len(coefficients), -1).view(basis.dtype)  # real
+    return flat.view(coefficients.dtype).reshape(basis.shape[:1] + coefficients.shape[1:-1]
+                                                 + shape)
 
 
 def _inv3(k: np.ndarray) -> np.ndarray:
@@ -636,8 +639,10 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
     rows = parts['rows']
     r = len(rows)
-    bases = {name: _poly_basis(parts[name][0], slews)
-             for name in ('direct', 'lam', 'gm', 'update')}
+    # the maps in single precision (the parts in double): utilisations within 1e-5
+    names = ('direct', 'lam', 'gm', 'update')
+    bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32) for name in names}
+    coefficients = {name: parts[name][1].astype(np.complex64) for name in names}
     tips = parts['tips']
     s_rad = np.radians(slews)[:, None]
     p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
@@ -647,23 +652,22 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
                                           axis=-1), 0, -1)
     moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
     m = np.zeros((n_s, 2, n_w * r * n_h * 2))
-    eye = np.eye(3)
+    eye = np.eye(3, dtype=np.float32)
     with np.errstate(all='ignore'):       # refused configurations: masked by the caller
         for start in range(0, n, FREQUENCY_BLOCK):
             k = slice(start, min(start + FREQUENCY_BLOCK, n))
             nb = k.stop - k.start
-            a = _poly_at(bases['direct'], parts['direct'][1][:, k], (r, 9))  # (S, nb, W, R', 9)
-            lam = _poly_at(bases['lam'], parts['lam'][1][:, k], (r, 3))
-            inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][:, k], (3, 3)) + eye)
-            right = _poly_at(bases['update'], parts['update'][1][:, k], (3, 9))
-            a = np.add(a, lam @ (inv @ right), out=np.empty(a.shape, np.complex64),
-                       casting='same_kind')                     # + Lambda K^-1 [-G T Y | g]
-            w2 = moments[:, k]
+            a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))  # (S nb W R' 9)
+            lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
+            inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
+            right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+            a += lam @ (inv @ right)                                # + Lambda K^-1 [-G T Y | g]
+            w2 = moments[:, k].astype(np.float32)
             for i in range(n_s):
                 rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
                 sq = rao.view(np.float32)
                 np.square(sq, out=sq)
-                m[i] += w2.astype(np.float32) @ sq.reshape(nb, -1)
+                m[i] += w2 @ sq.reshape(nb, -1)
         m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = parts['limits'][None, :, :, None]
