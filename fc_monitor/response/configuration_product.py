@@ -174,30 +174,19 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
     heads = np.arange(0.0, 360.0, HEADING_STEP_DEG) if headings_deg is None else \
         np.array([waves.check_heading(h) for h in headings_deg])
     out = np.full((len(slews), len(wires), len(heads)), np.nan)
-    in_range = _in_range(model, float(slews[0]), wires)
-    if not in_range.any():
+    accepted = _accepted(model, slews, wires, settings.formulation)       # (S, W)
+    used = np.flatnonzero(accepted.any(axis=0))
+    if used.size == 0:
         return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
     fb = np.zeros((len(heads), len(omega), 6), dtype=complex)
     if waves.has_excitation(model):
         fb = waves.barge_excitations(model.barge_added_mass_by_frequency, heads, omega)
     drag = held_drag(prediction)
-    fast = None
-    if _woodbury_applies(model, settings):
-        # the statics of every configuration checked beside the product of the wire
-        # lengths in range (those refused at every slew are masked, not left out)
-        with ThreadPoolExecutor(1) as pool:
-            mask = pool.submit(_accepted, model, slews, wires, settings.formulation, in_range)
-            fast = _product_woodbury(model, slews, wires[in_range], omega, heads, fb, weights,
-                                     drag, settings)
-            accepted = mask.result()                                     # (S, W)
-    else:
-        accepted = _accepted(model, slews, wires, settings.formulation, in_range)
+    fast = _product_woodbury(model, slews, wires[used], omega, heads, fb, weights, drag,
+                             settings)
     if fast is not None:
-        out[:, in_range] = fast
+        out[:, used] = fast
     else:
-        used = np.flatnonzero(accepted.any(axis=0))
-        if used.size == 0:
-            return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
         load = _LoadParts(model, float(slews[0]), wires[used], omega, drag, settings)
         per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
         for start in range(0, len(slews), per_chunk):
@@ -208,28 +197,20 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
     return ConfigurationProduct(slews, wires, heads, out, int(keep.sum()))
 
 
-def _in_range(model, slew, wires) -> np.ndarray:
-    """Return which wire lengths the geometry accepts at one slew: (W,) bool."""
-    ok = np.zeros(len(wires), dtype=bool)
-    for j, w in enumerate(wires):
-        try:
-            geometry(model, slew, w)
-            ok[j] = True
-        except ConfigurationError:
-            pass
-    return ok
-
-
-def _accepted(model, slews, wires, formulation, ok=None) -> np.ndarray:
+def _accepted(model, slews, wires, formulation) -> np.ndarray:
     """
     Mask (S, W) of the configurations the model accepts: its geometry, then its statics.
 
     The geometry (hook above the sea floor, wire not slack) depends on the wire length
-    only (``ok``, :func:`_in_range` at the first slew); every slew of those is then
-    solved in one batch, bisected where refused.
+    only; every slew of those is then solved in one batch, bisected where refused.
     """
-    if ok is None:
-        ok = _in_range(model, float(slews[0]), wires)
+    ok = np.zeros(len(wires), dtype=bool)
+    for j, w in enumerate(wires):
+        try:
+            geometry(model, float(slews[0]), w)
+            ok[j] = True
+        except ConfigurationError:
+            pass
     mask = np.zeros((len(slews), len(wires)), dtype=bool)
     index = np.flatnonzero(ok)
     if index.size == 0:
