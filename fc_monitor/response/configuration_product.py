@@ -181,13 +181,12 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
     fb = np.zeros((len(heads), len(omega), 6), dtype=complex)
     if waves.has_excitation(model):
         fb = waves.barge_excitations(model.barge_added_mass_by_frequency, heads, omega)
-    drag = held_drag(prediction)
-    fast = _product_woodbury(model, slews, wires[used], omega, heads, fb, weights, drag,
-                             settings)
+    load = _LoadParts(model, float(slews[0]), wires[used], omega, held_drag(prediction),
+                      settings)
+    fast = _product_woodbury(model, slews, load, heads, fb, weights, settings)
     if fast is not None:
         out[:, used] = fast
     else:
-        load = _LoadParts(model, float(slews[0]), wires[used], omega, drag, settings)
         per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
         for start in range(0, len(slews), per_chunk):
             part = np.arange(start, min(start + per_chunk, len(slews)))
@@ -535,7 +534,8 @@ def _woodbury_parts(model, load, settings):
     T are a + b cos s + c sin s in the slew s: every map but K^-1 is a polynomial in
     (cos s, sin s) of matrices, worked out once per wire length and frequency.
     """
-    if not _woodbury_applies(model, settings):
+    if settings.extra_zeta > 0.0 or resolve_formulation(model, settings.formulation) \
+            != 'consistent':
         return None
     geo, asm, prep, e = _systems(model, np.array([_TRIG_SLEWS_DEG[0]]), load, settings)
     limits = limit_values(settings, static_tension_n(geo))
@@ -627,58 +627,14 @@ def _woodbury_parts(model, load, settings):
             'lam': _poly_stack(lead, lam), 'gm': _poly_stack(lead, gm)}
 
 
-def _product_woodbury(model, slews, wires, omega, heads, fb, weights, drag,
-                      settings) -> Optional[np.ndarray]:
+def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
     """
     Return the largest utilisation of every slew sector and wire length at every heading.
 
-    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal
-    damping, a stiffness formulation whose tip-load moment turns with the slew). The
-    frequencies are independent until the sums over them: each of
-    :data:`PRODUCT_THREADS` threads works out its share of them, from the load's parts
-    to the moments (numpy's kernels release the GIL), and the threads' sums are added
-    in a fixed order (the same result whatever their timing).
-    """
-    if not _woodbury_applies(model, settings):
-        return None
-    n = len(omega)
-    threads = max(1, min(PRODUCT_THREADS, n // FREQUENCY_BLOCK))
-    shares = np.array_split(np.arange(n), threads)
-
-    def share(k):
-        load = _LoadParts(model, float(slews[0]), wires, omega[k], drag, settings)
-        return _woodbury_moments(model, slews, load, heads, fb[:, k], weights[k], settings)
-
-    if threads == 1:
-        done = [share(shares[0])]
-    else:
-        with ThreadPoolExecutor(threads) as pool:
-            done = list(pool.map(share, shares))
-    if any(d is None for d in done):
-        return None
-    m = sum(d[0] for d in done)                                         # (S, 2, W, R', H)
-    limits = done[0][1]
-    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
-        _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
-    lim = limits[None, :, :, None]
-    ok = np.isfinite(lim)
-    return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=2)
-
-
-def _woodbury_applies(model, settings) -> bool:
-    """Return whether the rank-3 update may apply: no modal damping, the consistent formulation."""
-    return settings.extra_zeta <= 0.0 and resolve_formulation(model, settings.formulation) \
-        == 'consistent'
-
-
-def _woodbury_moments(model, slews, load, heads, fb, weights, settings) -> Optional[tuple]:
-    """
-    Return the responses' moments of every configuration over the load's frequencies.
-
-    (m (S, 2, W, R', H): the sums of S d omega and omega^2 S d omega times the squared
-    responses, limits (W, R')), or None where the update does not apply. Per block of
-    frequencies, the maps of all configurations from :func:`_woodbury_parts` (one 3 x 3
-    inverse each), then per sector the headings' products over the block.
+    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
+    stiffness formulation whose tip-load moment turns with the slew): per block of
+    frequencies, the maps of all configurations from those parts (one 3 x 3 inverse
+    each), then per sector the headings' products over the block.
     """
     parts = _woodbury_parts(model, load, settings)
     if parts is None:
@@ -700,22 +656,41 @@ def _woodbury_moments(model, slews, load, heads, fb, weights, settings) -> Optio
                                           axis=-1), 0, -1)
     moments = np.stack((weights, weights * omega ** 2)).astype(np.float32)   # (2, n)
     eye = np.eye(3, dtype=np.float32)
-    m = np.zeros((n_s, 2, n_w * r * n_h * 2))
-    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
-        for start in range(0, n, FREQUENCY_BLOCK):
-            k = slice(start, min(start + FREQUENCY_BLOCK, n))
-            nb = k.stop - k.start
-            a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))  # (S nb W R' 9)
-            lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
-            inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
-            right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
-            a += lam @ (inv @ right)                                # + Lambda K^-1 [-G T Y | g]
-            for i in range(n_s):
-                rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
-                sq = rao.view(np.float32)
-                np.square(sq, out=sq)
-                m[i] += moments[:, k] @ sq.reshape(nb, -1)
-    return m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1), parts['limits']
+
+    def blocks(starts):
+        """Return the moments' sums (S, 2, W R' H 2) over the frequency blocks at ``starts``."""
+        m = np.zeros((n_s, 2, n_w * r * n_h * 2))
+        with np.errstate(all='ignore'):   # refused configurations: masked by the caller
+            for start in starts:
+                k = slice(start, min(start + FREQUENCY_BLOCK, n))
+                nb = k.stop - k.start
+                a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
+                lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
+                inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
+                right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+                a += lam @ (inv @ right)        # (S, nb, W, R', 9): + Lambda K^-1 [-G T Y | g]
+                for i in range(n_s):
+                    rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]       # (nb, W R', H)
+                    sq = rao.view(np.float32)
+                    np.square(sq, out=sq)
+                    m[i] += moments[:, k] @ sq.reshape(nb, -1)
+        return m
+
+    # the blocks dealt out to threads (numpy's kernels release the GIL), summed in a
+    # fixed order: the same result whatever the threads' timing
+    starts = list(range(0, n, FREQUENCY_BLOCK))
+    threads = max(1, min(PRODUCT_THREADS, len(starts)))
+    if threads == 1:
+        m = blocks(starts)
+    else:
+        with ThreadPoolExecutor(threads) as pool:
+            m = sum(pool.map(blocks, [starts[t::threads] for t in range(threads)]))
+    with np.errstate(all='ignore'):
+        m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
+        _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
+    lim = parts['limits'][None, :, :, None]
+    ok = np.isfinite(lim)
+    return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=2)
 
 
 @dataclass(frozen=True)
