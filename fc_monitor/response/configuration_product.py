@@ -40,9 +40,7 @@ configuration is solved directly, 9 right-hand sides per frequency (:func:`_sect
 Pure: numpy only, no files, no clock.
 """
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, fields, replace
-import os
 from typing import Optional, Sequence
 
 from fc_monitor.assessment.resonance_advice import default_wire_lengths
@@ -405,8 +403,6 @@ _TRIG_SLEWS_DEG = (0.0, 90.0, 180.0)
 _CHECK_SLEW_DEG = 45.0
 #: Round-off allowed in the checks of the structure the update relies on (relative).
 _STRUCTURE_TOLERANCE = 1e-9
-#: Threads the frequency blocks of the product are dealt out to (at most the cpus).
-PRODUCT_THREADS = min(2, os.cpu_count() or 1)
 #: Frequencies of the responses' maps worked out at once, then used in the headings'
 #: products (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
 FREQUENCY_BLOCK = 8
@@ -654,38 +650,24 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     for i in range(n_s):
         z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
                                           axis=-1), 0, -1)
-    moments = np.stack((weights, weights * omega ** 2)).astype(np.float32)   # (2, n)
+    moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
+    m = np.zeros((n_s, 2, n_w * r * n_h * 2))
     eye = np.eye(3, dtype=np.float32)
-
-    def blocks(starts):
-        """Return the moments' sums (S, 2, W R' H 2) over the frequency blocks at ``starts``."""
-        m = np.zeros((n_s, 2, n_w * r * n_h * 2))
-        with np.errstate(all='ignore'):   # refused configurations: masked by the caller
-            for start in starts:
-                k = slice(start, min(start + FREQUENCY_BLOCK, n))
-                nb = k.stop - k.start
-                a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
-                lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
-                inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
-                right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
-                a += lam @ (inv @ right)        # (S, nb, W, R', 9): + Lambda K^-1 [-G T Y | g]
-                for i in range(n_s):
-                    rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]       # (nb, W R', H)
-                    sq = rao.view(np.float32)
-                    np.square(sq, out=sq)
-                    m[i] += moments[:, k] @ sq.reshape(nb, -1)
-        return m
-
-    # the blocks dealt out to threads (numpy's kernels release the GIL), summed in a
-    # fixed order: the same result whatever the threads' timing
-    starts = list(range(0, n, FREQUENCY_BLOCK))
-    threads = max(1, min(PRODUCT_THREADS, len(starts)))
-    if threads == 1:
-        m = blocks(starts)
-    else:
-        with ThreadPoolExecutor(threads) as pool:
-            m = sum(pool.map(blocks, [starts[t::threads] for t in range(threads)]))
-    with np.errstate(all='ignore'):
+    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
+        for start in range(0, n, FREQUENCY_BLOCK):
+            k = slice(start, min(start + FREQUENCY_BLOCK, n))
+            nb = k.stop - k.start
+            a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))  # (S nb W R' 9)
+            lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
+            inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
+            right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+            a += lam @ (inv @ right)                                # + Lambda K^-1 [-G T Y | g]
+            w2 = moments[:, k].astype(np.float32)
+            for i in range(n_s):
+                rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
+                sq = rao.view(np.float32)
+                np.square(sq, out=sq)
+                m[i] += w2 @ sq.reshape(nb, -1)
         m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = parts['limits'][None, :, :, None]

@@ -24,7 +24,6 @@ Approximations, each stated in docs/response.md:
   own natural frequencies.
 """
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
@@ -37,7 +36,7 @@ from fc_monitor.model.modes import accepted, solve_batch
 from fc_monitor.response import system, waves
 from fc_monitor.response.configuration_product import (
     advice_grid, ADVICE_POINTS, Combination, ConfigurationProduct, held_drag,
-    nearest_combination, PRODUCT_THREADS, product_utilisation, subset)
+    nearest_combination, product_utilisation, subset)
 from fc_monitor.response.predict import (limit_values, response_operators,
                                          ResponsePrediction, ResponseSettings,
                                          static_tension_n, statistics)
@@ -151,14 +150,11 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
                                    band=0.0).utilisation
 
     current = float(line(np.array([slew]), np.array([wire]), heading)[0])
-    # the wire line solved directly beside the others (numpy's kernels release the
-    # GIL); the slew and heading lines as products of one wire length: every slew's
-    # system from one wire length's parts, every heading from one solve (the whole grid)
-    with ThreadPoolExecutor(max(1, PRODUCT_THREADS - 1)) as pool:
-        wire_line = pool.submit(line, np.full_like(wires, slew), wires, heading)
-        sector_u = through(sectors, [wire], [heading])[:, 0, 0]
-        heading_u = through([slew], [wire], headings)[0, 0]
-        wire_u = wire_line.result()
+    wire_u = line(np.full_like(wires, slew), wires, heading)
+    # the slew and heading lines as products of one wire length: every slew's system
+    # from one wire length's parts, every heading from one solve (the whole grid)
+    sector_u = through(sectors, [wire], [heading])[:, 0, 0]
+    heading_u = through([slew], [wire], headings)[0, 0]
     product = combination = None
     single = any((u < 1.0).any() for u in (sector_u, wire_u, heading_u))
     if combinations and current >= 1.0 and not single:
