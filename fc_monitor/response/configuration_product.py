@@ -433,6 +433,14 @@ def _poly_mul(p: dict, q: dict) -> dict:
             np.concatenate([q[k] for k in kq], axis=-1)
         terms = {(k1, k2): both[..., i * a:(i + 1) * a, j * c:(j + 1) * c]
                  for i, k1 in enumerate(kp) for j, k2 in enumerate(kq)}
+    elif all(v.ndim == 2 for v in q.values()) and len(kq) > 1:
+        # single matrices on the right: one product per term of p with them side by side
+        c = q[kq[0]].shape[-1]
+        wide = np.concatenate([q[k] for k in kq], axis=-1)
+        terms = {}
+        for k1 in kp:
+            both = _mm(p[k1], wide)
+            terms.update({(k1, k2): both[..., j * c:(j + 1) * c] for j, k2 in enumerate(kq)})
     else:
         terms = {(k1, k2): _mm(p[k1], q[k2]) for k1 in kp for k2 in kq}
     for ((i1, j1), (i2, j2)), v in terms.items():
@@ -603,10 +611,11 @@ def _woodbury_parts(model, load, settings):
     j_a = _poly_mul(op_q, {(0, 0): qq})                                 # [J | A_l0]
     j = {key: v[..., 0:3] for key, v in j_a.items()}
     u = _poly_mul(tt, {(0, 0): y})                                      # T Y
-    # Omega Y = (op_b - J T) Y = op_b Y - J T Y
-    omega_y = _poly_mul(op_b, {(0, 0): y})
-    for key, v in _poly_mul(j, u).items():
-        omega_y[key] = omega_y[key] - v if key in omega_y else -v
+    # Omega Y = (op_b - J T) Y: J T with T's single matrices, then one product with Y
+    omega = dict(op_b)
+    for key, v in _poly_mul(j, tt).items():
+        omega[key] = omega[key] - v if key in omega else -v
+    omega_y = _poly_mul(omega, {(0, 0): y})
     lam = _poly_mul(omega_y, tt_t)                                      # Omega Y T^T
     gm = _poly_mul({(0, 0): big_g}, _poly_mul(u, tt_t))                 # G T Y T^T
     a_l0 = {key: v[..., 3:6].copy() for key, v in j_a.items()}          # (n, W, R', 3)
