@@ -10,7 +10,9 @@ every combination of them
 headings); and the sentence an operator can act on: "wire <= 9 m or slew 95-160 deg
 brings it within limits", "slew 120-140 deg with wire 16-20 m brings it within limits
 (no slew, wire length or heading on its own does)". Pure and batched: the configurations
-of a line are assembled and solved together (one numpy solve of all their frequencies),
+of the wire line are assembled and solved together (one numpy solve of all their
+frequencies), the slew and heading lines are products of one wire length
+(:func:`~fc_monitor.response.configuration_product.product_utilisation` on the whole grid),
 cheap enough to run beside the node (it must run off the node's executor thread; wiring it
 is the node's business).
 
@@ -123,7 +125,7 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     combinations : bool
         Work out the full product (and the nearest safe combination) when the current
         configuration is over its limits and no single change (slew, wire length or
-        heading) brings it within them: 1.2-1.6 s of numpy, where the lines take 0.4-0.9 s.
+        heading) brings it within them: 1.1-1.9 s of numpy, where the lines take 0.2-0.3 s.
 
     Returns
     -------
