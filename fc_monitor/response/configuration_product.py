@@ -458,28 +458,29 @@ _HARMONICS = {(0, 0): {(0, 0): 1.0}, (1, 0): {(1, 0): 1.0}, (0, 1): {(1, 1): 1.0
               (1, 2): {(1, 0): 0.25, (3, 0): -0.25}, (0, 3): {(1, 1): 0.75, (3, 1): -0.25}}
 
 
-def _poly_stack(lead: tuple, *columns: dict) -> tuple:
+def _poly_stack(lead: tuple, *columns: dict, dtype=complex) -> tuple:
     """
     Return polynomials as harmonics of the slew side by side: (keys, (F, n, W, flat)).
 
     ``columns``: polynomials of matrices (n, W, rows, k_i) with the same rows, joined
     along their columns (a term one of them lacks is zero there); ``keys`` the
-    harmonics (m, kind) of the coefficients' first axis.
+    harmonics (m, kind) of the coefficients' first axis. Each harmonic is summed in
+    double, then stored as ``dtype``.
     """
     keys = sorted({h for c in columns for key in c for h in _HARMONICS[key]})
-    index = {h: i for i, h in enumerate(keys)}
     shapes = [next(iter(c.values())).shape[-2:] for c in columns]
     rows, width = shapes[0][0], sum(k for _, k in shapes)
-    out = np.zeros((len(keys),) + lead + (rows, width), dtype=complex)
+    out = np.empty((len(keys),) + lead + (rows, width), dtype=dtype)
     col = 0
     for c, (_, k) in zip(columns, shapes):
-        for key, value in c.items():
-            for h, factor in _HARMONICS[key].items():
-                part = out[index[h], :, :, :, col:col + k]
-                if factor == 1.0:
-                    part += value
-                else:
-                    part += factor * value
+        for i, h in enumerate(keys):
+            total = None
+            for key, value in c.items():
+                factor = _HARMONICS[key].get(h)
+                if factor is not None:
+                    term = value if factor == 1.0 else factor * value
+                    total = term if total is None else total + term
+            out[i, :, :, :, col:col + k] = 0.0 if total is None else total
         col += k
     return keys, out.reshape(out.shape[:3] + (-1,))
 
@@ -628,8 +629,10 @@ def _woodbury_parts(model, load, settings):
                                    np.zeros_like(small_g)), axis=-1)
               for key, v in u.items()}
     return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
-            'update': _poly_stack(lead, update), 'direct': _poly_stack(lead, omega_y, a_l0),
-            'lam': _poly_stack(lead, lam), 'gm': _poly_stack(lead, gm)}
+            'update': _poly_stack(lead, update, dtype=np.complex64),
+            'direct': _poly_stack(lead, omega_y, a_l0, dtype=np.complex64),
+            'lam': _poly_stack(lead, lam, dtype=np.complex64),
+            'gm': _poly_stack(lead, gm, dtype=np.complex64)}
 
 
 def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
@@ -648,10 +651,11 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
     rows = parts['rows']
     r = len(rows)
-    # the maps in single precision (the parts in double): utilisations within 1e-5
+    # the maps in single precision (the parts summed in double, stored in single):
+    # utilisations within 1e-5
     names = ('direct', 'lam', 'gm', 'update')
     bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32) for name in names}
-    coefficients = {name: parts[name][1].astype(np.complex64) for name in names}
+    coefficients = {name: parts[name][1] for name in names}       # complex64
     tips = parts['tips']
     s_rad = np.radians(slews)[:, None]
     p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
