@@ -32,8 +32,8 @@ one matrix per wire length and frequency, inverted by the Woodbury identity with
 and products of such in the slew s, worked out once per wire length and frequency as
 harmonics of s. The maps' evaluation at the slews (the 3 x 3 inverses, the update) and
 the headings' products are in single precision (the parts per wire length and
-frequency and the sums over frequencies in double: utilisations within 1e-5 of an
-all-double product). Where
+frequency worked out in double and their harmonics stored in single, the sums over
+frequencies in double: utilisations within 1e-5 of an all-double product). Where
 that structure does not hold (the paper's and the symmetric formulations, whose
 tip-load moment turns with the slew; a modal damping, per configuration) every
 configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
