@@ -30,8 +30,10 @@ configuration the barge's system Z_b + T^T G T (T = [I, -[p^C]x]): a rank-3 upda
 one matrix per wire length and frequency, inverted by the Woodbury identity with one
 3 x 3 inverse per configuration and frequency. Every other map is a + b cos s + c sin s
 and products of such in the slew s, worked out once per wire length and frequency as
-harmonics of s. The headings' products are in single precision (the maps and the sums
-over frequencies in double: utilisations within 1e-5 of an all-double product). Where
+harmonics of s. The maps' evaluation at the slews (the 3 x 3 inverses, the update) and
+the headings' products are in single precision (the parts per wire length and
+frequency worked out in double and their harmonics stored in single, the sums over
+frequencies in double: utilisations within 1e-5 of an all-double product). Where
 that structure does not hold (the paper's and the symmetric formulations, whose
 tip-load moment turns with the slew; a modal damping, per configuration) every
 configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
@@ -431,6 +433,14 @@ def _poly_mul(p: dict, q: dict) -> dict:
             np.concatenate([q[k] for k in kq], axis=-1)
         terms = {(k1, k2): both[..., i * a:(i + 1) * a, j * c:(j + 1) * c]
                  for i, k1 in enumerate(kp) for j, k2 in enumerate(kq)}
+    elif all(v.ndim == 2 for v in q.values()) and len(kq) > 1:
+        # single matrices on the right: one product per term of p with them side by side
+        c = q[kq[0]].shape[-1]
+        wide = np.concatenate([q[k] for k in kq], axis=-1)
+        terms = {}
+        for k1 in kp:
+            both = _mm(p[k1], wide)
+            terms.update({(k1, k2): both[..., j * c:(j + 1) * c] for j, k2 in enumerate(kq)})
     else:
         terms = {(k1, k2): _mm(p[k1], q[k2]) for k1 in kp for k2 in kq}
     for ((i1, j1), (i2, j2)), v in terms.items():
@@ -448,28 +458,29 @@ _HARMONICS = {(0, 0): {(0, 0): 1.0}, (1, 0): {(1, 0): 1.0}, (0, 1): {(1, 1): 1.0
               (1, 2): {(1, 0): 0.25, (3, 0): -0.25}, (0, 3): {(1, 1): 0.75, (3, 1): -0.25}}
 
 
-def _poly_stack(lead: tuple, *columns: dict) -> tuple:
+def _poly_stack(lead: tuple, *columns: dict, dtype=complex) -> tuple:
     """
     Return polynomials as harmonics of the slew side by side: (keys, (F, n, W, flat)).
 
     ``columns``: polynomials of matrices (n, W, rows, k_i) with the same rows, joined
     along their columns (a term one of them lacks is zero there); ``keys`` the
-    harmonics (m, kind) of the coefficients' first axis.
+    harmonics (m, kind) of the coefficients' first axis. Each harmonic is summed in
+    double, then stored as ``dtype``.
     """
     keys = sorted({h for c in columns for key in c for h in _HARMONICS[key]})
-    index = {h: i for i, h in enumerate(keys)}
     shapes = [next(iter(c.values())).shape[-2:] for c in columns]
     rows, width = shapes[0][0], sum(k for _, k in shapes)
-    out = np.zeros((len(keys),) + lead + (rows, width), dtype=complex)
+    out = np.empty((len(keys),) + lead + (rows, width), dtype=dtype)
     col = 0
     for c, (_, k) in zip(columns, shapes):
-        for key, value in c.items():
-            for h, factor in _HARMONICS[key].items():
-                part = out[index[h], :, :, :, col:col + k]
-                if factor == 1.0:
-                    part += value
-                else:
-                    part += factor * value
+        for i, h in enumerate(keys):
+            total = None
+            for key, value in c.items():
+                factor = _HARMONICS[key].get(h)
+                if factor is not None:
+                    term = value if factor == 1.0 else factor * value
+                    total = term if total is None else total + term
+            out[i, :, :, :, col:col + k] = 0.0 if total is None else total
         col += k
     return keys, out.reshape(out.shape[:3] + (-1,))
 
@@ -482,8 +493,9 @@ def _poly_basis(keys, slews_deg) -> np.ndarray:
 
 def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.ndarray:
     """Evaluate coefficients (F, ..., flat) at the slews in one product: (S, ...) + shape."""
-    flat = basis @ coefficients.reshape(len(coefficients), -1).view(float)   # real products
-    return flat.view(complex).reshape(basis.shape[:1] + coefficients.shape[1:-1] + shape)
+    flat = basis @ coefficients.reshape(len(coefficients), -1).view(basis.dtype)  # real
+    return flat.view(coefficients.dtype).reshape(basis.shape[:1] + coefficients.shape[1:-1]
+                                                 + shape)
 
 
 def _inv3(k: np.ndarray) -> np.ndarray:
@@ -600,10 +612,11 @@ def _woodbury_parts(model, load, settings):
     j_a = _poly_mul(op_q, {(0, 0): qq})                                 # [J | A_l0]
     j = {key: v[..., 0:3] for key, v in j_a.items()}
     u = _poly_mul(tt, {(0, 0): y})                                      # T Y
-    # Omega Y = (op_b - J T) Y = op_b Y - J T Y
-    omega_y = _poly_mul(op_b, {(0, 0): y})
-    for key, v in _poly_mul(j, u).items():
-        omega_y[key] = omega_y[key] - v if key in omega_y else -v
+    # Omega Y = (op_b - J T) Y: J T with T's single matrices, then one product with Y
+    omega = dict(op_b)
+    for key, v in _poly_mul(j, tt).items():
+        omega[key] = omega[key] - v if key in omega else -v
+    omega_y = _poly_mul(omega, {(0, 0): y})
     lam = _poly_mul(omega_y, tt_t)                                      # Omega Y T^T
     gm = _poly_mul({(0, 0): big_g}, _poly_mul(u, tt_t))                 # G T Y T^T
     a_l0 = {key: v[..., 3:6].copy() for key, v in j_a.items()}          # (n, W, R', 3)
@@ -616,8 +629,10 @@ def _woodbury_parts(model, load, settings):
                                    np.zeros_like(small_g)), axis=-1)
               for key, v in u.items()}
     return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
-            'update': _poly_stack(lead, update), 'direct': _poly_stack(lead, omega_y, a_l0),
-            'lam': _poly_stack(lead, lam), 'gm': _poly_stack(lead, gm)}
+            'update': _poly_stack(lead, update, dtype=np.complex64),
+            'direct': _poly_stack(lead, omega_y, a_l0, dtype=np.complex64),
+            'lam': _poly_stack(lead, lam, dtype=np.complex64),
+            'gm': _poly_stack(lead, gm, dtype=np.complex64)}
 
 
 def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
@@ -636,8 +651,11 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
     rows = parts['rows']
     r = len(rows)
-    bases = {name: _poly_basis(parts[name][0], slews)
-             for name in ('direct', 'lam', 'gm', 'update')}
+    # the maps in single precision (the parts summed in double, stored in single):
+    # utilisations within 1e-5
+    names = ('direct', 'lam', 'gm', 'update')
+    bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32) for name in names}
+    coefficients = {name: parts[name][1] for name in names}       # complex64
     tips = parts['tips']
     s_rad = np.radians(slews)[:, None]
     p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
@@ -647,23 +665,22 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
                                           axis=-1), 0, -1)
     moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
     m = np.zeros((n_s, 2, n_w * r * n_h * 2))
-    eye = np.eye(3)
+    eye = np.eye(3, dtype=np.float32)
     with np.errstate(all='ignore'):       # refused configurations: masked by the caller
         for start in range(0, n, FREQUENCY_BLOCK):
             k = slice(start, min(start + FREQUENCY_BLOCK, n))
             nb = k.stop - k.start
-            a = _poly_at(bases['direct'], parts['direct'][1][:, k], (r, 9))  # (S, nb, W, R', 9)
-            lam = _poly_at(bases['lam'], parts['lam'][1][:, k], (r, 3))
-            inv = _inv3(_poly_at(bases['gm'], parts['gm'][1][:, k], (3, 3)) + eye)
-            right = _poly_at(bases['update'], parts['update'][1][:, k], (3, 9))
-            a = np.add(a, lam @ (inv @ right), out=np.empty(a.shape, np.complex64),
-                       casting='same_kind')                     # + Lambda K^-1 [-G T Y | g]
-            w2 = moments[:, k]
+            a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))  # (S nb W R' 9)
+            lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
+            inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
+            right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+            a += lam @ (inv @ right)                                # + Lambda K^-1 [-G T Y | g]
+            w2 = moments[:, k].astype(np.float32)
             for i in range(n_s):
                 rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
                 sq = rao.view(np.float32)
                 np.square(sq, out=sq)
-                m[i] += w2.astype(np.float32) @ sq.reshape(nb, -1)
+                m[i] += w2 @ sq.reshape(nb, -1)
         m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = parts['limits'][None, :, :, None]

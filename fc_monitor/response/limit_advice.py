@@ -10,7 +10,9 @@ every combination of them
 headings); and the sentence an operator can act on: "wire <= 9 m or slew 95-160 deg
 brings it within limits", "slew 120-140 deg with wire 16-20 m brings it within limits
 (no slew, wire length or heading on its own does)". Pure and batched: the configurations
-of a line are assembled and solved together (one numpy solve of all their frequencies),
+of the wire line are assembled and solved together (one numpy solve of all their
+frequencies), the slew and heading lines are products of one wire length
+(:func:`~fc_monitor.response.configuration_product.product_utilisation` on the whole grid),
 cheap enough to run beside the node (it must run off the node's executor thread; wiring it
 is the node's business).
 
@@ -123,7 +125,7 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     combinations : bool
         Work out the full product (and the nearest safe combination) when the current
         configuration is over its limits and no single change (slew, wire length or
-        heading) brings it within them: 1.2-1.6 s of numpy, where the lines take 0.4-0.9 s.
+        heading) brings it within them: 1.0-1.3 s of numpy, where the lines take 0.2-0.3 s.
 
     Returns
     -------
@@ -144,10 +146,17 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
         return _utilisation(model, slews, lengths, head, omega, weights, drag_depth,
                             drag_value, settings, require_barge_excitation)
 
-    sector_u = line(sectors, np.full_like(sectors, wire), heading)
-    wire_u = line(np.full_like(wires, slew), wires, heading)
-    heading_u = np.array([line(np.array([slew]), np.array([wire]), h)[0] for h in headings])
+    def through(slews, lengths, heads):
+        return product_utilisation(model, prediction, spectrum, settings, omega, lengths,
+                                   slews, heads, require_barge_excitation,
+                                   band=0.0).utilisation
+
     current = float(line(np.array([slew]), np.array([wire]), heading)[0])
+    wire_u = line(np.full_like(wires, slew), wires, heading)
+    # the slew and heading lines as products of one wire length: every slew's system
+    # from one wire length's parts, every heading from one solve (the whole grid)
+    sector_u = through(sectors, [wire], [heading])[:, 0, 0]
+    heading_u = through([slew], [wire], headings)[0, 0]
     product = combination = None
     single = any((u < 1.0).any() for u in (sector_u, wire_u, heading_u))
     if combinations and current >= 1.0 and not single:
