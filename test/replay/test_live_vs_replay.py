@@ -76,10 +76,13 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
     ns = peer.namespace
     # head seas: a wind sea within limits, then a swell on the load pendulum (ERROR)
     scenario = scenario_from_dict({
-        # (12 s at slew 180: time for the advice process on a loaded machine, which is
-        # niced below the node and may take seconds there)
-        'name': 'step', 'duration_s': 20, 'joint_state_rate_hz': 10, 'spectrum_period_s': 1,
-        'slew_deg': [[0, 90], [7.95, 90], [8.0, 180], [20, 180]],
+        # (22 s at slew 180: time for the advice process on a loaded machine, which is
+        # niced below the node and may take seconds there: 12 s were not always enough
+        # beside two busy processes; a spectrum every 4 s: the
+        # advice answers one sea, and a new sea every second asked for another before the
+        # niced worker had said the last on a busy machine, so no alert carried it)
+        'name': 'step', 'duration_s': 30, 'joint_state_rate_hz': 10, 'spectrum_period_s': 4,
+        'slew_deg': [[0, 90], [7.95, 90], [8.0, 180], [30, 180]],
         'wire_length_m': [[0, 12.837]],
         'seas': [{'start_s': 0, 'hs_m': 0.3, 'tp_s': 5.0, 'heading_deg': 0},
                  {'start_s': 4, 'hs_m': 2.2, 'tp_s': 26.5, 'heading_deg': 0}],
@@ -93,11 +96,23 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
 
     env = {**os.environ, 'ROS_DOMAIN_ID': str(peer.context.get_domain_id()),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    played = subprocess.run([sys.executable, '-m', 'fc_monitor.cli.main', 'play', str(bag),
-                             '--wait-for-subscribers', '20'], capture_output=True, text=True,
-                            timeout=60, env=env)
-    assert played.returncode == 0, played.stderr
-    assert 'published 243 messages' in played.stdout, played.stdout
+    # the peer spins while the bag plays: its alert subscription is latched (depth 1), and
+    # a peer that waited for the play to end saw only the STALE alerts the node says each
+    # second after it, never the ERROR before them (a busy machine, the play slow to exit)
+    out, err = tmp_path / 'play.out', tmp_path / 'play.err'
+    with open(out, 'w') as stdout_file, open(err, 'w') as stderr_file:
+        played = subprocess.Popen([sys.executable, '-m', 'fc_monitor.cli.main', 'play',
+                                   str(bag), '--wait-for-subscribers', '20'],
+                                  stdout=stdout_file, stderr=stderr_file, env=env)
+        try:
+            assert peer.spin_until(lambda: played.poll() is not None, 60.0)
+        finally:
+            if played.poll() is None:
+                played.kill()
+            played.wait(10)
+    stdout, stderr = out.read_text(), err.read_text()
+    assert played.returncode == 0, stderr
+    assert 'published 317 messages' in stdout, stdout
     # the node has taken every sea played (reliable topics: its inputs status counts them
     # all; a best-effort joint state may be lost) and said the advice on limits of the
     # last decision (from its advice process; on a loaded machine the alert may already be
