@@ -18,7 +18,6 @@ ADVICE_NICENESS` (as it is).
 
 from concurrent.futures import ProcessPoolExecutor
 import multiprocessing
-import os
 import threading
 import time
 from typing import Any, Dict, Optional
@@ -26,7 +25,7 @@ from typing import Any, Dict, Optional
 from fc_monitor.monitor.advice_cache import AdviceRequest, LIMITS
 from fc_monitor.monitor.weather import WeatherRequest
 from fc_monitor.ros.advice_process import (ADVICE_NICENESS, AdviceProcess, NICENESS,
-                                           SPAWN_LOCK, work_weather)
+                                           spawn_environment, work_weather)
 
 #: the workers' numpy on one BLAS thread, as the node starts them
 ONE_BLAS_THREAD = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
@@ -120,17 +119,8 @@ def advice_in_worker(model: Any, prediction: Any, sea: Any, settings: Any,
     """
     pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('spawn'))
     try:
-        with SPAWN_LOCK:
-            saved = {k: os.environ.get(k) for k in ONE_BLAS_THREAD}
-            os.environ.update(ONE_BLAS_THREAD)
-            try:
-                future = pool.submit(_time_advice, model, prediction, sea, settings, repeats)
-            finally:
-                for k, v in saved.items():
-                    if v is None:
-                        os.environ.pop(k, None)
-                    else:
-                        os.environ[k] = v
+        with spawn_environment(ONE_BLAS_THREAD):
+            future = pool.submit(_time_advice, model, prediction, sea, settings, repeats)
         return future.result(WAIT_S)
     finally:
         pool.shutdown(wait=True)

@@ -27,13 +27,14 @@ Nothing here raises into the node's callbacks: the advice is extra, the alert go
 from collections import deque
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+import contextlib
 from dataclasses import dataclass
 import multiprocessing
 import os
 import signal
 import threading
 import time
-from typing import Any, Callable, List, Optional, Tuple
+from typing import Any, Callable, Iterator, List, Mapping, Optional, Tuple
 
 from fc_monitor.assessment import Level
 from fc_monitor.monitor.core import bounded, Status
@@ -61,6 +62,22 @@ _MODEL: Any = None                      # the worker's copy of the node's model
 #: spawn only; the lock keeps two workers (the advice's and the windows') from being
 #: spawned at once, each with the other's environment
 SPAWN_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def spawn_environment(environment: Mapping[str, str]) -> Iterator[None]:
+    """Hold :data:`SPAWN_LOCK` with ``environment`` in ``os.environ``; restore it after."""
+    with SPAWN_LOCK:
+        saved = {k: os.environ.get(k) for k in environment}
+        os.environ.update(environment)
+        try:
+            yield
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
 
 
 def _start_worker(model: Any, parent_pid: int, niceness: int = NICENESS) -> None:
@@ -259,18 +276,9 @@ class AdviceProcess:
         self._pool = pool
         # the worker starts now (not at the first alert) and says who it is; it is
         # spawned with the environment of this moment, the task's variables added
-        with SPAWN_LOCK:
-            saved = {k: os.environ.get(k) for k in self._environment}
-            os.environ.update(self._environment)
-            try:    # ProcessPoolExecutor spawns its worker within submit, on this thread
-                pool.submit(os.getpid).add_done_callback(
-                    lambda f, p=pool: self._started(p, f))
-            finally:
-                for k, v in saved.items():
-                    if v is None:
-                        os.environ.pop(k, None)
-                    else:
-                        os.environ[k] = v
+        with spawn_environment(self._environment):
+            # ProcessPoolExecutor spawns its worker within submit, on this thread
+            pool.submit(os.getpid).add_done_callback(lambda f, p=pool: self._started(p, f))
 
     def _started(self, pool: ProcessPoolExecutor, future: Future) -> None:
         if pool is self._pool and not future.cancelled() and future.exception() is None:
