@@ -52,6 +52,22 @@ def model():
     return load_model()
 
 
+def forecast_message(first_s):
+    """Return config/forecast_example.csv as a wave_forecast message starting at ``first_s``."""
+    from fc_monitor.cli.forecast import read_forecast_csv
+    from fc_monitor.monitor.inputs import FORECAST_COLUMNS
+    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+    f = read_forecast_csv(str(REPO / 'config' / 'forecast_example.csv'))
+    shift = first_s - f.states[0].time_s
+    rows = [(s.time_s + shift, p.hs_m, p.tp_s, p.gamma, p.from_deg, p.spreading_s)
+            for s in f.states for p in s.partitions]
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label='row', size=len(rows), stride=6 * len(rows)),
+                      MultiArrayDimension(label=FORECAST_COLUMNS, size=6, stride=6)]
+    msg.data = [float(x) for row in rows for x in row]
+    return msg
+
+
 def decoded_log(path):
     """
     Return [(topic, schema, log time, publish time, message)] of a log, messages decoded.

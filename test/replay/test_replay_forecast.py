@@ -11,34 +11,20 @@ times; the replay's log carries the window as the node logs it.
 
 import math
 
-from fc_monitor.cli.forecast import read_forecast_csv
 from fc_monitor.log import DecisionLog
 from fc_monitor.log.reader import Bag
-from fc_monitor.monitor.inputs import FORECAST_COLUMNS, read_wave_forecast
+from fc_monitor.monitor.inputs import read_wave_forecast
 from fc_monitor.monitor.settings import MonitorSettings, settings_from_values
 from fc_monitor.monitor.weather import WeatherState, work_out_weather
 from fc_monitor.replay import replay
 from fc_monitor.ros.outputs import LATCHED
 import pytest
 from rclpy.serialization import serialize_message
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from .conftest import BAGS, decoded_log, REPO
+from .conftest import BAGS, decoded_log, forecast_message, REPO
 
 PLAN = str(REPO / 'config' / 'lift_plan_window_example.yaml')
 PARAMETERS = {'plan_file': PLAN, 'barge_heading_deg': 240.0}
-
-
-def _forecast_message(first_s):
-    f = read_forecast_csv(str(REPO / 'config' / 'forecast_example.csv'))
-    shift = first_s - f.states[0].time_s
-    rows = [(s.time_s + shift, p.hs_m, p.tp_s, p.gamma, p.from_deg, p.spreading_s)
-            for s in f.states for p in s.partitions]
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='row', size=len(rows), stride=6 * len(rows)),
-                      MultiArrayDimension(label=FORECAST_COLUMNS, size=6, stride=6)]
-    msg.data = [float(x) for row in rows for x in row]
-    return msg
 
 
 def _bag_with_a_forecast(path, at_s):
@@ -53,7 +39,7 @@ def _bag_with_a_forecast(path, at_s):
         start = m.log_time_ns if start is None else start
         if forecast is None and m.log_time_ns >= start + at_s * 1e9:
             first = math.floor(m.log_time_ns * 1e-9 / 3600.0) * 3600.0 - 3600.0
-            forecast = _forecast_message(first)
+            forecast = forecast_message(first)
             log.write('/wave_forecast', serialize_message(forecast), m.log_time_ns)
             written = m.log_time_ns
         log.write(m.topic, m.data, m.log_time_ns)

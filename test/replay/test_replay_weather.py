@@ -16,32 +16,18 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.assessment import jonswap
-from fc_monitor.cli.forecast import read_forecast_csv
-from fc_monitor.monitor.inputs import FORECAST_COLUMNS
 from fc_monitor.monitor.settings import MonitorSettings
 from fc_monitor.replay import replay
 from fc_monitor.ros.outputs import LATCHED
 import pytest
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 
-from .conftest import decoded_log, graph, REPO  # noqa: F401 - graph: a fixture
+from .conftest import decoded_log, forecast_message, graph, REPO  # noqa: F401 - graph
 
 CONSISTENT_FILE = REPO / 'config' / 'omae2011_consistent.yaml'
 PLAN = str(REPO / 'config' / 'lift_plan_window_example.yaml')
 CALM, HIGHER = jonswap(0.3, 8.0, 3.3), jonswap(0.35, 8.0, 3.3)
 PARAMETERS = {'plan_file': PLAN, 'barge_heading_deg': 240.0}
-
-
-def _forecast_message(first_s):
-    f = read_forecast_csv(str(REPO / 'config' / 'forecast_example.csv'))
-    shift = first_s - f.states[0].time_s
-    rows = [(s.time_s + shift, p.hs_m, p.tp_s, p.gamma, p.from_deg, p.spreading_s)
-            for s in f.states for p in s.partitions]
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='row', size=len(rows), stride=6 * len(rows)),
-                      MultiArrayDimension(label=FORECAST_COLUMNS, size=6, stride=6)]
-    msg.data = [float(x) for row in rows for x in row]
-    return msg
 
 
 def _level(m):
@@ -73,7 +59,7 @@ def test_replay_of_a_live_log_with_a_forecast_says_the_same_alerts(
         peer.spectrum(sea[0])
     assert peer.spin_until(lambda: peer.alerts[-1].level != DiagnosticStatus.STALE, 30.0,
                            publish=publish), node.output()
-    forecasts.publish(_forecast_message(math.floor(time.time() / 3600.0) * 3600.0 - 3600.0))
+    forecasts.publish(forecast_message(math.floor(time.time() / 3600.0) * 3600.0 - 3600.0))
     assert peer.spin_until(lambda: windows and 'alpha 0.8' in windows[-1].message, 180.0,
                            publish=publish), node.output()
     sentence = windows[-1].message
