@@ -38,7 +38,7 @@ PLOT_SUFFIXES = ('.png', '.svg')
 #: outputs completed by this process, and outputs abandoned (with whether one was there before)
 _completed: List[Path] = []
 _abandoned: List[Tuple[Path, bool]] = []
-_signalled: List[str] = []               # the signals that asked the command to end
+_signalled: List[str] = []               # signals whose KeyboardInterrupt Python swallowed
 
 
 def _is_bag_folder(folder: Path) -> bool:
