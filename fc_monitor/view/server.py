@@ -223,7 +223,13 @@ class LiveView:
                 process.wait(END_S)
             except subprocess.TimeoutExpired:
                 process.kill()             # a view process that hangs
-                process.wait(END_S)
+                try:
+                    process.wait(END_S)
+                except subprocess.TimeoutExpired:
+                    # killed, but not yet ended: it runs at SCHED_IDLE, and on cores kept
+                    # busy it waits for a slice to die in; the node's stop does not wait
+                    # for it (subprocess reaps it later), nor fail for it
+                    pass
 
     # -- the view's thread: the hand-off -----------------------------------------------
 

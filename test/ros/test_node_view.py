@@ -354,7 +354,9 @@ def test_the_view_process_ends_with_the_node(graph, how):
             assert node.stop(signal.SIGINT) == 0, node.output()
         else:
             node.kill()                 # its end of the socket closes with it
-        assert _gone_within(pid, 10.0), _cmdline(pid)
+        # within a minute: the view runs at SCHED_IDLE, and on cores kept busy (the
+        # suite's other worker, its nodes) it waits that long for a slice to end in
+        assert _gone_within(pid, 60.0), _cmdline(pid)
     finally:
         _end(pid)
 
