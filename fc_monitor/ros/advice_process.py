@@ -147,6 +147,10 @@ class AdviceProcess:
     niceness : int, optional
         Added to the worker's niceness as it starts (default :data:`NICENESS`; the
         advice on limits :data:`ADVICE_NICENESS`).
+    start_now : bool, optional
+        Start the worker now (default), or at :meth:`start` or the first request: the
+        measured motions' worker waits for the first IMU sample (a node without IMUs
+        keeps no idle interpreter of half a second's CPU and tens of MiB).
 
     """
 
@@ -154,7 +158,8 @@ class AdviceProcess:
                  warn: Callable[[str], None] = lambda text: None,
                  task: Callable[[Any], Any] = _advise,
                  environment: Optional[dict] = None,
-                 timeout_s: float = TIMEOUT_S, niceness: int = NICENESS) -> None:
+                 timeout_s: float = TIMEOUT_S, niceness: int = NICENESS,
+                 start_now: bool = True) -> None:
         self._task = task
         self._niceness = int(niceness)
         self._timeout_s = timeout_s
@@ -176,9 +181,15 @@ class AdviceProcess:
         self.last_restart = ''
         self._last_restart_s: Optional[float] = None
         self._pool: Optional[ProcessPoolExecutor] = None
-        self._new_pool()
+        if start_now:
+            self._new_pool()
 
     # -- the node's calls (on its executor) ----------------------------------------
+
+    def start(self) -> None:
+        """Start the worker if it is not started (``start_now`` False), else nothing."""
+        if self._pool is None and not self._closed:
+            self._new_pool()
 
     def submit(self, request: Any) -> None:
         """Ask for the advice of a request (it runs now, or after the current one)."""
@@ -256,7 +267,8 @@ class AdviceProcess:
                           f'latest: {self.last_restart}; alerts go on.', hardware_id, values)
         took = '' if self.last_duration_s is None else \
             f', the latest in {self.last_duration_s:.2f} s'
-        where = 'starting' if self.pid is None else f'process {self.pid}'
+        where = ('not started: nothing asked yet' if self._pool is None
+                 else 'starting' if self.pid is None else f'process {self.pid}')
         return Status(Level.OK, STATUS_ADVICE, f'Advice worked out in a process of its own '
                       f'({where}): {self.computed} so far{took}.', hardware_id, values)
 
@@ -285,6 +297,7 @@ class AdviceProcess:
             self.pid = future.result()
 
     def _start(self, job: _Job) -> None:
+        self.start()                           # at the first request (start_now False)
         for _ in range(MAX_ATTEMPTS):
             try:
                 job.future = self._pool.submit(self._task, *job.args)

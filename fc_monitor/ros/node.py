@@ -252,7 +252,7 @@ class MonitorNode(Node):
                 lambda: self._decisions.put(('window', self._now(), None, None)))
             self._windows = AdviceProcess(self._model, notify=self._window_guard.trigger,
                                           warn=self._advice_warning, task=work_window,
-                                          environment=ONE_BLAS_THREAD)
+                                          environment=ONE_BLAS_THREAD, start_now=False)
 
     # -- the weather window (issue 23) ----------------------------------------------
 
@@ -576,6 +576,8 @@ class MonitorNode(Node):
         if kind == 'imu':
             key, orientation, acceleration = data
             self._record(key, raw, t[1])
+            if self._windows is not None:
+                self._windows.start()          # its first window: a window's time from now
             reason = state.on_imu(key, t[0], orientation, acceleration, self.topics[key])
             if reason:
                 self.get_logger().warning(f'rejected a {key} message: {reason}',
