@@ -40,7 +40,6 @@ from fc_monitor.model.modelfile import CraneModel
 from fc_monitor.response import ResponseSettings
 from fc_monitor.response.predict import configuration_grid, solve_core
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 #: the band the gust force on the load covers, rad/s (periods 1.6 to 125 s)
 GUST_BAND_RAD_S = (0.05, 4.0)
@@ -291,6 +290,9 @@ def imu_record(x: np.ndarray, a: np.ndarray, rate_hz: float, mount: ImuMount,
         q, qdd = x[:, 0:6], a[:, 0:6]
     else:
         q, qdd = x @ transform.T, a @ transform.T
+    # imported here: scipy.spatial is a third of a second that every command reading a
+    # bag would pay at its start (fc_monitor.replay imports this module)
+    from scipy.spatial.transform import Rotation
     p = np.asarray(mount.position_m, dtype=float)
     accel = qdd[:, 0:3] - qdd[:, 3:6] @ skew(p).T           # a_P = x'' + alpha'' x p
     angles = q[:, 3:6]
