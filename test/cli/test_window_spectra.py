@@ -240,6 +240,15 @@ def _bad_swan(tmp_path):
     }
 
 
+def _refusal(path, site=None):
+    """Return the sentence the window command's forecast reader refuses ``path`` with."""
+    from fc_monitor.cli.forecast import read_forecast
+    from fc_monitor.errors import SpectrumError
+    with pytest.raises(SpectrumError) as err:
+        read_forecast(str(path), site)
+    return str(err.value)
+
+
 @pytest.mark.timeout(300)
 def test_bad_spectral_files_are_one_sentence_naming_the_file(fc_monitor, refused, tmp_path):
     cases = _bad_swan(tmp_path)
@@ -254,18 +263,28 @@ def test_bad_spectral_files_are_one_sentence_naming_the_file(fc_monitor, refused
                        'steeper than a sea can be'))
     sites = _two_sites(tmp_path)
     (tmp_path / 'junk.nc').write_bytes(b'CDF\x01' + b'\x00\x07junk' * 40)
+    refusals = []                          # (path, --site, the words the sentence names)
     for name, (text, words) in cases.items():
         path = tmp_path / f'{name.replace(" ", "_")}.spec'
         path.write_text(text, encoding='ascii')
-        refused(fc_monitor('window', path, '--plan', PLAN), str(path), *words)
-    refused(fc_monitor('window', sites, '--plan', PLAN), str(sites), 'several sites (site 2)',
-            '--site N picks one')
-    refused(fc_monitor('window', sites, '--plan', PLAN, '--site', '3'), '--site 3', str(sites),
-            'has 2 sites (1 to 2)')
-    refused(fc_monitor('window', 'config/forecast_example.csv', '--plan', PLAN, '--site', '1'),
-            '--site picks the site of a spectral forecast', 'read as the CSV')
-    refused(fc_monitor('window', tmp_path / 'junk.nc', '--plan', PLAN),
-            str(tmp_path / 'junk.nc'), 'not WAVEWATCH III netCDF spectra')
+        refusals.append((path, None, (str(path),) + words))
+    refusals += [
+        (sites, None, (str(sites), 'several sites (site 2)', '--site N picks one')),
+        (sites, 3, ('--site 3', str(sites), 'has 2 sites (1 to 2)')),
+        ('config/forecast_example.csv', 1, ('--site picks the site of a spectral forecast',
+                                            'read as the CSV')),
+        (tmp_path / 'junk.nc', None, (str(tmp_path / 'junk.nc'),
+                                      'not WAVEWATCH III netCDF spectra'))]
+    # the reader's sentence for each (in this process: wavespectra, 2 s of CPU to import,
+    # imported once, not once per command) ...
+    for path, site, words in refusals:
+        said = _refusal(REPO / path if isinstance(path, str) else path, site)
+        assert '\n' not in said and all(w in said for w in words), (said, words)
+    # ... and as typed, the command's: that sentence alone, exit 2 (the SWAN file cut short,
+    # a file of several sites, a site it does not have)
+    for path, site, words in (refusals[0], refusals[-4], refusals[-3]):
+        extra = () if site is None else ('--site', str(site))
+        refused(fc_monitor('window', path, '--plan', PLAN, *extra), *words)
 
 
 @pytest.mark.timeout(300)

@@ -27,7 +27,10 @@ ENV = {**os.environ, 'PYTHONWARNINGS': 'error,ignore:module:DeprecationWarning'}
 
 
 def _command(*args):
-    return [str(BIN / 'fc-monitor'), 'replay', *[str(a) for a in args]]
+    # without the advice (the same decisions, the sentences without their advice clause):
+    # what these tests check is how the bags are spread over the workers, and the advice
+    # is half of a replay's CPU (test_the_fleet_summary_is_printed_for_people keeps it)
+    return [str(BIN / 'fc-monitor'), 'replay', *[str(a) for a in args], '--no-advice']
 
 
 @pytest.fixture(scope='module')
