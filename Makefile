@@ -35,9 +35,10 @@ $(NPM_STAMP): $(VIEW_CLIENT)/package.json $(VIEW_CLIENT)/package-lock.json
 # each on two cores made a numerical test five times slower
 TEST_WORKERS ?= 2
 ONE_BLAS_THREAD := OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
+# (test/test_portable.py runs the golden and live == replay tests a second time on numpy's
+# lower SIMD path, as make portable does, beside the other tests)
 test: venv
 	$(ONE_BLAS_THREAD) $(BIN)/python -m pytest -n $(TEST_WORKERS)
-	@$(MAKE) --no-print-directory portable
 
 # the fast tier, while changing code: every test but those that start DDS (marker dds)
 # or take more than 2 s on a quiet machine (slow; pytest.ini); about 3 minutes on a quiet
@@ -47,7 +48,8 @@ check: venv
 
 # the tests that compare with numbers computed on another machine (the golden decisions
 # and bags, live == replay) once more on numpy's next lower SIMD path of this CPU
-# (test/simd_path.py: AVX-512 -> AVX2 -> baseline): CI's next machine may be either
+# (test/simd_path.py: AVX-512 -> AVX2 -> baseline): CI's next machine may be either;
+# make test runs the same pass as one of its tests (test/test_portable.py)
 PORTABLE_TESTS := test/replay/test_golden.py test/replay/test_live_vs_replay.py
 portable: venv
 	@groups="$$($(BIN)/python test/simd_path.py)"; \

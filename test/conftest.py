@@ -56,10 +56,19 @@ NODE_FIXTURES = ('graph', 'node_graph', 'started')
 
 
 def pytest_collection_modifyitems(config, items):
-    """Mark ``dds`` every test that uses a fixture starting the node and its peer."""
+    """
+    Mark ``dds`` every test that uses a fixture starting the node; run slow files first.
+
+    The files that hold a ``slow`` test run before the others, each whole and in its
+    order (its module fixtures made once): pytest -n hands each worker a run of tests in
+    this order, and a long test left for the end keeps one worker busy while the other
+    has nothing more to do (``make test``'s last minute, before).
+    """
     for item in items:
         if any(name in item.fixturenames for name in NODE_FIXTURES):
             item.add_marker(pytest.mark.dds)
+    slow = {item.path for item in items if item.get_closest_marker('slow') is not None}
+    items[:] = sorted(items, key=lambda item: item.path not in slow)      # stable
 
 
 @pytest.fixture(scope='session')
