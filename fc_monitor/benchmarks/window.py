@@ -48,6 +48,8 @@ PLAN = {
 #: The barge's heading of the fixed-heading run, deg (the bow's compass direction).
 HEADING_DEG = 240.0
 DAYS, STEP_S = 10, 3600.0
+#: the forecast's days with ``quick`` (a smoke run of every part: make test runs it)
+QUICK_DAYS = 2
 T0 = 1798761600.0                   # 2027-01-01T00:00Z
 
 
@@ -56,10 +58,10 @@ def bench_plan() -> LiftPlan:
     return plan_from_mapping(PLAN, 'bench plan')
 
 
-def bench_forecast() -> Forecast:
-    """Return the benchmark's forecast: 10 days every hour, a wind sea and a swell."""
+def bench_forecast(days: int = DAYS) -> Forecast:
+    """Return the benchmark's forecast: ``days`` every hour, a wind sea and a swell."""
     rows = []
-    for k in range(int(DAYS * 86400 / STEP_S) + 1):
+    for k in range(int(days * 86400 / STEP_S) + 1):
         h = k * STEP_S / 3600.0
         x = math.sin(math.pi * h / 48.0) ** 2                   # a two-day cycle
         wind = SeaPartition(round(0.3 + 1.0 * x, 2), round(4.5 + 3.0 * x, 1), 3.3,
@@ -76,7 +78,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
     model = load_model(path)
     if not has_excitation(model):
         return {'skipped': f'{path}: no barge wave excitation'}
-    plan, forecast = bench_plan(), bench_forecast()
+    plan, forecast = bench_plan(), bench_forecast(QUICK_DAYS if quick else DAYS)
     settings = ResponseSettings(limits=resolved_limits(plan))
     repeats = 1 if quick else 3
     fixed_s = []

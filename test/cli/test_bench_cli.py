@@ -109,9 +109,10 @@ def test_quick_window_bench_reports_its_figures_and_baselines(fc_monitor):
     out = fc_monitor('bench', '--window', '--quick', '--json', timeout=290)
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    assert doc['forecast_times'] == 241 and doc['partitions'] == 2 and doc['steps'] == 5
+    # quick: 2 days every hour (the bench itself: 10 days, 241 times)
+    assert doc['forecast_times'] == 49 and doc['partitions'] == 2 and doc['steps'] == 5
     assert doc['median_s'] > 0 and doc['advice_median_s'] > 0
-    assert doc['direct_solve_median_s'] > 0 and doc['direct_pairs'] == 241 * doc[
+    assert doc['direct_solve_median_s'] > 0 and doc['direct_pairs'] == 49 * doc[
         'configurations']
     assert doc['best']['headings'] == 24 and doc['best']['seconds'] > 0
 
