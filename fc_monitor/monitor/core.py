@@ -245,6 +245,8 @@ class Monitor:
         #: the sea: counts spectra that differ from the one before (a wave sensor that
         #: sends the same spectrum again is the same sea: nothing is worked out again)
         self._sea = 0
+        #: (sea count, Hs m, Tp s) of the current sea, for the advice cells
+        self._signature: Tuple[int, float, float] = (-1, math.nan, math.nan)
         # the newest inputs that wait for the decision the schedule has due
         self._next_reading: Optional[JointReading] = None
         self._next_spectrum: Optional[WaveSpectrum] = None
@@ -611,8 +613,9 @@ class Monitor:
         else:
             self.resonance_advice.take(key, advice, time_s)
             current = self._resonance_advice_key()
-        if key != current:
-            return Update(time_s)
+        cache = self.limit_advice if isinstance(key, LimitAdviceKey) else self.resonance_advice
+        if not cache.stands_for(current):
+            return Update(time_s)               # for a configuration or sea moved on
         return self._assess(time_s)
 
     def apply_weather(self, time_s: float, sentence: str) -> Update:
@@ -811,10 +814,17 @@ class Monitor:
 
     def _limit_advice_key_of(self, d: Decision, pred: ResponsePrediction) -> LimitAdviceKey:
         return LimitAdviceKey(self._cell(pred.slew_deg, pred.wire_length_m), pred.heading_deg,
-                              Level(d.level))
+                              Level(d.level), float(pred.max_utilisation))
 
     def _cell(self, slew_deg: float, wire_length_m: float) -> AdviceCell:
-        return AdviceCell.of(slew_deg, wire_length_m, self._sea)
+        """Return the advice cell of a configuration in the current sea (with its Hs, Tp)."""
+        if self._signature[0] != self._sea:
+            hs = tp = math.nan
+            if self.spectrum is not None:
+                summary = summarize(self.spectrum)
+                hs, tp = summary.hs_m, summary.tp_s
+            self._signature = (self._sea, hs, tp)
+        return AdviceCell.of(slew_deg, wire_length_m, self._sea, *self._signature[1:])
 
     def _predict(self, m: ModalResult) -> Optional[ResponsePrediction]:
         """Predict anew when the configuration, sea or heading changed; return it if so."""

@@ -238,8 +238,9 @@ def test_advice_on_limits_is_asked_once_and_said_when_it_comes(consistent):
     assert monitor.on_spectrum(1.55, *spectrum_fields(SWELL)).alert is None
     assert monitor.advice_request() is None
     # a new sea's advice is said, even in the same words: held back by the alert's
-    # interval (0.5 s after the new sea's own alert), then due
-    assert monitor.on_spectrum(1.6, *spectrum_fields(jonswap(1.05, 26.0, 3.3))).alert
+    # interval (0.5 s after the new sea's own alert), then due (Hs 10 % higher: beyond the
+    # 5 % within which the last sea's advice stands for it)
+    assert monitor.on_spectrum(1.6, *spectrum_fields(jonswap(1.1, 26.0, 3.3))).alert
     key = monitor.advice_request().key
     monitor.on_joint_state(1.65, *joints(0.0, 30.0))     # the crane goes on publishing
     assert monitor.apply_advice(1.7, key, advice).alert is None

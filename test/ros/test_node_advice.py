@@ -15,8 +15,9 @@ import pytest
 
 CONSISTENT_FILE = Path(__file__).resolve().parents[2] / 'config' / 'omae2011_consistent.yaml'
 SWELL = jonswap(1.0, 26.0, 3.3)
-#: another sea (the same spectrum again is the same sea, and asks for no advice)
-HIGHER_SWELL = jonswap(1.05, 26.0, 3.3)
+#: another sea (the same spectrum again is the same sea, and asks for no advice; one within
+#: 5 % of its Hs is a similar one, for which the advice stands: advice_cache.SEA_HS_RTOL)
+HIGHER_SWELL = jonswap(1.1, 26.0, 3.3)
 SLEW_DEG, WIRE_M = 0.0, 30.0
 
 pytestmark = pytest.mark.timeout(120)
