@@ -7,7 +7,9 @@ holds each configuration still (a slew step with no sensor noise), so every join
 state of one step gives the same modes; what is compared is the sequence of distinct
 natural-frequency vectors (to 1e-9 rad/s) and of alert levels while inputs flow, and the
 last predicted response (``~/response``) at the wave direction the bag carries, and the
-advice on limits in the last alert.
+advice on limits in the last alert. The bag has a spectrum each second, each another sea
+(as a wave radar's): the advice keeps up with them (issue 20, docs/ros.md) and comes
+within a bound derived from the worker's own measured computations.
 
 The node runs the default, consistent model, whose alert is the predicted response's
 utilisation. DDS does not order messages across topics, so a spectrum may reach the node
@@ -17,12 +19,14 @@ heading, and the alerts say the heading came from ``wave_direction`` once it has
 """
 
 from collections import Counter
+import math
 import os
 import signal
 import subprocess
 import sys
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from fc_monitor.monitor.alert_gate import ALERT_MIN_INTERVAL_S
 from fc_monitor.monitor.settings import MonitorSettings
 from fc_monitor.replay import replay, scenario_from_dict, write_scenario_bag
 from fc_monitor.response import RESPONSE_NAMES
@@ -60,6 +64,10 @@ def _decisions(log, ns):
     return _distinct(freqs, _same_vector), _distinct(levels, lambda a, b: a == b)
 
 
+def _level(msg):
+    return msg.level[0] if isinstance(msg.level, bytes) else int(msg.level)
+
+
 def _last(log, topic, until=None):
     return [m for name, _, t, _, m in log if name == topic and (until is None or t <= until)][-1]
 
@@ -74,25 +82,32 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
         graph, model, tmp_path):  # noqa: F811
     node, peer = graph(model_file=str(CONSISTENT_FILE), wave_heading_deg=0.0)
     ns = peer.namespace
-    # head seas: a wind sea within limits, then a swell on the load pendulum (ERROR)
+    # head seas: a wind sea within limits, then a swell on the load pendulum (ERROR), a
+    # spectrum each second as a wave radar gives it, each a little different (Hs within 1 %
+    # of 2.2 m): each is another sea, and the advice worked out for the first ERROR's sea
+    # stands for the others (within 5 %: monitor.advice_cache), so it lands and is said
+    # although a new sea came each second while it was worked out (issue 20). The slew
+    # steps half way between two spectra: DDS does not order the topics, and a step at a
+    # spectrum's time would be decided in the sea before it or in that one by chance.
+    # (22.5 s at slew 180: time for the advice process on a loaded machine, niced below
+    # the node; 12 s were not always enough beside two busy processes)
+    swell = [{'start_s': t, 'hs_m': round(2.2 * (1.0 + 0.01 * math.sin(t)), 6),
+              'tp_s': 26.5, 'heading_deg': 0} for t in range(4, 31)]
     scenario = scenario_from_dict({
-        # (22 s at slew 180: time for the advice process on a loaded machine, which is
-        # niced below the node and may take seconds there: 12 s were not always enough
-        # beside two busy processes; a spectrum every 4 s: the
-        # advice answers one sea, and a new sea every second asked for another before the
-        # niced worker had said the last on a busy machine, so no alert carried it)
-        'name': 'step', 'duration_s': 30, 'joint_state_rate_hz': 10, 'spectrum_period_s': 4,
-        'slew_deg': [[0, 90], [7.95, 90], [8.0, 180], [30, 180]],
+        'name': 'step', 'duration_s': 30, 'joint_state_rate_hz': 10, 'spectrum_period_s': 1,
+        'slew_deg': [[0, 90], [7.45, 90], [7.5, 180], [30, 180]],
         'wire_length_m': [[0, 12.837]],
-        'seas': [{'start_s': 0, 'hs_m': 0.3, 'tp_s': 5.0, 'heading_deg': 0},
-                 {'start_s': 4, 'hs_m': 2.2, 'tp_s': 26.5, 'heading_deg': 0}],
+        'seas': [{'start_s': 0, 'hs_m': 0.3, 'tp_s': 5.0, 'heading_deg': 0}] + swell,
         'topics': {'joint_states': f'{ns}/crane/joint_states',
                    'wave_spectrum': f'{ns}/wave_spectrum',
                    'wave_direction': f'{ns}/wave_direction'}})
     bag = tmp_path / 'step.mcap'
     write_scenario_bag(scenario, bag)
     offline = tmp_path / 'offline.mcap'
-    replay(bag, model, MonitorSettings(wave_heading_deg=0.0), out=offline)
+    summary = replay(bag, model, MonitorSettings(wave_heading_deg=0.0), out=offline)
+    # one advice per configuration of the ERROR (slew 90 from 4 s, 180 from 7.5 s): 27
+    # seas each within 2 % of the one the advice was worked out for
+    assert summary.advice_computed == 2, summary.advice_computed
 
     env = {**os.environ, 'ROS_DOMAIN_ID': str(peer.context.get_domain_id()),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
@@ -112,7 +127,7 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
             played.wait(10)
     stdout, stderr = out.read_text(), err.read_text()
     assert played.returncode == 0, stderr
-    assert 'published 317 messages' in stdout, stdout
+    assert 'published 363 messages' in stdout, stdout
     # the node has taken every sea played (reliable topics: its inputs status counts them
     # all; a best-effort joint state may be lost) and said the advice on limits of the
     # last decision (from its advice process; on a loaded machine the alert may already be
@@ -128,7 +143,8 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
         return (all(values.get(f'{key}_received') == str(n) for key, n in reliable.items())
                 and any(a.level == DiagnosticStatus.ERROR
                         and 'brings it within limits' in a.message for a in peer.alerts))
-    assert peer.spin_until(caught_up, 30.0), (reliable, peer.values('fc_monitor: inputs'),
+    assert peer.spin_until(caught_up, 30.0), (reliable, peer.values('fc_monitor: advice'),
+                                              peer.values('fc_monitor: inputs'),
                                               list(dict.fromkeys(a.message for a in peer.alerts)))
     assert node.stop(signal.SIGTERM) == 0, node.output()
     runs = sorted((tmp_path / 'ros_home' / 'fc_monitor').iterdir())
@@ -158,9 +174,33 @@ def test_the_live_node_fed_with_play_decides_as_the_replay(
         advice.append(alert.message.split('resonates with the sea; ')[-1].split(
             '; allowable Hs')[0])
     # the advice on limits: the live node's from its process (the alert said again when
-    # it came) and the replay's, worked out at once, in the same words
-    assert advice[1].endswith(' brings it within limits'), advice
+    # it came) and the replay's, worked out at once, in the same words, both for the sea
+    # of the first ERROR and saying so (the last sea is another one, within 5 % of it)
+    assert ' brings it within limits; advice for the sea of Hs 2.' in advice[1], advice
     assert advice[0] == advice[1]
+    # live, the advice at slew 180 came in the alert within two computations of its first
+    # ERROR there (the one at slew 90 may still run when it is asked, and one runs at a
+    # time), by the worker's own measure of each (a niced process's wall time: 0.2-0.8 s
+    # for these seas on a quiet machine, about 10 s beside two CPU hogs), the alert's
+    # interval (0.5 s) and 1 s for the decisions thread and the executor on a loaded
+    # machine: none of its computations was wasted, although a new sea came each second
+    alerts = [(t, m) for name, _, t, _, m in live_log
+              if name == f'{ns}/fc_monitor/resonance_alert' and _level(m) == 2
+              and {kv.key: kv.value for kv in m.values}.get('slew_deg') == '180']
+    first_error = alerts[0][0]
+    first_advised = next(t for t, m in alerts if ' brings it within limits' in m.message)
+    worker = [(t, {kv.key: kv.value for kv in status.values})
+              for name, _, t, _, m in live_log if name.endswith('/diagnostics')
+              for status in m.status if status.name == 'fc_monitor: advice']
+    after = [w for t, w in worker if t >= first_advised]
+    assert after[0]['computed'] == '2' and after[-1]['computed'] == '2', after
+    took = {w['computed']: float(w['last_duration_s']) for _, w in worker
+            if w.get('computed') in ('1', '2')}
+    # (the first's duration, or the second's where the diagnostics, said once a second,
+    # did not show the first)
+    bound_s = took.get('1', took['2']) + took['2'] + ALERT_MIN_INTERVAL_S + 1.0
+    assert (first_advised - first_error) * 1e-9 <= bound_s, (first_advised - first_error,
+                                                             took)
     rows = (len(RESPONSE_NAMES), 4)
     live_rows = np.array(_last(live_log, f'{ns}/fc_monitor/response').data).reshape(rows)
     replay_rows = np.array(_last(replay_log, f'{ns}/fc_monitor/response').data).reshape(rows)
