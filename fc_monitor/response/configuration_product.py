@@ -40,6 +40,7 @@ configuration is solved directly, 9 right-hand sides per frequency (:func:`_sect
 Pure: numpy only, no files, no clock.
 """
 
+import copy
 from dataclasses import dataclass, fields, replace
 from typing import Optional, Sequence
 
@@ -237,9 +238,19 @@ def subset(geo, low, high):
 
 
 def _wave_at_load(model, p_c, omega, headings_deg) -> np.ndarray:
-    """Return c = phase (1, cos b, sin b) of each heading at the tip's plan position: (K, n, 3)."""
+    """
+    Return c = phase (1, cos b, sin b) of each heading at the tip's plan position: (K, n, 3).
+
+    ``p_c`` (3,) one position, or (S, 3) several: then (S, n, 3, K), the layout of the
+    product's inputs.
+    """
     k = deep_water_wavenumber(omega, model.gravity_m_s2)
     b = np.radians(np.asarray(headings_deg, dtype=float) + 180.0)[:, None]
+    if np.ndim(p_c) == 2:
+        x = p_c[:, 0, None, None] * np.cos(b)[None] + p_c[:, 1, None, None] * np.sin(b)[None]
+        phase = np.exp(1j * np.moveaxis(k[None, None, :] * x, 1, -1))      # (S, n, K)
+        d = np.stack((np.ones_like(b[:, 0]), np.cos(b[:, 0]), np.sin(b[:, 0])))   # (3, K)
+        return phase[:, :, None, :] * d
     phase = np.exp(1j * k[None, :] * (p_c[0] * np.cos(b) + p_c[1] * np.sin(b)))   # (K, n)
     ones = np.ones_like(phase.real)
     return phase[..., None] * np.stack((ones, np.cos(b) * ones, np.sin(b) * ones), axis=-1)
@@ -280,6 +291,21 @@ class _LoadParts:
         self.drag = np.stack([np.interp(depth, drag_depth, drag_value[:, j])
                               for j in range(2)], axis=-1)               # (W, q, 2)
         self.drag_matrix = waves.strip_drag_matrices(asm.strips, self.drag)   # (W, 6, 6)
+
+    def frequencies(self, part: slice) -> '_LoadParts':
+        """Return these parts at the frequencies ``part`` of the grid (views, no copy)."""
+        out = copy.copy(self)
+        asm = self.asm
+        out.omega = self.omega[part]
+        out.asm = replace(asm, omega_rad_s=asm.omega_rad_s[part],
+                          added_mass_barge=asm.added_mass_barge[part],
+                          radiation_damping=asm.radiation_damping[part],
+                          wave_force=asm.wave_force[:, part], load_force=asm.load_force[:, part],
+                          strips=replace(asm.strips, velocity=asm.strips.velocity[:, part]))
+        out.load_map, out.basis = self.load_map[:, part], self.basis[:, part]
+        wide = slice(3 * part.start, 3 * part.stop)
+        out.map_wide, out.basis_wide = self.map_wide[:, :, wide], self.basis_wide[:, :, wide]
+        return out
 
     def tiled(self, name: str, count: int) -> np.ndarray:
         """Return an attribute repeated for ``count`` slews: (count W, ...)."""
@@ -406,6 +432,11 @@ _STRUCTURE_TOLERANCE = 1e-9
 #: Frequencies of the responses' maps worked out at once, then used in the headings'
 #: products (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
 FREQUENCY_BLOCK = 8
+#: Wire lengths x frequencies whose slew-independent parts are worked out at once (then
+#: their maps, in blocks of :data:`FREQUENCY_BLOCK` frequencies): 16 frequencies of 39
+#: wire lengths, each of the parts' arrays 1-2 MB (all 147 frequencies at once: 356 MB at
+#: the peak); a line of one wire length in one block.
+PARTS_LEADS = 640
 
 
 def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -639,51 +670,59 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     """
     Return the largest utilisation of every slew sector and wire length at every heading.
 
-    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
-    stiffness formulation whose tip-load moment turns with the slew): per block of
-    frequencies, the maps of all configurations from those parts (one 3 x 3 inverse
-    each), then per sector the headings' products over the block.
+    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal
+    damping, a stiffness formulation whose tip-load moment turns with the slew), block by
+    block of :data:`PARTS_LEADS` wire lengths x frequencies (the parts of a block, then
+    its maps and headings' products: a few MB at a time, in cache): per sub-block of
+    :data:`FREQUENCY_BLOCK` frequencies, the maps of all configurations from those parts
+    (one 3 x 3 inverse each), then per sector the headings' products over the sub-block.
     """
-    parts = _woodbury_parts(model, load, settings)
-    if parts is None:
-        return None
     omega = load.omega
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
-    rows = parts['rows']
-    r = len(rows)
-    # the maps in single precision (the parts summed in double, stored in single):
-    # utilisations within 1e-5
-    names = ('direct', 'lam', 'gm', 'update')
-    bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32) for name in names}
-    coefficients = {name: parts[name][1] for name in names}       # complex64
-    tips = parts['tips']
-    s_rad = np.radians(slews)[:, None]
-    p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
-    z = np.empty((n_s, n, 9, n_h), dtype=np.complex64)
-    for i in range(n_s):
-        z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
-                                          axis=-1), 0, -1)
     moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
-    m = np.zeros((n_s, 2, n_w * r * n_h * 2))
     eye = np.eye(3, dtype=np.float32)
-    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
-        for start in range(0, n, FREQUENCY_BLOCK):
-            k = slice(start, min(start + FREQUENCY_BLOCK, n))
-            nb = k.stop - k.start
-            a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))  # (S nb W R' 9)
-            lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
-            inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
-            right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
-            a += lam @ (inv @ right)                                # + Lambda K^-1 [-G T Y | g]
-            w2 = moments[:, k].astype(np.float32)
-            for i in range(n_s):
-                rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
-                sq = rao.view(np.float32)
-                np.square(sq, out=sq)
-                m[i] += w2 @ sq.reshape(nb, -1)
+    names = ('direct', 'lam', 'gm', 'update')
+    m = bases = None
+    block = max(1, PARTS_LEADS // n_w)
+    for first in range(0, n, block):
+        part = slice(first, min(first + block, n))
+        parts = _woodbury_parts(model, load.frequencies(part), settings)
+        if parts is None:
+            return None
+        if m is None:                     # the same rows, tips and harmonics in every block
+            rows, limits, tips = parts['rows'], parts['limits'], parts['tips']
+            r = len(rows)
+            # the maps in single precision (the parts summed in double, stored in
+            # single): utilisations within 1e-5
+            bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32)
+                     for name in names}
+            s_rad = np.radians(slews)[:, None]
+            p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]
+            m = np.zeros((n_s, 2, n_w * r * n_h * 2))
+        coefficients = {name: parts[name][1] for name in names}       # complex64
+        om = omega[part]
+        z = np.empty((n_s, len(om), 9, n_h), dtype=np.complex64)      # the inputs, per sector
+        z[:, :, 0:6] = np.moveaxis(fb[:, part], 0, -1)[None]
+        z[:, :, 6:9] = _wave_at_load(model, p_c, om, heads)
+        with np.errstate(all='ignore'):   # refused configurations: masked by the caller
+            for start in range(0, len(om), FREQUENCY_BLOCK):
+                k = slice(start, min(start + FREQUENCY_BLOCK, len(om)))
+                nb = k.stop - k.start
+                a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
+                lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
+                inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
+                right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+                a += lam @ (inv @ right)                            # + Lambda K^-1 [-G T Y | g]
+                w2 = moments[:, first + k.start:first + k.stop].astype(np.float32)
+                for i in range(n_s):
+                    rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
+                    sq = rao.view(np.float32)
+                    np.square(sq, out=sq)
+                    m[i] += w2 @ sq.reshape(nb, -1)
+    with np.errstate(all='ignore'):
         m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
-    lim = parts['limits'][None, :, :, None]
+    lim = limits[None, :, :, None]
     ok = np.isfinite(lim)
     return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=2)
 
