@@ -64,6 +64,10 @@ import numpy as np
 ADVICE_POINTS = 300
 #: Frequencies whose S d omega is below this share of the largest are left out.
 BAND = 1e-6
+#: Utilisations of the single-precision update within this of 1 are solved again in
+#: double (:func:`product_utilisation`): ten times the largest relative difference
+#: measured between the single- and double-precision maps (1e-5; the test holds it).
+EXACT_MARGIN = 1e-4
 #: Slew sectors every 5 deg, headings every 15 deg (as the three lines).
 SECTOR_STEP_DEG = 5.0
 HEADING_STEP_DEG = 15.0
@@ -129,7 +133,8 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
                         slews_deg: Optional[Sequence[float]] = None,
                         headings_deg: Optional[Sequence[float]] = None,
                         require_barge_excitation: bool = True,
-                        band: float = BAND) -> ConfigurationProduct:
+                        band: float = BAND,
+                        exact_margin: float = EXACT_MARGIN) -> ConfigurationProduct:
     """
     Return the largest utilisation of every configuration of the product.
 
@@ -154,6 +159,12 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
     band : float
         Frequencies with S d omega below ``band`` times the largest are not solved
         (0: every frequency).
+    exact_margin : float
+        Where the update in single precision (:func:`_product_woodbury`) gives a
+        utilisation within this of 1, every heading of that configuration is solved
+        again directly in double precision (:func:`_sectors`), so that which side of 1 a
+        configuration is on does not depend on the computer's single-precision
+        arithmetic (0: none; inf: every configuration).
 
     Returns
     -------
@@ -184,6 +195,12 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
                       settings)
     fast = _product_woodbury(model, slews, load, heads, fb, weights, settings)
     if fast is not None:
+        near = (np.abs(fast - 1.0) <= exact_margin).any(axis=2) & accepted[:, used]
+        for i in np.flatnonzero(near.any(axis=1)):     # in double, directly: a few cells
+            j = np.flatnonzero(near[i])
+            fast[i, j] = _sectors(model, slews[i:i + 1], _LoadParts(
+                model, float(slews[0]), load.wires[j], omega, load.drag_held, settings),
+                heads, fb, weights, settings, require_barge_excitation)[0]
         out[:, used] = fast
     else:
         per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
@@ -200,8 +217,29 @@ def _accepted(model, slews, wires, formulation) -> np.ndarray:
     Mask (S, W) of the configurations the model accepts: its geometry, then its statics.
 
     The geometry (hook above the sea floor, wire not slack) depends on the wire length
-    only; every slew of those is then solved in one batch, bisected where refused.
+    only; every slew of those is then solved in one batch, bisected where refused. The
+    mask does not depend on the sea: the last :data:`ACCEPTED_KEPT` are kept for the
+    model object they were worked out for (the node's advice worker asks again for every
+    new sea with the same model; 0.07 s of eigenvalues for the full product).
     """
+    key = (id(model), formulation, slews.tobytes(), wires.tobytes())
+    kept = _ACCEPTED.get(key)
+    if kept is not None and kept[0] is model:
+        return kept[1].copy()
+    mask = _accepted_mask(model, slews, wires, formulation)
+    if len(_ACCEPTED) >= ACCEPTED_KEPT:
+        _ACCEPTED.pop(next(iter(_ACCEPTED)))
+    _ACCEPTED[key] = (model, mask.copy())
+    return mask
+
+
+#: How many masks of accepted configurations :func:`_accepted` keeps.
+ACCEPTED_KEPT = 8
+_ACCEPTED: dict = {}
+
+
+def _accepted_mask(model, slews, wires, formulation) -> np.ndarray:
+    """Work out :func:`_accepted`'s mask."""
     ok = np.zeros(len(wires), dtype=bool)
     for j, w in enumerate(wires):
         try:
@@ -268,7 +306,7 @@ class _LoadParts:
 
     def __init__(self, model, slew, wires, omega, drag, settings) -> None:
         geo = geometry(model, np.full(len(wires), slew), wires)
-        self.wires, self.omega = wires, omega
+        self.wires, self.omega, self.drag_held = wires, omega, drag
         asm = system.assemble(model, geo, omega, 0.0, settings.formulation, False)
         c3 = _wave_at_load(model, geo.p_C[0], omega, _BASIS_DEG)          # (3, n, 3)
         t_lt = np.swapaxes(asm.load_transform, 1, 2)
@@ -429,11 +467,18 @@ _TRIG_SLEWS_DEG = (0.0, 90.0, 180.0)
 _CHECK_SLEW_DEG = 45.0
 #: Round-off allowed in the checks of the structure the update relies on (relative).
 _STRUCTURE_TOLERANCE = 1e-9
-#: Frequencies of the responses' maps worked out at once, then used in the headings'
-#: products (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
-FREQUENCY_BLOCK = 8
+#: Configurations x frequencies whose responses' maps are worked out at once, then used
+#: in the headings' products: 8 frequencies of 72 sectors x 39 wires (10 responses x 9
+#: inputs: 4 MB a frequency); at most :data:`MAP_FREQUENCIES` (a line's frequencies: the
+#: squares are summed over them in single precision, then in double).
+MAP_CONFIGURATIONS = 22464
+MAP_FREQUENCIES = 32
+#: Responses x headings x frequencies of the sectors whose headings' products are worked
+#: out in one product (each 600 kB, in cache): one sector of the full product at a time,
+#: 40 of a line of one wire length.
+HEADING_PRODUCTS = 131072
 #: Wire lengths x frequencies whose slew-independent parts are worked out at once (then
-#: their maps, in blocks of :data:`FREQUENCY_BLOCK` frequencies): 16 frequencies of 39
+#: their maps, in blocks of :data:`MAP_CONFIGURATIONS`): 16 frequencies of 39
 #: wire lengths, each of the parts' arrays 1-2 MB (all 147 frequencies at once: 356 MB at
 #: the peak); a line of one wire length in one block.
 PARTS_LEADS = 640
@@ -674,8 +719,9 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     damping, a stiffness formulation whose tip-load moment turns with the slew), block by
     block of :data:`PARTS_LEADS` wire lengths x frequencies (the parts of a block, then
     its maps and headings' products: a few MB at a time, in cache): per sub-block of
-    :data:`FREQUENCY_BLOCK` frequencies, the maps of all configurations from those parts
-    (one 3 x 3 inverse each), then per sector the headings' products over the sub-block.
+    :data:`MAP_CONFIGURATIONS` configurations x frequencies, the maps of all
+    configurations from those parts (one 3 x 3 inverse each), then per sector (or group
+    of :data:`HEADING_PRODUCTS`) the headings' products over the sub-block.
     """
     omega = load.omega
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
@@ -684,6 +730,7 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     names = ('direct', 'lam', 'gm', 'update')
     m = bases = None
     block = max(1, PARTS_LEADS // n_w)
+    sub = min(MAP_FREQUENCIES, max(1, MAP_CONFIGURATIONS // (n_s * n_w)))   # of a block of maps
     for first in range(0, n, block):
         part = slice(first, min(first + block, n))
         parts = _woodbury_parts(model, load.frequencies(part), settings)
@@ -699,26 +746,29 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
             s_rad = np.radians(slews)[:, None]
             p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]
             m = np.zeros((n_s, 2, n_w * r * n_h * 2))
+            group = max(1, HEADING_PRODUCTS // (min(sub, n) * n_w * r * n_h))   # sectors at once
         coefficients = {name: parts[name][1] for name in names}       # complex64
         om = omega[part]
         z = np.empty((n_s, len(om), 9, n_h), dtype=np.complex64)      # the inputs, per sector
         z[:, :, 0:6] = np.moveaxis(fb[:, part], 0, -1)[None]
         z[:, :, 6:9] = _wave_at_load(model, p_c, om, heads)
         with np.errstate(all='ignore'):   # refused configurations: masked by the caller
-            for start in range(0, len(om), FREQUENCY_BLOCK):
-                k = slice(start, min(start + FREQUENCY_BLOCK, len(om)))
+            for start in range(0, len(om), sub):
+                k = slice(start, min(start + sub, len(om)))
                 nb = k.stop - k.start
                 a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
                 lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
                 inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
                 right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
                 a += lam @ (inv @ right)                            # + Lambda K^-1 [-G T Y | g]
+                a = a.reshape(n_s, nb, n_w * r, 9)
                 w2 = moments[:, first + k.start:first + k.stop].astype(np.float32)
-                for i in range(n_s):
-                    rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
+                for i in range(0, n_s, group):
+                    g = slice(i, min(i + group, n_s))
+                    rao = a[g] @ z[g, k]                                # (g, nb, W R', H)
                     sq = rao.view(np.float32)
                     np.square(sq, out=sq)
-                    m[i] += w2 @ sq.reshape(nb, -1)
+                    m[g] += w2 @ sq.reshape(len(rao), nb, -1)
     with np.errstate(all='ignore'):
         m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)

@@ -217,3 +217,57 @@ def test_the_advice_works_the_product_out_where_no_single_change_helps(consisten
     else:
         assert advice.sentence.startswith(limit_advice.combination_text(combo))
         assert combo.utilisation < 1.0
+
+
+@pytest.mark.timeout(120)
+def test_cells_near_one_are_solved_again_in_double(synthetic_model):
+    """
+    The single-precision update within 1e-5 of double; within EXACT_MARGIN of 1: double.
+
+    Which side of 1 a configuration is on must not depend on the computer's
+    single-precision arithmetic (numpy's SIMD paths differ from one CPU to another):
+    a configuration whose single-precision utilisation at any heading is within
+    ``EXACT_MARGIN`` of 1 is solved again directly, in double.
+    """
+    model = replace(synthetic_model, formulation='consistent')
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(model, Configuration(150.0), sea, 0.0, settings)
+    grid = {'slews_deg': [40.0, 150.0, 275.0], 'wire_lengths_m': np.arange(4.0, 40.0, 5.0),
+            'headings_deg': [0.0, 75.0, 200.0]}
+
+    def product(limits_scale, margin):
+        scaled = replace(settings, limits=tuple(replace(lim, value=lim.value * limits_scale)
+                                                for lim in settings.limits))
+        return product_utilisation(model, pred, sea, scaled, exact_margin=margin,
+                                   **grid).utilisation
+
+    single, double = product(1.0, 0.0), product(1.0, np.inf)
+    ok = np.isfinite(double)
+    assert np.array_equal(ok, np.isfinite(single)) and ok.sum() > 20
+    # the bound the margin is ten times: single against double precision, relative
+    assert (np.abs(single[ok] - double[ok]) / double[ok]).max() <= \
+        configuration_product.EXACT_MARGIN / 10.0
+    # limits that put the configuration farthest from double just over 1 in single
+    i, j, h = np.unravel_index(np.nanargmax(np.abs(single - double)), single.shape)
+    scale = single[i, j, h] / (1.0 + configuration_product.EXACT_MARGIN / 2.0)
+    guarded = product(scale, configuration_product.EXACT_MARGIN)
+    near = (np.abs(single / scale - 1.0) <= configuration_product.EXACT_MARGIN).any(axis=2)
+    assert near[i, j]
+    np.testing.assert_allclose(guarded[near], double[near] / scale, rtol=1e-12)
+    np.testing.assert_allclose(guarded[~near], single[~near] / scale, rtol=1e-12)
+
+
+def test_the_accepted_configurations_are_kept_per_model(synthetic_model):
+    """The mask does not depend on the sea: kept for the same model object, not another."""
+    slews, wires = np.arange(0.0, 360.0, 45.0), np.arange(1.0, 60.0, 4.0)
+    first = configuration_product._accepted(synthetic_model, slews, wires, None)
+    first[:] = False                                       # the caller's copy only
+    again = configuration_product._accepted(synthetic_model, slews, wires, None)
+    assert again.any()
+    assert np.array_equal(again, configuration_product._accepted_mask(synthetic_model, slews,
+                                                                      wires, None))
+    other = replace(synthetic_model, tip_height_m=synthetic_model.tip_height_m / 2.0)
+    mask = configuration_product._accepted_mask(other, slews, wires, None)
+    assert not np.array_equal(mask, again)                 # shorter wires reach the water
+    assert np.array_equal(configuration_product._accepted(other, slews, wires, None), mask)
