@@ -30,10 +30,17 @@ configuration the barge's system Z_b + T^T G T (T = [I, -[p^C]x]): a rank-3 upda
 one matrix per wire length and frequency, inverted by the Woodbury identity with one
 3 x 3 inverse per configuration and frequency. Every other map is a + b cos s + c sin s
 and products of such in the slew s, worked out once per wire length and frequency as
-harmonics of s. The maps' evaluation at the slews (the 3 x 3 inverses, the update) and
-the headings' products are in single precision (the parts per wire length and
-frequency worked out in double and their harmonics stored in single, the sums over
-frequencies in double: utilisations within 1e-5 of an all-double product). Where
+harmonics of s. With K = I + G T Y T^T (degree 2 in cos s, sin s), each map is a
+ratio of trigonometric polynomials, (det K direct + Lambda adj K right) / det K, of
+degrees 8 and 6: the 3 x 3 algebra is done at 17 sample slews and both polynomials
+interpolated to the 72 sectors by one matrix product (:func:`_rational_samples`). The
+maps and the headings' products are in single precision (the parts per wire length and
+frequency worked out in double, the sums over frequencies in double: utilisations
+within 6e-7 relative of the double-precision update); a configuration whose
+utilisation comes out within :data:`EXACT_MARGIN` of 1 at any heading is solved again
+directly in double, so that which side of 1 it is on does not depend on the computer's
+single-precision arithmetic (numpy's SIMD paths differ from one CPU to another). The
+product is worked out block by block of frequencies (a few MB of arrays at a time). Where
 that structure does not hold (the paper's and the symmetric formulations, whose
 tip-load moment turns with the slew; a modal damping, per configuration) every
 configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
@@ -574,6 +581,64 @@ def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.nd
                                                  + shape)
 
 
+#: The degree in the slew of the rational form's numerator a det K (a: 2; Lambda adj K
+#: [-G T Y | g]: 3 + 4 + 1), and the sample slews that give it exactly, deg.
+_RATIONAL_DEGREE = 8
+_SAMPLE_SLEWS_DEG = np.arange(2 * _RATIONAL_DEGREE + 1) * 360.0 / (2 * _RATIONAL_DEGREE + 1)
+_RATIONAL_KEYS = [(0, 0)] + [(m, kind) for m in range(1, _RATIONAL_DEGREE + 1)
+                             for kind in (0, 1)]
+#: From this many slews on, the maps come from the rational form (:func:`_rational_samples`:
+#: the 3 x 3 algebra at the 17 sample slews), below it from the update at each slew.
+RATIONAL_MIN_SLEWS = 2 * len(_SAMPLE_SLEWS_DEG)
+
+
+def _interpolation(slews_deg) -> np.ndarray:
+    """Return the trigonometric interpolation from the sample slews to ``slews_deg``: (S, 17)."""
+    return _poly_basis(_RATIONAL_KEYS, slews_deg) @ np.linalg.inv(
+        _poly_basis(_RATIONAL_KEYS, _SAMPLE_SLEWS_DEG))
+
+
+def _rational_samples(parts, r) -> tuple:
+    """
+    Return a det K and det K at the sample slews: (17, n, W, R' 9), (17, n, W, 1).
+
+    a = [Omega Y | A_l0] + Lambda K^-1 [-G T Y | g] = (det K [Omega Y | A_l0] + Lambda
+    adj K [-G T Y | g]) / det K: numerator and denominator are trigonometric
+    polynomials in the slew (degrees 8 and 6, K = I + G T Y T^T of degree 2), so that
+    their values at 17 equally spaced slews give them at every slew exactly
+    (:func:`_interpolation`). Single precision (the parts' harmonics summed in double):
+    utilisations within 6e-7 relative of the double-precision update (the bench's model,
+    JONSWAP Hs 1 m, Tp 6, 10, 16 s).
+    """
+    at = {name: _poly_at(_poly_basis(parts[name][0], _SAMPLE_SLEWS_DEG).astype(np.float32),
+                         parts[name][1].astype(np.complex64), shape)
+          for name, shape in (('direct', (r, 9)), ('lam', (r, 3)), ('gm', (3, 3)),
+                              ('update', (3, 9)))}
+    with np.errstate(all='ignore'):
+        adj, det = _adjugate3(at['gm'] + np.eye(3, dtype=np.float32))
+        q = at['lam'] @ (adj @ at['update'])
+        q += det[..., None, None] * at['direct']
+    return q.reshape(q.shape[:3] + (-1,)), det[..., None]
+
+
+def _adjugate3(k: np.ndarray) -> tuple:
+    """Return the adjugate (..., 3, 3) and determinant (...) of stacked 3 x 3 matrices."""
+    a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
+    d, e, f = k[..., 1, 0], k[..., 1, 1], k[..., 1, 2]
+    g, h, i = k[..., 2, 0], k[..., 2, 1], k[..., 2, 2]
+    out = np.empty_like(k)
+    out[..., 0, 0] = e * i - f * h
+    out[..., 0, 1] = c * h - b * i
+    out[..., 0, 2] = b * f - c * e
+    out[..., 1, 0] = f * g - d * i
+    out[..., 1, 1] = a * i - c * g
+    out[..., 1, 2] = c * d - a * f
+    out[..., 2, 0] = d * h - e * g
+    out[..., 2, 1] = b * g - a * h
+    out[..., 2, 2] = a * e - b * d
+    return out, a * out[..., 0, 0] + b * out[..., 1, 0] + c * out[..., 2, 0]
+
+
 def _inv3(k: np.ndarray) -> np.ndarray:
     """Invert stacked 3 x 3 matrices (..., 3, 3) by their adjugate (elementwise, no loop)."""
     a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
@@ -705,10 +770,10 @@ def _woodbury_parts(model, load, settings):
                                    np.zeros_like(small_g)), axis=-1)
               for key, v in u.items()}
     return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
-            'update': _poly_stack(lead, update, dtype=np.complex64),
-            'direct': _poly_stack(lead, omega_y, a_l0, dtype=np.complex64),
-            'lam': _poly_stack(lead, lam, dtype=np.complex64),
-            'gm': _poly_stack(lead, gm, dtype=np.complex64)}
+            'update': _poly_stack(lead, update),
+            'direct': _poly_stack(lead, omega_y, a_l0),
+            'lam': _poly_stack(lead, lam),
+            'gm': _poly_stack(lead, gm)}
 
 
 def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
@@ -720,8 +785,12 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     block of :data:`PARTS_LEADS` wire lengths x frequencies (the parts of a block, then
     its maps and headings' products: a few MB at a time, in cache): per sub-block of
     :data:`MAP_CONFIGURATIONS` configurations x frequencies, the maps of all
-    configurations from those parts (one 3 x 3 inverse each), then per sector (or group
-    of :data:`HEADING_PRODUCTS`) the headings' products over the sub-block.
+    configurations from those parts, then per sector (or group of
+    :data:`HEADING_PRODUCTS`) the headings' products over the sub-block. The maps: from
+    :data:`RATIONAL_MIN_SLEWS` slews on, their rational form (numerator and denominator
+    interpolated from 17 sample slews, :func:`_rational_samples`: no 3 x 3 algebra per
+    slew); below it, the update at each slew (one 3 x 3 inverse per configuration and
+    frequency).
     """
     omega = load.omega
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
@@ -729,6 +798,7 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     eye = np.eye(3, dtype=np.float32)
     names = ('direct', 'lam', 'gm', 'update')
     m = bases = None
+    rational = n_s >= RATIONAL_MIN_SLEWS
     block = max(1, PARTS_LEADS // n_w)
     sub = min(MAP_FREQUENCIES, max(1, MAP_CONFIGURATIONS // (n_s * n_w)))   # of a block of maps
     for first in range(0, n, block):
@@ -743,11 +813,15 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
             # single): utilisations within 1e-5
             bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32)
                      for name in names}
+            interpolate = _interpolation(slews).astype(np.float32)
             s_rad = np.radians(slews)[:, None]
             p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]
             m = np.zeros((n_s, 2, n_w * r * n_h * 2))
             group = max(1, HEADING_PRODUCTS // (min(sub, n) * n_w * r * n_h))   # sectors at once
-        coefficients = {name: parts[name][1] for name in names}       # complex64
+        if rational:
+            q, det = _rational_samples(parts, r)
+        else:
+            coefficients = {name: parts[name][1].astype(np.complex64) for name in names}
         om = omega[part]
         z = np.empty((n_s, len(om), 9, n_h), dtype=np.complex64)      # the inputs, per sector
         z[:, :, 0:6] = np.moveaxis(fb[:, part], 0, -1)[None]
@@ -756,11 +830,15 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
             for start in range(0, len(om), sub):
                 k = slice(start, min(start + sub, len(om)))
                 nb = k.stop - k.start
-                a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
-                lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
-                inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
-                right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
-                a += lam @ (inv @ right)                            # + Lambda K^-1 [-G T Y | g]
+                if rational:
+                    a = _poly_at(interpolate, q[:, k], (r, 9))
+                    a *= 1.0 / _poly_at(interpolate, det[:, k], (1, 1))
+                else:
+                    a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
+                    lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
+                    inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
+                    right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+                    a += lam @ (inv @ right)                        # + Lambda K^-1 [-G T Y | g]
                 a = a.reshape(n_s, nb, n_w * r, 9)
                 w2 = moments[:, first + k.start:first + k.stop].astype(np.float32)
                 for i in range(0, n_s, group):
@@ -770,7 +848,8 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
                     np.square(sq, out=sq)
                     m[g] += w2 @ sq.reshape(len(rao), nb, -1)
     with np.errstate(all='ignore'):
-        m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
+        m = m.reshape(n_s, 2, n_w, r, n_h, 2)
+        m = m[..., 0] + m[..., 1]         # the squares of the real and imaginary parts
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = limits[None, :, :, None]
     ok = np.isfinite(lim)

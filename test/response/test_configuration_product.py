@@ -36,12 +36,15 @@ def test_product_equals_direct_solves_on_a_sample(consistent_model, tp_s):
     sea = jonswap(1.0, tp_s)
     pred = predict(consistent_model, Configuration(150.0), sea, 30.0, settings)
     rng = np.random.default_rng(int(tp_s))
-    slews = np.sort(rng.choice(np.arange(0.0, 360.0, 5.0), 3, replace=False))
-    product = product_utilisation(consistent_model, pred, sea, settings, slews_deg=slews)
+    # every sector (the rational form of the maps, as the advice works it out), a sample
+    # of them and of the headings solved directly
+    product = product_utilisation(consistent_model, pred, sea, settings)
+    assert len(product.slews_deg) >= configuration_product.RATIONAL_MIN_SLEWS
     assert product.frequencies < ADVICE_POINTS          # the band is narrower than the grid
     for k in rng.choice(len(product.headings_deg), 3, replace=False):
         heading = float(product.headings_deg[k])
-        for i, slew in enumerate(slews):
+        for i in np.sort(rng.choice(len(product.slews_deg), 3, replace=False)):
+            slew = float(product.slews_deg[i])
             direct = _direct(consistent_model, pred, sea, settings, slew,
                              product.wire_lengths_m, heading)
             got = product.utilisation[i, :, k]
@@ -217,6 +220,27 @@ def test_the_advice_works_the_product_out_where_no_single_change_helps(consisten
     else:
         assert advice.sentence.startswith(limit_advice.combination_text(combo))
         assert combo.utilisation < 1.0
+
+
+@pytest.mark.timeout(120)
+def test_the_rational_form_equals_the_update_at_each_slew(synthetic_model):
+    """From RATIONAL_MIN_SLEWS slews on, the maps' rational form: the same utilisations."""
+    model = replace(synthetic_model, formulation='consistent')
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(model, Configuration(150.0), sea, 0.0, settings)
+    slews = np.arange(0.0, 360.0, 360.0 / configuration_product.RATIONAL_MIN_SLEWS)
+    grid = {'wire_lengths_m': np.arange(4.0, 40.0, 5.0), 'headings_deg': [0.0, 75.0, 200.0],
+            'exact_margin': 0.0}
+    rational = product_utilisation(model, pred, sea, settings, slews_deg=slews, **grid)
+    half = len(slews) // 2
+    each = np.concatenate([product_utilisation(model, pred, sea, settings, slews_deg=part,
+                                               **grid).utilisation
+                           for part in (slews[:half], slews[half:])])
+    ok = np.isfinite(each)
+    assert np.array_equal(ok, np.isfinite(rational.utilisation)) and ok.sum() > 200
+    # both in single precision, each within 1e-5 relative of double (the test below)
+    assert (np.abs(rational.utilisation[ok] - each[ok]) / each[ok]).max() <= 2e-5
 
 
 @pytest.mark.timeout(120)
