@@ -123,12 +123,14 @@ def run(quick: bool = False, model_path: Optional[str] = None) -> Dict[str, Any]
             'configurations': advice['configurations'], 'accepted': advice['accepted'],
             'frequencies': advice['frequencies'],
             'median_s': statistics.median(advice['full_s']), 'goal_s': 1.0,
+            'first_s': advice['full_s'][0], 'second_s': advice['full_s'][1],
+            'cpu_s': advice['full_cpu_s'], 'niceness': advice['niceness'],
             'lines_configurations': advice['lines_configurations'],
             'lines_median_s': statistics.median(advice['lines_s']),
             'ratio_to_lines': statistics.median(advice['full_s'])
             / statistics.median(advice['lines_s']),
             'repeats': len(advice['full_s']), 'sentence': advice['sentence'],
-            'worker': 'spawned, numpy on one BLAS thread, as the node runs the advice',
+            'worker': 'spawned, niced, numpy on one BLAS thread, as the node runs the advice',
         },
     }
 
@@ -153,6 +155,8 @@ def format_report(f: Dict[str, Any]) -> str:
         f'heading, {a["accepted"]} the model accepts, {a["frequencies"]} frequencies): '
         f'{a["median_s"]:.3f} s (goal <= {a["goal_s"]:g} s: '
         f'{verdict[a["median_s"] <= a["goal_s"]]} it)',
+        f'  first call {a["first_s"]:.3f} s, second {a["second_s"]:.3f} s (cpu '
+        + ', '.join(f'{c:.3f}' for c in a['cpu_s']) + f' s; niceness {a["niceness"]})',
         f'  the three lines through the current configuration only '
         f'({a["lines_configurations"]}), same run: {a["lines_median_s"]:.3f} s; ratio '
         f'{a["ratio_to_lines"]:.1f}',

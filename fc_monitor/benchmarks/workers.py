@@ -18,6 +18,7 @@ ADVICE_NICENESS` (as it is).
 
 from concurrent.futures import ProcessPoolExecutor
 import multiprocessing
+import os
 import threading
 import time
 from typing import Any, Dict, Optional
@@ -90,17 +91,19 @@ def _time_advice(model: Any, prediction: Any, sea: Any, settings: Any,
                  repeats: int) -> Dict[str, Any]:
     """Run in a worker: time the advice over every configuration and the three lines, s."""
     from fc_monitor.response.limit_advice import advise_limits
-    full_s, lines_s = [], []
+    full_s, full_cpu_s, lines_s = [], [], []
     advice = None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         advice = advise_limits(model, prediction, sea, settings)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         advise_limits(model, prediction, sea, settings, combinations=False)
         full_s.append(t1 - t0)
+        full_cpu_s.append(c1 - c0)
         lines_s.append(time.perf_counter() - t1)
     product = advice.product
-    return {'full_s': full_s, 'lines_s': lines_s, 'sentence': advice.sentence,
+    return {'full_s': full_s, 'full_cpu_s': full_cpu_s, 'lines_s': lines_s,
+            'sentence': advice.sentence, 'niceness': os.nice(0),
             'configurations': int(product.utilisation.size),
             'accepted': int((product.utilisation == product.utilisation).sum()),
             'frequencies': int(product.frequencies),
@@ -110,14 +113,18 @@ def _time_advice(model: Any, prediction: Any, sea: Any, settings: Any,
 
 
 def advice_in_worker(model: Any, prediction: Any, sea: Any, settings: Any,
-                     repeats: int) -> Dict[str, Any]:
+                     repeats: int, niceness: int = ADVICE_NICENESS) -> Dict[str, Any]:
     """
     Time the advice (interleaved: every configuration, then the three lines) in a worker.
 
     A process spawned as the node spawns its advice's worker: numpy on one BLAS thread
-    (the variables set for the spawn only), not niced (a benchmark).
+    (the variables set for the spawn only), niced by ``niceness`` (default the advice
+    worker's, :data:`~fc_monitor.ros.advice_process.ADVICE_NICENESS`). The first call is
+    the worker's first (its imports and first allocations in it); the CPU seconds of
+    each call are given beside its wall seconds (on a busy computer a niced worker waits).
     """
-    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('spawn'))
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('spawn'),
+                               initializer=os.nice, initargs=(int(niceness),))
     try:
         with spawn_environment(ONE_BLAS_THREAD):
             future = pool.submit(_time_advice, model, prediction, sea, settings, repeats)
