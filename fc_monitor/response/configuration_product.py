@@ -823,9 +823,14 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
         else:
             coefficients = {name: parts[name][1].astype(np.complex64) for name in names}
         om = omega[part]
-        z = np.empty((n_s, len(om), 9, n_h), dtype=np.complex64)      # the inputs, per sector
+        z = np.empty((n_s, len(om), 9, n_h), dtype=complex)            # the inputs, per sector
         z[:, :, 0:6] = np.moveaxis(fb[:, part], 0, -1)[None]
         z[:, :, 6:9] = _wave_at_load(model, p_c, om, heads)
+        # as real numbers, against the maps' (re, im) pairs: [re | im] of the products
+        # (a real product: a fifth faster than the complex one)
+        zr = np.empty((n_s, len(om), 18, 2 * n_h), dtype=np.float32)
+        zr[:, :, 0::2, :n_h], zr[:, :, 1::2, :n_h] = z.real, -z.imag
+        zr[:, :, 0::2, n_h:], zr[:, :, 1::2, n_h:] = z.imag, z.real
         with np.errstate(all='ignore'):   # refused configurations: masked by the caller
             for start in range(0, len(om), sub):
                 k = slice(start, min(start + sub, len(om)))
@@ -839,17 +844,16 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
                     inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
                     right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
                     a += lam @ (inv @ right)                        # + Lambda K^-1 [-G T Y | g]
-                a = a.reshape(n_s, nb, n_w * r, 9)
+                a = a.reshape(n_s, nb, n_w * r, 9).view(np.float32)      # (re, im) pairs
                 w2 = moments[:, first + k.start:first + k.stop].astype(np.float32)
                 for i in range(0, n_s, group):
                     g = slice(i, min(i + group, n_s))
-                    rao = a[g] @ z[g, k]                                # (g, nb, W R', H)
-                    sq = rao.view(np.float32)
+                    sq = a[g] @ zr[g, k]                           # (g, nb, W R', [re | im])
                     np.square(sq, out=sq)
-                    m[g] += w2 @ sq.reshape(len(rao), nb, -1)
+                    m[g] += w2 @ sq.reshape(len(sq), nb, -1)
     with np.errstate(all='ignore'):
-        m = m.reshape(n_s, 2, n_w, r, n_h, 2)
-        m = m[..., 0] + m[..., 1]         # the squares of the real and imaginary parts
+        m = m.reshape(n_s, 2, n_w, r, 2, n_h)
+        m = m[..., 0, :] + m[..., 1, :]   # the squares of the real and imaginary parts
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
     lim = limits[None, :, :, None]
     ok = np.isfinite(lim)
