@@ -25,8 +25,8 @@ from typing import Any, Dict, Optional
 
 from fc_monitor.monitor.advice_cache import AdviceRequest, LIMITS
 from fc_monitor.monitor.weather import WeatherRequest
-from fc_monitor.ros.advice_process import (ADVICE_NICENESS, AdviceProcess, NICENESS,
-                                           spawn_environment, work_weather)
+from fc_monitor.ros.advice_process import (ADVICE_MALLOC, ADVICE_NICENESS, AdviceProcess,
+                                           NICENESS, spawn_environment, work_weather)
 
 #: the workers' numpy on one BLAS thread, as the node starts them
 ONE_BLAS_THREAD = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
@@ -118,7 +118,8 @@ def advice_in_worker(model: Any, prediction: Any, sea: Any, settings: Any,
     Time the advice (interleaved: every configuration, then the three lines) in a worker.
 
     A process spawned as the node spawns its advice's worker: numpy on one BLAS thread
-    (the variables set for the spawn only), niced by ``niceness`` (default the advice
+    and :data:`~fc_monitor.ros.advice_process.ADVICE_MALLOC` (the variables set for the
+    spawn only), niced by ``niceness`` (default the advice
     worker's, :data:`~fc_monitor.ros.advice_process.ADVICE_NICENESS`). The first call is
     the worker's first (its imports and first allocations in it); the CPU seconds of
     each call are given beside its wall seconds (on a busy computer a niced worker waits).
@@ -126,7 +127,7 @@ def advice_in_worker(model: Any, prediction: Any, sea: Any, settings: Any,
     pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('spawn'),
                                initializer=os.nice, initargs=(int(niceness),))
     try:
-        with spawn_environment(ONE_BLAS_THREAD):
+        with spawn_environment({**ONE_BLAS_THREAD, **ADVICE_MALLOC}):
             future = pool.submit(_time_advice, model, prediction, sea, settings, repeats)
         return future.result(WAIT_S)
     finally:

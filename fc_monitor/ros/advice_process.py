@@ -54,6 +54,12 @@ NICENESS = 10
 #: is seconds of numpy, and the weather window's and the measured motions' workers (at
 #: :data:`NICENESS`) must not wait behind it on a busy computer (docs/planning.md)
 ADVICE_NICENESS = 15
+#: glibc's malloc in the advice's worker keeps freed arrays of up to 64 MiB on its heap
+#: (and up to 256 MiB free there before it gives memory back): the full product's
+#: arrays of a few MB a block are then not mapped and faulted in anew at each block and
+#: each advice (0.05-0.08 s of a call's 0.85-1.05 s; BENCHMARKS.md); the worker keeps
+#: the product's peak (about 180 MB) between advices. Other C libraries ignore them.
+ADVICE_MALLOC = {'MALLOC_MMAP_THRESHOLD_': '67108864', 'MALLOC_TRIM_THRESHOLD_': '268435456'}
 
 _MODEL: Any = None                      # the worker's copy of the node's model
 #: held while a worker is spawned with its task's variables in ``os.environ``: the spawn

@@ -56,8 +56,8 @@ from fc_monitor.monitor.settings import (BY_NAME, check_value, MonitorSettings, 
 from fc_monitor.monitor.weather import WeatherState
 from fc_monitor.response import has_excitation
 from fc_monitor.ros import messages, outputs, parameters
-from fc_monitor.ros.advice_process import (ADVICE_NICENESS, AdviceProcess, work_weather,
-                                           work_window)
+from fc_monitor.ros.advice_process import (ADVICE_MALLOC, ADVICE_NICENESS, AdviceProcess,
+                                           work_weather, work_window)
 from fc_monitor.ros.cdr import header_stamp_s, joint_state_fields
 from fc_monitor.ros.decision_thread import DecisionThread, STOP_TIMEOUT_S
 from fc_monitor.ros.log_writer import LogWriter
@@ -192,7 +192,8 @@ class MonitorNode(Node):
         self._advice_guard = self.create_guard_condition(
             lambda: self._decisions.put(('advice', self._now(), None, None)))
         self._advice = AdviceProcess(self._model, notify=self._advice_guard.trigger,
-                                     warn=self._advice_warning, environment=ONE_BLAS_THREAD,
+                                     warn=self._advice_warning,
+                                     environment={**ONE_BLAS_THREAD, **ADVICE_MALLOC},
                                      niceness=ADVICE_NICENESS, timeout_s=ADVICE_TIMEOUT_S)
         self._start_measured()
         self._start_weather()
