@@ -125,7 +125,7 @@ def advise_limits(model: CraneModel, prediction: ResponsePrediction, spectrum: W
     combinations : bool
         Work out the full product (and the nearest safe combination) when the current
         configuration is over its limits and no single change (slew, wire length or
-        heading) brings it within them: 1.0-1.3 s of numpy, where the lines take 0.2-0.3 s.
+        heading) brings it within them: 0.7-0.9 s of numpy, where the lines take 0.15-0.25 s.
 
     Returns
     -------
