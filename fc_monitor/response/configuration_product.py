@@ -40,10 +40,12 @@ within 6e-7 relative of the double-precision update); a configuration whose
 utilisation comes out within :data:`EXACT_MARGIN` of 1 at any heading is solved again
 directly in double, so that which side of 1 it is on does not depend on the computer's
 single-precision arithmetic (numpy's SIMD paths differ from one CPU to another). The
-product is worked out block by block of frequencies (a few MB of arrays at a time). Where
-that structure does not hold (the paper's and the symmetric formulations, whose
-tip-load moment turns with the slew; a modal damping, per configuration) every
-configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
+product is worked out block by block of frequencies (a few MB of arrays at a time). The
+paper's formulation turns the tip load's moment with the slew in its yaw column only:
+one more rank, a rank-4 update (A = [T^T | U], B = [G T; E^T]). Where that structure
+does not hold (the symmetric formulation, whose moment turns in a row too: rank 5, not
+built; a modal damping, per configuration) every configuration is solved directly, 9
+right-hand sides per frequency (:func:`_sectors`).
 Pure: numpy only, no files, no clock.
 """
 
@@ -532,6 +534,22 @@ def _poly_mul(p: dict, q: dict) -> dict:
     return out
 
 
+def _poly_block(blocks: list) -> dict:
+    """Join polynomials of matrices as blocks (rows of columns); a missing term is zero."""
+    keys = sorted({key for row in blocks for p in row for key in p})
+    lead = np.broadcast_shapes(*(v.shape[:-2] for row in blocks for p in row
+                                 for v in p.values()))
+    heights = [next(iter(row[0].values())).shape[-2] for row in blocks]
+    widths = [next(iter(p.values())).shape[-1] for p in blocks[0]]
+    out = {}
+    for key in keys:
+        out[key] = np.concatenate([np.concatenate(
+            [np.broadcast_to(p[key], lead + (h, w)) if key in p else
+             np.zeros(lead + (h, w), dtype=complex) for p, w in zip(row, widths)], axis=-1)
+            for row, h in zip(blocks, heights)], axis=-2)
+    return out
+
+
 #: cos^i s sin^j s as a sum of harmonics: {(i, j): {(m, kind): factor}}, kind 0 cos m s,
 #: 1 sin m s (fewer terms than the monomials: 5 to degree 2, 7 to degree 3)
 _HARMONICS = {(0, 0): {(0, 0): 1.0}, (1, 0): {(1, 0): 1.0}, (0, 1): {(1, 1): 1.0},
@@ -581,24 +599,37 @@ def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.nd
                                                  + shape)
 
 
-#: The degree in the slew of the rational form's numerator a det K (a: 2; Lambda adj K
-#: [-G T Y | g]: 3 + 4 + 1), and the sample slews that give it exactly, deg.
-_RATIONAL_DEGREE = 8
-_SAMPLE_SLEWS_DEG = np.arange(2 * _RATIONAL_DEGREE + 1) * 360.0 / (2 * _RATIONAL_DEGREE + 1)
-_RATIONAL_KEYS = [(0, 0)] + [(m, kind) for m in range(1, _RATIONAL_DEGREE + 1)
-                             for kind in (0, 1)]
+def _rational_degree(rank: int) -> int:
+    """
+    Return the degree in the slew of the rational form's numerator a det K.
+
+    K (rank x rank) is of degree 2, det K of 2 rank; a (degree 2) det K, and Lambda
+    (3) adj K (2 rank - 2) [-B Y | g] (1): 2 rank + 2 (8 for the rank-3 update, 10 for
+    the paper's rank 4).
+    """
+    return 2 * rank + 2
+
+
+def _sample_slews(rank: int) -> np.ndarray:
+    """Return the equally spaced slews that give the rational form exactly, deg."""
+    count = 2 * _rational_degree(rank) + 1
+    return np.arange(count) * 360.0 / count
+
+
+def _interpolation(slews_deg, rank: int = 3) -> np.ndarray:
+    """Return the trigonometric interpolation from the sample slews to ``slews_deg``."""
+    keys = [(0, 0)] + [(m, kind) for m in range(1, _rational_degree(rank) + 1)
+                       for kind in (0, 1)]
+    return _poly_basis(keys, slews_deg) @ np.linalg.inv(_poly_basis(keys, _sample_slews(rank)))
+
+
 #: From this many slews on, the maps come from the rational form (:func:`_rational_samples`:
-#: the 3 x 3 algebra at the 17 sample slews), below it from the update at each slew.
-RATIONAL_MIN_SLEWS = 2 * len(_SAMPLE_SLEWS_DEG)
+#: the small algebra at the 17 or 21 sample slews), below it from the update at each slew;
+#: by the update's rank.
+RATIONAL_MIN_SLEWS = {rank: 2 * len(_sample_slews(rank)) for rank in (3, 4)}
 
 
-def _interpolation(slews_deg) -> np.ndarray:
-    """Return the trigonometric interpolation from the sample slews to ``slews_deg``: (S, 17)."""
-    return _poly_basis(_RATIONAL_KEYS, slews_deg) @ np.linalg.inv(
-        _poly_basis(_RATIONAL_KEYS, _SAMPLE_SLEWS_DEG))
-
-
-def _rational_samples(parts, r) -> tuple:
+def _rational_samples(parts, r, rank: int = 3) -> tuple:
     """
     Return a det K and det K at the sample slews: (17, n, W, R' 9), (17, n, W, 1).
 
@@ -610,12 +641,13 @@ def _rational_samples(parts, r) -> tuple:
     utilisations within 6e-7 relative of the double-precision update (the bench's model,
     JONSWAP Hs 1 m, Tp 6, 10, 16 s).
     """
-    at = {name: _poly_at(_poly_basis(parts[name][0], _SAMPLE_SLEWS_DEG).astype(np.float32),
+    samples = _sample_slews(rank)
+    at = {name: _poly_at(_poly_basis(parts[name][0], samples).astype(np.float32),
                          parts[name][1].astype(np.complex64), shape)
-          for name, shape in (('direct', (r, 9)), ('lam', (r, 3)), ('gm', (3, 3)),
-                              ('update', (3, 9)))}
+          for name, shape in (('direct', (r, 9)), ('lam', (r, rank)), ('gm', (rank, rank)),
+                              ('update', (rank, 9)))}
     with np.errstate(all='ignore'):
-        adj, det = _adjugate3(at['gm'] + np.eye(3, dtype=np.float32))
+        adj, det = _adjugate(at['gm'] + np.eye(rank, dtype=np.float32))
         q = at['lam'] @ (adj @ at['update'])
         q += det[..., None, None] * at['direct']
     return q.reshape(q.shape[:3] + (-1,)), det[..., None]
@@ -637,6 +669,26 @@ def _adjugate3(k: np.ndarray) -> tuple:
     out[..., 2, 1] = b * g - a * h
     out[..., 2, 2] = a * e - b * d
     return out, a * out[..., 0, 0] + b * out[..., 1, 0] + c * out[..., 2, 0]
+
+
+def _adjugate(k: np.ndarray) -> tuple:
+    """Return the adjugate and determinant of stacked 3 x 3 or 4 x 4 matrices."""
+    if k.shape[-1] == 3:
+        return _adjugate3(k)
+    adj = np.empty_like(k)
+    for i in range(4):                  # the cofactors: 3 x 3 determinants of the minors
+        for j in range(4):
+            minor = np.delete(np.delete(k, i, axis=-2), j, axis=-1)
+            adj[..., j, i] = (-1) ** (i + j) * _adjugate3(minor)[1]
+    return adj, (k[..., 0, :] * adj[..., :, 0]).sum(axis=-1)
+
+
+def _inverse(k: np.ndarray) -> np.ndarray:
+    """Invert stacked 3 x 3 or 4 x 4 matrices (elementwise, no loop over them)."""
+    if k.shape[-1] == 3:
+        return _inv3(k)
+    adj, det = _adjugate(k)
+    return adj / det[..., None, None]
 
 
 def _inv3(k: np.ndarray) -> np.ndarray:
@@ -678,10 +730,13 @@ def _woodbury_parts(model, load, settings):
     update of Z_b, inverted by the Woodbury identity with one 3 x 3 matrix
     K = I + G T Z_b^-1 T^T per configuration and frequency. The responses' rows and
     T are a + b cos s + c sin s in the slew s: every map but K^-1 is a polynomial in
-    (cos s, sin s) of matrices, worked out once per wire length and frequency.
+    (cos s, sin s) of matrices, worked out once per wire length and frequency. The
+    paper's moment of the tip load, K(F, p^C), turns with the slew in its yaw column
+    only (found and checked here, at four slews): its constant part stays in Z_b, the
+    rest is a rank-1 term U(s) E^T, and the update is of rank 4 (``'rank'``: 3 or 4).
     """
-    if settings.extra_zeta > 0.0 or resolve_formulation(model, settings.formulation) \
-            != 'consistent':
+    formulation = resolve_formulation(model, settings.formulation)
+    if settings.extra_zeta > 0.0 or formulation not in ('consistent', 'paper'):
         return None
     geo, asm, prep, e = _systems(model, np.array([_TRIG_SLEWS_DEG[0]]), load, settings)
     limits = limit_values(settings, static_tension_n(geo))
@@ -689,18 +744,34 @@ def _woodbury_parts(model, load, settings):
     if rows.size == 0:
         return None
     f = geo.G_L + geo.F_LB0
-    k_c = moment_stiffness(f, geo.p_C) + moment_stiffness(-f, buoyancy_point(model, geo))
-    # the responses' rows and the tip at the other slews (the load's parts are the same)
-    found = []
+
+    def tip_moment(g):                  # the tip load's moment stiffness on the barge
+        k = moment_stiffness(f, g.p_C)
+        if formulation == 'consistent':
+            k = k + moment_stiffness(-f, buoyancy_point(model, g))
+        return k
+
+    k_c = tip_moment(geo)
+    # the responses' rows, the tip and its load's moment at the other slews (the load's
+    # parts are the same)
+    found, moments = [], []
     for slew in _TRIG_SLEWS_DEG + (_CHECK_SLEW_DEG,):
         geo_s = geometry(model, np.full(len(load.wires), slew), load.wires)
         op, _ = response_operators(model, geo_s, replace(asm, load_transform=load_transform(
             geo_s)))
-        k_s = moment_stiffness(f, geo_s.p_C) + moment_stiffness(
-            -f, buoyancy_point(model, geo_s))
-        if not _close(k_s, k_c):        # the tip load's moment turns with the slew
-            return None
+        moments.append(tip_moment(geo_s))
         found.append((np.swapaxes(op[:, :, rows[:, None], ACTIVE_DOFS], 0, 1), geo_s.p_C[0]))
+    # the moment a + b cos s + c sin s, turning (the paper's) in one column (the yaw's)
+    k0, k90, k180, k45 = moments
+    kk = {(1, 0): 0.5 * (k0 - k180), (0, 1): k90 - 0.5 * (k0 + k180)}
+    c, s = np.cos(np.radians(_CHECK_SLEW_DEG)), np.sin(np.radians(_CHECK_SLEW_DEG))
+    if not _close(0.5 * (k0 + k180) + c * kk[(1, 0)] + s * kk[(0, 1)], k45):
+        return None
+    turning = [j for j in range(3)
+               if not all(_close(v[:, :, j], 0.0, k0) for v in kk.values())]
+    if len(turning) > 1:                # more than a rank-1 term: not built
+        return None
+    turn = turning[0] if turning else None
     # a + b cos s + c sin s, checked at a fourth slew
     (op0, p0), (op90, p90), (op180, p180), (op45, p45) = found
     ops = {(0, 0): 0.5 * (op0 + op180), (1, 0): 0.5 * (op0 - op180)}
@@ -724,7 +795,7 @@ def _woodbury_parts(model, load, settings):
     if roll is not None:
         z_b = z_b - 1j * w * roll[0, 0:6, 0:6]
     z_b = np.repeat(z_b[:, None], n_w, axis=1)                            # (n, W, 6, 6)
-    z_b[:, :, 3:6, 3:6] += k_c[None]
+    z_b[:, :, 3:6, 3:6] += k_c[None]      # at slew 0, where the system was assembled
     # the load's part in the tip's coordinates (S^-T (Z - Z_b) S^-1): none on alpha^C
     s_inv = np.eye(11)
     s_inv[0:3, 3:6] = skew(geo.p_C[0])
@@ -741,6 +812,8 @@ def _woodbury_parts(model, load, settings):
     cond = lt[:, :, t, q] @ qq
     big_g = lt[:, :, t, t] - cond[..., 0:3]                             # (n, W, 3, 3)
     small_g = f_t[:, :, t] - cond[..., 3:6]                             # (n, W, 3, 3)
+    if turn is not None:                  # the update's base: the moment's constant part
+        z_b[:, :, 3:6, 3:6] -= kk[(1, 0)][None]
     y = np.linalg.inv(z_b)                                               # (n, W, 6, 6)
     tt = {}
     for key, p in tips.items():                                         # T = [I, -[p]x]
@@ -769,7 +842,22 @@ def _woodbury_parts(model, load, settings):
     update = {key: np.concatenate((-big_g @ v, small_g if key == (0, 0) else
                                    np.zeros_like(small_g)), axis=-1)
               for key, v in u.items()}
+    if turn is not None:
+        # the paper's tip-load moment, K(F, p^C) turning in column `turn`: a rank-1 term
+        # U(s) E^T, U = (0, k_turn(s)) linear in cos s and sin s, E the unit vector of
+        # that rotation; with it the update is of rank 4, A = [T^T | U], B = [G T; E^T]
+        big_u = {}
+        for key, v in kk.items():
+            big_u[key] = np.zeros((n_w, 6, 1))
+            big_u[key][:, 3:6, 0] = v[:, :, turn]
+        y_e = y[:, :, 3 + turn:4 + turn, :]                             # E^T Y (n, W, 1, 6)
+        lam = _poly_block([[lam, _poly_mul(omega_y, big_u)]])
+        gm = _poly_block([[gm, _poly_mul({(0, 0): big_g}, _poly_mul(u, big_u))],
+                          [_poly_mul({(0, 0): y_e}, tt_t), _poly_mul({(0, 0): y_e}, big_u)]])
+        update = _poly_block([[update], [{(0, 0): np.concatenate(
+            (-y_e, np.zeros(y_e.shape[:-1] + (3,))), axis=-1)}]])
     return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
+            'rank': 3 if turn is None else 4,
             'update': _poly_stack(lead, update),
             'direct': _poly_stack(lead, omega_y, a_l0),
             'lam': _poly_stack(lead, lam),
@@ -781,7 +869,7 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     Return the largest utilisation of every slew sector and wire length at every heading.
 
     Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal
-    damping, a stiffness formulation whose tip-load moment turns with the slew), block by
+    damping, the symmetric formulation), block by
     block of :data:`PARTS_LEADS` wire lengths x frequencies (the parts of a block, then
     its maps and headings' products: a few MB at a time, in cache): per sub-block of
     :data:`MAP_CONFIGURATIONS` configurations x frequencies, the maps of all
@@ -795,10 +883,8 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
     omega = load.omega
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
     moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
-    eye = np.eye(3, dtype=np.float32)
     names = ('direct', 'lam', 'gm', 'update')
     m = bases = None
-    rational = n_s >= RATIONAL_MIN_SLEWS
     block = max(1, PARTS_LEADS // n_w)
     sub = min(MAP_FREQUENCIES, max(1, MAP_CONFIGURATIONS // (n_s * n_w)))   # of a block of maps
     for first in range(0, n, block):
@@ -807,19 +893,21 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
         if parts is None:
             return None
         if m is None:                     # the same rows, tips and harmonics in every block
-            rows, limits, tips = parts['rows'], parts['limits'], parts['tips']
+            rows, limits, tips, rank = parts['rows'], parts['limits'], parts['tips'], parts['rank']
             r = len(rows)
+            rational = n_s >= RATIONAL_MIN_SLEWS[rank]
+            eye = np.eye(rank, dtype=np.float32)
             # the maps in single precision (the parts summed in double, stored in
             # single): utilisations within 1e-5
             bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32)
                      for name in names}
-            interpolate = _interpolation(slews).astype(np.float32)
+            interpolate = _interpolation(slews, rank).astype(np.float32)
             s_rad = np.radians(slews)[:, None]
             p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]
             m = np.zeros((n_s, 2, n_w * r * n_h * 2))
             group = max(1, HEADING_PRODUCTS // (min(sub, n) * n_w * r * n_h))   # sectors at once
         if rational:
-            q, det = _rational_samples(parts, r)
+            q, det = _rational_samples(parts, r, rank)
         else:
             coefficients = {name: parts[name][1].astype(np.complex64) for name in names}
         om = omega[part]
@@ -840,9 +928,10 @@ def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optio
                     a *= 1.0 / _poly_at(interpolate, det[:, k], (1, 1))
                 else:
                     a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
-                    lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
-                    inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
-                    right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
+                    lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, rank))
+                    inv = _inverse(_poly_at(bases['gm'], coefficients['gm'][:, k],
+                                            (rank, rank)) + eye)
+                    right = _poly_at(bases['update'], coefficients['update'][:, k], (rank, 9))
                     a += lam @ (inv @ right)                        # + Lambda K^-1 [-G T Y | g]
                 a = a.reshape(n_s, nb, n_w * r, 9).view(np.float32)      # (re, im) pairs
                 w2 = moments[:, first + k.start:first + k.stop].astype(np.float32)

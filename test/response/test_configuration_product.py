@@ -39,7 +39,7 @@ def test_product_equals_direct_solves_on_a_sample(consistent_model, tp_s):
     # every sector (the rational form of the maps, as the advice works it out), a sample
     # of them and of the headings solved directly
     product = product_utilisation(consistent_model, pred, sea, settings)
-    assert len(product.slews_deg) >= configuration_product.RATIONAL_MIN_SLEWS
+    assert len(product.slews_deg) >= configuration_product.RATIONAL_MIN_SLEWS[3]
     assert product.frequencies < ADVICE_POINTS          # the band is narrower than the grid
     for k in rng.choice(len(product.headings_deg), 3, replace=False):
         heading = float(product.headings_deg[k])
@@ -97,7 +97,12 @@ def test_the_woodbury_update_in_the_water_equals_the_direct_solves(synthetic_mod
 
 
 def test_the_update_is_left_to_direct_solves_where_it_does_not_hold(synthetic_model):
-    """The paper's tip-load moment turns with the slew; a modal damping is per configuration."""
+    """
+    The paper's tip-load moment turns in its yaw column: a rank-4 update; not so others.
+
+    The symmetric formulation's turns in a row too (rank 5, not built); a modal damping
+    is made of each configuration's own modes.
+    """
     settings = ResponseSettings()
     sea = jonswap(1.0, 9.0)
     pred = predict(synthetic_model, Configuration(150.0), sea, 0.0, settings)
@@ -105,10 +110,35 @@ def test_the_update_is_left_to_direct_solves_where_it_does_not_hold(synthetic_mo
                                             advice_grid(synthetic_model, 20), held_drag(pred),
                                             settings)
     assert synthetic_model.formulation == 'paper'
-    assert configuration_product._woodbury_parts(synthetic_model, load, settings) is None
+    assert configuration_product._woodbury_parts(synthetic_model, load, settings)['rank'] == 4
     consistent = replace(synthetic_model, formulation='consistent')
+    assert configuration_product._woodbury_parts(consistent, load, settings)['rank'] == 3
     assert configuration_product._woodbury_parts(
         consistent, load, replace(settings, extra_zeta=0.03)) is None
+    assert configuration_product._woodbury_parts(
+        synthetic_model, load, replace(settings, formulation='symmetric')) is None
+
+
+@pytest.mark.timeout(120)
+def test_the_paper_formulation_s_rank_4_update_equals_the_direct_solves(synthetic_model):
+    """The paper's formulation, the load in the water: at each slew and in rational form."""
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(synthetic_model, Configuration(150.0), sea, 0.0, settings)
+    wires, heads = np.arange(4.0, 40.0, 5.0), [0.0, 75.0, 200.0]
+    many = np.arange(0.0, 360.0, 360.0 / configuration_product.RATIONAL_MIN_SLEWS[4])
+    for slews, sample in (([40.0, 150.0, 275.0], [0, 1, 2]), (many, [3, 17, 30])):
+        product = product_utilisation(synthetic_model, pred, sea, settings, slews_deg=slews,
+                                      wire_lengths_m=wires, headings_deg=heads,
+                                      exact_margin=0.0)
+        for i in sample:
+            for k, heading in enumerate(heads):
+                direct = _direct(synthetic_model, pred, sea, settings, slews[i], wires, heading)
+                got = product.utilisation[i, :, k]
+                assert np.array_equal(np.isnan(direct), np.isnan(got))
+                ok = np.isfinite(direct)
+                # single precision, the frequencies under the band left out: 1e-6 seen
+                assert ok.any() and np.abs(got[ok] - direct[ok]).max() <= 1e-5 * direct[ok].max()
 
 
 def _product(util):
@@ -229,7 +259,7 @@ def test_the_rational_form_equals_the_update_at_each_slew(synthetic_model):
     settings = ResponseSettings()
     sea = jonswap(1.0, 9.0)
     pred = predict(model, Configuration(150.0), sea, 0.0, settings)
-    slews = np.arange(0.0, 360.0, 360.0 / configuration_product.RATIONAL_MIN_SLEWS)
+    slews = np.arange(0.0, 360.0, 360.0 / configuration_product.RATIONAL_MIN_SLEWS[3])
     grid = {'wire_lengths_m': np.arange(4.0, 40.0, 5.0), 'headings_deg': [0.0, 75.0, 200.0],
             'exact_margin': 0.0}
     rational = product_utilisation(model, pred, sea, settings, slews_deg=slews, **grid)
