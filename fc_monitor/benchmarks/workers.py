@@ -37,7 +37,8 @@ WAIT_S = 600.0
 def _worker(model: Any, task: Optional[Any], niceness: int) -> tuple:
     done = threading.Event()
     kwargs = {} if task is None else {'task': task}
-    worker = AdviceProcess(model, notify=done.set, environment=ONE_BLAS_THREAD,
+    environment = {**ONE_BLAS_THREAD, **ADVICE_MALLOC} if task is None else ONE_BLAS_THREAD
+    worker = AdviceProcess(model, notify=done.set, environment=environment,
                            timeout_s=WAIT_S, niceness=niceness, **kwargs)
     t0 = time.monotonic()
     while worker.pid is None and time.monotonic() - t0 < 60.0:
