@@ -30,16 +30,26 @@ configuration the barge's system Z_b + T^T G T (T = [I, -[p^C]x]): a rank-3 upda
 one matrix per wire length and frequency, inverted by the Woodbury identity with one
 3 x 3 inverse per configuration and frequency. Every other map is a + b cos s + c sin s
 and products of such in the slew s, worked out once per wire length and frequency as
-harmonics of s. The maps' evaluation at the slews (the 3 x 3 inverses, the update) and
-the headings' products are in single precision (the parts per wire length and
-frequency worked out in double and their harmonics stored in single, the sums over
-frequencies in double: utilisations within 1e-5 of an all-double product). Where
-that structure does not hold (the paper's and the symmetric formulations, whose
-tip-load moment turns with the slew; a modal damping, per configuration) every
-configuration is solved directly, 9 right-hand sides per frequency (:func:`_sectors`).
+harmonics of s. With K = I + G T Y T^T (degree 2 in cos s, sin s), each map is a
+ratio of trigonometric polynomials, (det K direct + Lambda adj K right) / det K, of
+degrees 8 and 6: the 3 x 3 algebra is done at 17 sample slews and both polynomials
+interpolated to the 72 sectors by one matrix product (:func:`_rational_samples`). The
+maps and the headings' products are in single precision (the parts per wire length and
+frequency worked out in double, the sums over frequencies in double: utilisations
+within 6e-7 relative of the double-precision update); a configuration whose
+utilisation comes out within :data:`EXACT_MARGIN` of 1 at any heading is solved again
+directly in double, so that which side of 1 it is on does not depend on the computer's
+single-precision arithmetic (numpy's SIMD paths differ from one CPU to another). The
+product is worked out block by block of frequencies (a few MB of arrays at a time). The
+paper's formulation turns the tip load's moment with the slew in its yaw column only:
+one more rank, a rank-4 update (A = [T^T | U], B = [G T; E^T]). Where that structure
+does not hold (the symmetric formulation, whose moment turns in a row too: rank 5, not
+built; a modal damping, per configuration) every configuration is solved directly, 9
+right-hand sides per frequency (:func:`_sectors`).
 Pure: numpy only, no files, no clock.
 """
 
+import copy
 from dataclasses import dataclass, fields, replace
 from typing import Optional, Sequence
 
@@ -63,6 +73,10 @@ import numpy as np
 ADVICE_POINTS = 300
 #: Frequencies whose S d omega is below this share of the largest are left out.
 BAND = 1e-6
+#: Utilisations of the single-precision update within this of 1 are solved again in
+#: double (:func:`product_utilisation`): ten times the largest relative difference
+#: measured between the single- and double-precision maps (1e-5; the test holds it).
+EXACT_MARGIN = 1e-4
 #: Slew sectors every 5 deg, headings every 15 deg (as the three lines).
 SECTOR_STEP_DEG = 5.0
 HEADING_STEP_DEG = 15.0
@@ -128,7 +142,8 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
                         slews_deg: Optional[Sequence[float]] = None,
                         headings_deg: Optional[Sequence[float]] = None,
                         require_barge_excitation: bool = True,
-                        band: float = BAND) -> ConfigurationProduct:
+                        band: float = BAND,
+                        exact_margin: float = EXACT_MARGIN) -> ConfigurationProduct:
     """
     Return the largest utilisation of every configuration of the product.
 
@@ -153,6 +168,12 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
     band : float
         Frequencies with S d omega below ``band`` times the largest are not solved
         (0: every frequency).
+    exact_margin : float
+        Where the update in single precision (:func:`_product_woodbury`) gives a
+        utilisation within this of 1, every heading of that configuration is solved
+        again directly in double precision (:func:`_sectors`), so that which side of 1 a
+        configuration is on does not depend on the computer's single-precision
+        arithmetic (0: none; inf: every configuration).
 
     Returns
     -------
@@ -183,6 +204,12 @@ def product_utilisation(model: CraneModel, prediction: ResponsePrediction,
                       settings)
     fast = _product_woodbury(model, slews, load, heads, fb, weights, settings)
     if fast is not None:
+        near = (np.abs(fast - 1.0) <= exact_margin).any(axis=2) & accepted[:, used]
+        for i in np.flatnonzero(near.any(axis=1)):     # in double, directly: a few cells
+            j = np.flatnonzero(near[i])
+            fast[i, j] = _sectors(model, slews[i:i + 1], _LoadParts(
+                model, float(slews[0]), load.wires[j], omega, load.drag_held, settings),
+                heads, fb, weights, settings, require_barge_excitation)[0]
         out[:, used] = fast
     else:
         per_chunk = max(1, CHUNK_CONFIGURATIONS // used.size)
@@ -199,8 +226,29 @@ def _accepted(model, slews, wires, formulation) -> np.ndarray:
     Mask (S, W) of the configurations the model accepts: its geometry, then its statics.
 
     The geometry (hook above the sea floor, wire not slack) depends on the wire length
-    only; every slew of those is then solved in one batch, bisected where refused.
+    only; every slew of those is then solved in one batch, bisected where refused. The
+    mask does not depend on the sea: the last :data:`ACCEPTED_KEPT` are kept for the
+    model object they were worked out for (the node's advice worker asks again for every
+    new sea with the same model; 0.07 s of eigenvalues for the full product).
     """
+    key = (id(model), formulation, slews.tobytes(), wires.tobytes())
+    kept = _ACCEPTED.get(key)
+    if kept is not None and kept[0] is model:
+        return kept[1].copy()
+    mask = _accepted_mask(model, slews, wires, formulation)
+    if len(_ACCEPTED) >= ACCEPTED_KEPT:
+        _ACCEPTED.pop(next(iter(_ACCEPTED)))
+    _ACCEPTED[key] = (model, mask.copy())
+    return mask
+
+
+#: How many masks of accepted configurations :func:`_accepted` keeps.
+ACCEPTED_KEPT = 8
+_ACCEPTED: dict = {}
+
+
+def _accepted_mask(model, slews, wires, formulation) -> np.ndarray:
+    """Work out :func:`_accepted`'s mask."""
     ok = np.zeros(len(wires), dtype=bool)
     for j, w in enumerate(wires):
         try:
@@ -237,9 +285,19 @@ def subset(geo, low, high):
 
 
 def _wave_at_load(model, p_c, omega, headings_deg) -> np.ndarray:
-    """Return c = phase (1, cos b, sin b) of each heading at the tip's plan position: (K, n, 3)."""
+    """
+    Return c = phase (1, cos b, sin b) of each heading at the tip's plan position: (K, n, 3).
+
+    ``p_c`` (3,) one position, or (S, 3) several: then (S, n, 3, K), the layout of the
+    product's inputs.
+    """
     k = deep_water_wavenumber(omega, model.gravity_m_s2)
     b = np.radians(np.asarray(headings_deg, dtype=float) + 180.0)[:, None]
+    if np.ndim(p_c) == 2:
+        x = p_c[:, 0, None, None] * np.cos(b)[None] + p_c[:, 1, None, None] * np.sin(b)[None]
+        phase = np.exp(1j * np.moveaxis(k[None, None, :] * x, 1, -1))      # (S, n, K)
+        d = np.stack((np.ones_like(b[:, 0]), np.cos(b[:, 0]), np.sin(b[:, 0])))   # (3, K)
+        return phase[:, :, None, :] * d
     phase = np.exp(1j * k[None, :] * (p_c[0] * np.cos(b) + p_c[1] * np.sin(b)))   # (K, n)
     ones = np.ones_like(phase.real)
     return phase[..., None] * np.stack((ones, np.cos(b) * ones, np.sin(b) * ones), axis=-1)
@@ -257,7 +315,7 @@ class _LoadParts:
 
     def __init__(self, model, slew, wires, omega, drag, settings) -> None:
         geo = geometry(model, np.full(len(wires), slew), wires)
-        self.wires, self.omega = wires, omega
+        self.wires, self.omega, self.drag_held = wires, omega, drag
         asm = system.assemble(model, geo, omega, 0.0, settings.formulation, False)
         c3 = _wave_at_load(model, geo.p_C[0], omega, _BASIS_DEG)          # (3, n, 3)
         t_lt = np.swapaxes(asm.load_transform, 1, 2)
@@ -280,6 +338,21 @@ class _LoadParts:
         self.drag = np.stack([np.interp(depth, drag_depth, drag_value[:, j])
                               for j in range(2)], axis=-1)               # (W, q, 2)
         self.drag_matrix = waves.strip_drag_matrices(asm.strips, self.drag)   # (W, 6, 6)
+
+    def frequencies(self, part: slice) -> '_LoadParts':
+        """Return these parts at the frequencies ``part`` of the grid (views, no copy)."""
+        out = copy.copy(self)
+        asm = self.asm
+        out.omega = self.omega[part]
+        out.asm = replace(asm, omega_rad_s=asm.omega_rad_s[part],
+                          added_mass_barge=asm.added_mass_barge[part],
+                          radiation_damping=asm.radiation_damping[part],
+                          wave_force=asm.wave_force[:, part], load_force=asm.load_force[:, part],
+                          strips=replace(asm.strips, velocity=asm.strips.velocity[:, part]))
+        out.load_map, out.basis = self.load_map[:, part], self.basis[:, part]
+        wide = slice(3 * part.start, 3 * part.stop)
+        out.map_wide, out.basis_wide = self.map_wide[:, :, wide], self.basis_wide[:, :, wide]
+        return out
 
     def tiled(self, name: str, count: int) -> np.ndarray:
         """Return an attribute repeated for ``count`` slews: (count W, ...)."""
@@ -403,9 +476,21 @@ _TRIG_SLEWS_DEG = (0.0, 90.0, 180.0)
 _CHECK_SLEW_DEG = 45.0
 #: Round-off allowed in the checks of the structure the update relies on (relative).
 _STRUCTURE_TOLERANCE = 1e-9
-#: Frequencies of the responses' maps worked out at once, then used in the headings'
-#: products (72 sectors x 39 wires x 10 responses x 9 inputs: 4 MB a frequency).
-FREQUENCY_BLOCK = 8
+#: Configurations x frequencies whose responses' maps are worked out at once, then used
+#: in the headings' products: 8 frequencies of 72 sectors x 39 wires (10 responses x 9
+#: inputs: 4 MB a frequency); at most :data:`MAP_FREQUENCIES` (a line's frequencies: the
+#: squares are summed over them in single precision, then in double).
+MAP_CONFIGURATIONS = 22464
+MAP_FREQUENCIES = 32
+#: Responses x headings x frequencies of the sectors whose headings' products are worked
+#: out in one product (each 600 kB, in cache): one sector of the full product at a time,
+#: 40 of a line of one wire length.
+HEADING_PRODUCTS = 131072
+#: Wire lengths x frequencies whose slew-independent parts are worked out at once (then
+#: their maps, in blocks of :data:`MAP_CONFIGURATIONS`): 16 frequencies of 39
+#: wire lengths, each of the parts' arrays 1-2 MB (all 147 frequencies at once: 356 MB at
+#: the peak); a line of one wire length in one block.
+PARTS_LEADS = 640
 
 
 def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -446,6 +531,22 @@ def _poly_mul(p: dict, q: dict) -> dict:
     for ((i1, j1), (i2, j2)), v in terms.items():
         key = (i1 + i2, j1 + j2)
         out[key] = out[key] + v if key in out else v
+    return out
+
+
+def _poly_block(blocks: list) -> dict:
+    """Join polynomials of matrices as blocks (rows of columns); a missing term is zero."""
+    keys = sorted({key for row in blocks for p in row for key in p})
+    lead = np.broadcast_shapes(*(v.shape[:-2] for row in blocks for p in row
+                                 for v in p.values()))
+    heights = [next(iter(row[0].values())).shape[-2] for row in blocks]
+    widths = [next(iter(p.values())).shape[-1] for p in blocks[0]]
+    out = {}
+    for key in keys:
+        out[key] = np.concatenate([np.concatenate(
+            [np.broadcast_to(p[key], lead + (h, w)) if key in p else
+             np.zeros(lead + (h, w), dtype=complex) for p, w in zip(row, widths)], axis=-1)
+            for row, h in zip(blocks, heights)], axis=-2)
     return out
 
 
@@ -498,6 +599,98 @@ def _poly_at(basis: np.ndarray, coefficients: np.ndarray, shape: tuple) -> np.nd
                                                  + shape)
 
 
+def _rational_degree(rank: int) -> int:
+    """
+    Return the degree in the slew of the rational form's numerator a det K.
+
+    K (rank x rank) is of degree 2, det K of 2 rank; a (degree 2) det K, and Lambda
+    (3) adj K (2 rank - 2) [-B Y | g] (1): 2 rank + 2 (8 for the rank-3 update, 10 for
+    the paper's rank 4).
+    """
+    return 2 * rank + 2
+
+
+def _sample_slews(rank: int) -> np.ndarray:
+    """Return the equally spaced slews that give the rational form exactly, deg."""
+    count = 2 * _rational_degree(rank) + 1
+    return np.arange(count) * 360.0 / count
+
+
+def _interpolation(slews_deg, rank: int = 3) -> np.ndarray:
+    """Return the trigonometric interpolation from the sample slews to ``slews_deg``."""
+    keys = [(0, 0)] + [(m, kind) for m in range(1, _rational_degree(rank) + 1)
+                       for kind in (0, 1)]
+    return _poly_basis(keys, slews_deg) @ np.linalg.inv(_poly_basis(keys, _sample_slews(rank)))
+
+
+#: From this many slews on, the maps come from the rational form (:func:`_rational_samples`:
+#: the small algebra at the 17 or 21 sample slews), below it from the update at each slew;
+#: by the update's rank.
+RATIONAL_MIN_SLEWS = {rank: 2 * len(_sample_slews(rank)) for rank in (3, 4)}
+
+
+def _rational_samples(parts, r, rank: int = 3) -> tuple:
+    """
+    Return a det K and det K at the sample slews: (17, n, W, R' 9), (17, n, W, 1).
+
+    a = [Omega Y | A_l0] + Lambda K^-1 [-G T Y | g] = (det K [Omega Y | A_l0] + Lambda
+    adj K [-G T Y | g]) / det K: numerator and denominator are trigonometric
+    polynomials in the slew (degrees 8 and 6, K = I + G T Y T^T of degree 2), so that
+    their values at 17 equally spaced slews give them at every slew exactly
+    (:func:`_interpolation`). Single precision (the parts' harmonics summed in double):
+    utilisations within 6e-7 relative of the double-precision update (the bench's model,
+    JONSWAP Hs 1 m, Tp 6, 10, 16 s).
+    """
+    samples = _sample_slews(rank)
+    at = {name: _poly_at(_poly_basis(parts[name][0], samples).astype(np.float32),
+                         parts[name][1].astype(np.complex64), shape)
+          for name, shape in (('direct', (r, 9)), ('lam', (r, rank)), ('gm', (rank, rank)),
+                              ('update', (rank, 9)))}
+    with np.errstate(all='ignore'):
+        adj, det = _adjugate(at['gm'] + np.eye(rank, dtype=np.float32))
+        q = at['lam'] @ (adj @ at['update'])
+        q += det[..., None, None] * at['direct']
+    return q.reshape(q.shape[:3] + (-1,)), det[..., None]
+
+
+def _adjugate3(k: np.ndarray) -> tuple:
+    """Return the adjugate (..., 3, 3) and determinant (...) of stacked 3 x 3 matrices."""
+    a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
+    d, e, f = k[..., 1, 0], k[..., 1, 1], k[..., 1, 2]
+    g, h, i = k[..., 2, 0], k[..., 2, 1], k[..., 2, 2]
+    out = np.empty_like(k)
+    out[..., 0, 0] = e * i - f * h
+    out[..., 0, 1] = c * h - b * i
+    out[..., 0, 2] = b * f - c * e
+    out[..., 1, 0] = f * g - d * i
+    out[..., 1, 1] = a * i - c * g
+    out[..., 1, 2] = c * d - a * f
+    out[..., 2, 0] = d * h - e * g
+    out[..., 2, 1] = b * g - a * h
+    out[..., 2, 2] = a * e - b * d
+    return out, a * out[..., 0, 0] + b * out[..., 1, 0] + c * out[..., 2, 0]
+
+
+def _adjugate(k: np.ndarray) -> tuple:
+    """Return the adjugate and determinant of stacked 3 x 3 or 4 x 4 matrices."""
+    if k.shape[-1] == 3:
+        return _adjugate3(k)
+    adj = np.empty_like(k)
+    for i in range(4):                  # the cofactors: 3 x 3 determinants of the minors
+        for j in range(4):
+            minor = np.delete(np.delete(k, i, axis=-2), j, axis=-1)
+            adj[..., j, i] = (-1) ** (i + j) * _adjugate3(minor)[1]
+    return adj, (k[..., 0, :] * adj[..., :, 0]).sum(axis=-1)
+
+
+def _inverse(k: np.ndarray) -> np.ndarray:
+    """Invert stacked 3 x 3 or 4 x 4 matrices (elementwise, no loop over them)."""
+    if k.shape[-1] == 3:
+        return _inv3(k)
+    adj, det = _adjugate(k)
+    return adj / det[..., None, None]
+
+
 def _inv3(k: np.ndarray) -> np.ndarray:
     """Invert stacked 3 x 3 matrices (..., 3, 3) by their adjugate (elementwise, no loop)."""
     a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
@@ -537,10 +730,13 @@ def _woodbury_parts(model, load, settings):
     update of Z_b, inverted by the Woodbury identity with one 3 x 3 matrix
     K = I + G T Z_b^-1 T^T per configuration and frequency. The responses' rows and
     T are a + b cos s + c sin s in the slew s: every map but K^-1 is a polynomial in
-    (cos s, sin s) of matrices, worked out once per wire length and frequency.
+    (cos s, sin s) of matrices, worked out once per wire length and frequency. The
+    paper's moment of the tip load, K(F, p^C), turns with the slew in its yaw column
+    only (found and checked here, at four slews): its constant part stays in Z_b, the
+    rest is a rank-1 term U(s) E^T, and the update is of rank 4 (``'rank'``: 3 or 4).
     """
-    if settings.extra_zeta > 0.0 or resolve_formulation(model, settings.formulation) \
-            != 'consistent':
+    formulation = resolve_formulation(model, settings.formulation)
+    if settings.extra_zeta > 0.0 or formulation not in ('consistent', 'paper'):
         return None
     geo, asm, prep, e = _systems(model, np.array([_TRIG_SLEWS_DEG[0]]), load, settings)
     limits = limit_values(settings, static_tension_n(geo))
@@ -548,18 +744,34 @@ def _woodbury_parts(model, load, settings):
     if rows.size == 0:
         return None
     f = geo.G_L + geo.F_LB0
-    k_c = moment_stiffness(f, geo.p_C) + moment_stiffness(-f, buoyancy_point(model, geo))
-    # the responses' rows and the tip at the other slews (the load's parts are the same)
-    found = []
+
+    def tip_moment(g):                  # the tip load's moment stiffness on the barge
+        k = moment_stiffness(f, g.p_C)
+        if formulation == 'consistent':
+            k = k + moment_stiffness(-f, buoyancy_point(model, g))
+        return k
+
+    k_c = tip_moment(geo)
+    # the responses' rows, the tip and its load's moment at the other slews (the load's
+    # parts are the same)
+    found, moments = [], []
     for slew in _TRIG_SLEWS_DEG + (_CHECK_SLEW_DEG,):
         geo_s = geometry(model, np.full(len(load.wires), slew), load.wires)
         op, _ = response_operators(model, geo_s, replace(asm, load_transform=load_transform(
             geo_s)))
-        k_s = moment_stiffness(f, geo_s.p_C) + moment_stiffness(
-            -f, buoyancy_point(model, geo_s))
-        if not _close(k_s, k_c):        # the tip load's moment turns with the slew
-            return None
+        moments.append(tip_moment(geo_s))
         found.append((np.swapaxes(op[:, :, rows[:, None], ACTIVE_DOFS], 0, 1), geo_s.p_C[0]))
+    # the moment a + b cos s + c sin s, turning (the paper's) in one column (the yaw's)
+    k0, k90, k180, k45 = moments
+    kk = {(1, 0): 0.5 * (k0 - k180), (0, 1): k90 - 0.5 * (k0 + k180)}
+    c, s = np.cos(np.radians(_CHECK_SLEW_DEG)), np.sin(np.radians(_CHECK_SLEW_DEG))
+    if not _close(0.5 * (k0 + k180) + c * kk[(1, 0)] + s * kk[(0, 1)], k45):
+        return None
+    turning = [j for j in range(3)
+               if not all(_close(v[:, :, j], 0.0, k0) for v in kk.values())]
+    if len(turning) > 1:                # more than a rank-1 term: not built
+        return None
+    turn = turning[0] if turning else None
     # a + b cos s + c sin s, checked at a fourth slew
     (op0, p0), (op90, p90), (op180, p180), (op45, p45) = found
     ops = {(0, 0): 0.5 * (op0 + op180), (1, 0): 0.5 * (op0 - op180)}
@@ -583,7 +795,7 @@ def _woodbury_parts(model, load, settings):
     if roll is not None:
         z_b = z_b - 1j * w * roll[0, 0:6, 0:6]
     z_b = np.repeat(z_b[:, None], n_w, axis=1)                            # (n, W, 6, 6)
-    z_b[:, :, 3:6, 3:6] += k_c[None]
+    z_b[:, :, 3:6, 3:6] += k_c[None]      # at slew 0, where the system was assembled
     # the load's part in the tip's coordinates (S^-T (Z - Z_b) S^-1): none on alpha^C
     s_inv = np.eye(11)
     s_inv[0:3, 3:6] = skew(geo.p_C[0])
@@ -600,6 +812,8 @@ def _woodbury_parts(model, load, settings):
     cond = lt[:, :, t, q] @ qq
     big_g = lt[:, :, t, t] - cond[..., 0:3]                             # (n, W, 3, 3)
     small_g = f_t[:, :, t] - cond[..., 3:6]                             # (n, W, 3, 3)
+    if turn is not None:                  # the update's base: the moment's constant part
+        z_b[:, :, 3:6, 3:6] -= kk[(1, 0)][None]
     y = np.linalg.inv(z_b)                                               # (n, W, 6, 6)
     tt = {}
     for key, p in tips.items():                                         # T = [I, -[p]x]
@@ -628,62 +842,109 @@ def _woodbury_parts(model, load, settings):
     update = {key: np.concatenate((-big_g @ v, small_g if key == (0, 0) else
                                    np.zeros_like(small_g)), axis=-1)
               for key, v in u.items()}
+    if turn is not None:
+        # the paper's tip-load moment, K(F, p^C) turning in column `turn`: a rank-1 term
+        # U(s) E^T, U = (0, k_turn(s)) linear in cos s and sin s, E the unit vector of
+        # that rotation; with it the update is of rank 4, A = [T^T | U], B = [G T; E^T]
+        big_u = {}
+        for key, v in kk.items():
+            big_u[key] = np.zeros((n_w, 6, 1))
+            big_u[key][:, 3:6, 0] = v[:, :, turn]
+        y_e = y[:, :, 3 + turn:4 + turn, :]                             # E^T Y (n, W, 1, 6)
+        lam = _poly_block([[lam, _poly_mul(omega_y, big_u)]])
+        gm = _poly_block([[gm, _poly_mul({(0, 0): big_g}, _poly_mul(u, big_u))],
+                          [_poly_mul({(0, 0): y_e}, tt_t), _poly_mul({(0, 0): y_e}, big_u)]])
+        update = _poly_block([[update], [{(0, 0): np.concatenate(
+            (-y_e, np.zeros(y_e.shape[:-1] + (3,))), axis=-1)}]])
     return {'rows': rows, 'limits': limits[:, rows], 'tips': tips,
-            'update': _poly_stack(lead, update, dtype=np.complex64),
-            'direct': _poly_stack(lead, omega_y, a_l0, dtype=np.complex64),
-            'lam': _poly_stack(lead, lam, dtype=np.complex64),
-            'gm': _poly_stack(lead, gm, dtype=np.complex64)}
+            'rank': 3 if turn is None else 4,
+            'update': _poly_stack(lead, update),
+            'direct': _poly_stack(lead, omega_y, a_l0),
+            'lam': _poly_stack(lead, lam),
+            'gm': _poly_stack(lead, gm)}
 
 
 def _product_woodbury(model, slews, load, heads, fb, weights, settings) -> Optional[np.ndarray]:
     """
     Return the largest utilisation of every slew sector and wire length at every heading.
 
-    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal damping, a
-    stiffness formulation whose tip-load moment turns with the slew): per block of
-    frequencies, the maps of all configurations from those parts (one 3 x 3 inverse
-    each), then per sector the headings' products over the block.
+    Shape (S, W, H). By :func:`_woodbury_parts` (None where it does not apply: a modal
+    damping, the symmetric formulation), block by
+    block of :data:`PARTS_LEADS` wire lengths x frequencies (the parts of a block, then
+    its maps and headings' products: a few MB at a time, in cache): per sub-block of
+    :data:`MAP_CONFIGURATIONS` configurations x frequencies, the maps of all
+    configurations from those parts, then per sector (or group of
+    :data:`HEADING_PRODUCTS`) the headings' products over the sub-block. The maps: from
+    :data:`RATIONAL_MIN_SLEWS` slews on, their rational form (numerator and denominator
+    interpolated from 17 sample slews, :func:`_rational_samples`: no 3 x 3 algebra per
+    slew); below it, the update at each slew (one 3 x 3 inverse per configuration and
+    frequency).
     """
-    parts = _woodbury_parts(model, load, settings)
-    if parts is None:
-        return None
     omega = load.omega
     n_s, n_w, n, n_h = len(slews), len(load.wires), len(omega), len(heads)
-    rows = parts['rows']
-    r = len(rows)
-    # the maps in single precision (the parts summed in double, stored in single):
-    # utilisations within 1e-5
-    names = ('direct', 'lam', 'gm', 'update')
-    bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32) for name in names}
-    coefficients = {name: parts[name][1] for name in names}       # complex64
-    tips = parts['tips']
-    s_rad = np.radians(slews)[:, None]
-    p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]  # (S, 3)
-    z = np.empty((n_s, n, 9, n_h), dtype=np.complex64)
-    for i in range(n_s):
-        z[i] = np.moveaxis(np.concatenate((fb, _wave_at_load(model, p_c[i], omega, heads)),
-                                          axis=-1), 0, -1)
     moments = np.stack((weights, weights * omega ** 2))                 # (2, n)
-    m = np.zeros((n_s, 2, n_w * r * n_h * 2))
-    eye = np.eye(3, dtype=np.float32)
-    with np.errstate(all='ignore'):       # refused configurations: masked by the caller
-        for start in range(0, n, FREQUENCY_BLOCK):
-            k = slice(start, min(start + FREQUENCY_BLOCK, n))
-            nb = k.stop - k.start
-            a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))  # (S nb W R' 9)
-            lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, 3))
-            inv = _inv3(_poly_at(bases['gm'], coefficients['gm'][:, k], (3, 3)) + eye)
-            right = _poly_at(bases['update'], coefficients['update'][:, k], (3, 9))
-            a += lam @ (inv @ right)                                # + Lambda K^-1 [-G T Y | g]
-            w2 = moments[:, k].astype(np.float32)
-            for i in range(n_s):
-                rao = a[i].reshape(nb, n_w * r, 9) @ z[i, k]           # (nb, W R', H)
-                sq = rao.view(np.float32)
-                np.square(sq, out=sq)
-                m[i] += w2 @ sq.reshape(nb, -1)
-        m = m.reshape(n_s, 2, n_w, r, n_h, 2).sum(axis=-1)
+    names = ('direct', 'lam', 'gm', 'update')
+    m = bases = None
+    block = max(1, PARTS_LEADS // n_w)
+    sub = min(MAP_FREQUENCIES, max(1, MAP_CONFIGURATIONS // (n_s * n_w)))   # of a block of maps
+    for first in range(0, n, block):
+        part = slice(first, min(first + block, n))
+        parts = _woodbury_parts(model, load.frequencies(part), settings)
+        if parts is None:
+            return None
+        if m is None:                     # the same rows, tips and harmonics in every block
+            rows, limits, tips, rank = parts['rows'], parts['limits'], parts['tips'], parts['rank']
+            r = len(rows)
+            rational = n_s >= RATIONAL_MIN_SLEWS[rank]
+            eye = np.eye(rank, dtype=np.float32)
+            # the maps in single precision (the parts summed in double, stored in
+            # single): utilisations within 1e-5
+            bases = {name: _poly_basis(parts[name][0], slews).astype(np.float32)
+                     for name in names}
+            interpolate = _interpolation(slews, rank).astype(np.float32)
+            s_rad = np.radians(slews)[:, None]
+            p_c = tips[(0, 0)] + np.cos(s_rad) * tips[(1, 0)] + np.sin(s_rad) * tips[(0, 1)]
+            m = np.zeros((n_s, 2, n_w * r * n_h * 2))
+            group = max(1, HEADING_PRODUCTS // (min(sub, n) * n_w * r * n_h))   # sectors at once
+        if rational:
+            q, det = _rational_samples(parts, r, rank)
+        else:
+            coefficients = {name: parts[name][1].astype(np.complex64) for name in names}
+        om = omega[part]
+        z = np.empty((n_s, len(om), 9, n_h), dtype=complex)            # the inputs, per sector
+        z[:, :, 0:6] = np.moveaxis(fb[:, part], 0, -1)[None]
+        z[:, :, 6:9] = _wave_at_load(model, p_c, om, heads)
+        # as real numbers, against the maps' (re, im) pairs: [re | im] of the products
+        # (a real product: a fifth faster than the complex one)
+        zr = np.empty((n_s, len(om), 18, 2 * n_h), dtype=np.float32)
+        zr[:, :, 0::2, :n_h], zr[:, :, 1::2, :n_h] = z.real, -z.imag
+        zr[:, :, 0::2, n_h:], zr[:, :, 1::2, n_h:] = z.imag, z.real
+        with np.errstate(all='ignore'):   # refused configurations: masked by the caller
+            for start in range(0, len(om), sub):
+                k = slice(start, min(start + sub, len(om)))
+                nb = k.stop - k.start
+                if rational:
+                    a = _poly_at(interpolate, q[:, k], (r, 9))
+                    a *= 1.0 / _poly_at(interpolate, det[:, k], (1, 1))
+                else:
+                    a = _poly_at(bases['direct'], coefficients['direct'][:, k], (r, 9))
+                    lam = _poly_at(bases['lam'], coefficients['lam'][:, k], (r, rank))
+                    inv = _inverse(_poly_at(bases['gm'], coefficients['gm'][:, k],
+                                            (rank, rank)) + eye)
+                    right = _poly_at(bases['update'], coefficients['update'][:, k], (rank, 9))
+                    a += lam @ (inv @ right)                        # + Lambda K^-1 [-G T Y | g]
+                a = a.reshape(n_s, nb, n_w * r, 9).view(np.float32)      # (re, im) pairs
+                w2 = moments[:, first + k.start:first + k.stop].astype(np.float32)
+                for i in range(0, n_s, group):
+                    g = slice(i, min(i + group, n_s))
+                    sq = a[g] @ zr[g, k]                           # (g, nb, W R', [re | im])
+                    np.square(sq, out=sq)
+                    m[g] += w2 @ sq.reshape(len(sq), nb, -1)
+    with np.errstate(all='ignore'):
+        m = m.reshape(n_s, 2, n_w, r, 2, n_h)
+        m = m[..., 0, :] + m[..., 1, :]   # the squares of the real and imaginary parts
         _, _, mpm = statistics_of_moments(m[:, 0], m[:, 1], settings.duration_s)  # (S, W, R', H)
-    lim = parts['limits'][None, :, :, None]
+    lim = limits[None, :, :, None]
     ok = np.isfinite(lim)
     return np.where(ok, mpm / np.where(ok, lim, 1.0), 0.0).max(axis=2)
 

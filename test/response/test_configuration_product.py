@@ -36,12 +36,15 @@ def test_product_equals_direct_solves_on_a_sample(consistent_model, tp_s):
     sea = jonswap(1.0, tp_s)
     pred = predict(consistent_model, Configuration(150.0), sea, 30.0, settings)
     rng = np.random.default_rng(int(tp_s))
-    slews = np.sort(rng.choice(np.arange(0.0, 360.0, 5.0), 3, replace=False))
-    product = product_utilisation(consistent_model, pred, sea, settings, slews_deg=slews)
+    # every sector (the rational form of the maps, as the advice works it out), a sample
+    # of them and of the headings solved directly
+    product = product_utilisation(consistent_model, pred, sea, settings)
+    assert len(product.slews_deg) >= configuration_product.RATIONAL_MIN_SLEWS[3]
     assert product.frequencies < ADVICE_POINTS          # the band is narrower than the grid
     for k in rng.choice(len(product.headings_deg), 3, replace=False):
         heading = float(product.headings_deg[k])
-        for i, slew in enumerate(slews):
+        for i in np.sort(rng.choice(len(product.slews_deg), 3, replace=False)):
+            slew = float(product.slews_deg[i])
             direct = _direct(consistent_model, pred, sea, settings, slew,
                              product.wire_lengths_m, heading)
             got = product.utilisation[i, :, k]
@@ -94,7 +97,12 @@ def test_the_woodbury_update_in_the_water_equals_the_direct_solves(synthetic_mod
 
 
 def test_the_update_is_left_to_direct_solves_where_it_does_not_hold(synthetic_model):
-    """The paper's tip-load moment turns with the slew; a modal damping is per configuration."""
+    """
+    The paper's tip-load moment turns in its yaw column: a rank-4 update; not so others.
+
+    The symmetric formulation's turns in a row too (rank 5, not built); a modal damping
+    is made of each configuration's own modes.
+    """
     settings = ResponseSettings()
     sea = jonswap(1.0, 9.0)
     pred = predict(synthetic_model, Configuration(150.0), sea, 0.0, settings)
@@ -102,10 +110,35 @@ def test_the_update_is_left_to_direct_solves_where_it_does_not_hold(synthetic_mo
                                             advice_grid(synthetic_model, 20), held_drag(pred),
                                             settings)
     assert synthetic_model.formulation == 'paper'
-    assert configuration_product._woodbury_parts(synthetic_model, load, settings) is None
+    assert configuration_product._woodbury_parts(synthetic_model, load, settings)['rank'] == 4
     consistent = replace(synthetic_model, formulation='consistent')
+    assert configuration_product._woodbury_parts(consistent, load, settings)['rank'] == 3
     assert configuration_product._woodbury_parts(
         consistent, load, replace(settings, extra_zeta=0.03)) is None
+    assert configuration_product._woodbury_parts(
+        synthetic_model, load, replace(settings, formulation='symmetric')) is None
+
+
+@pytest.mark.timeout(120)
+def test_the_paper_formulation_s_rank_4_update_equals_the_direct_solves(synthetic_model):
+    """The paper's formulation, the load in the water: at each slew and in rational form."""
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(synthetic_model, Configuration(150.0), sea, 0.0, settings)
+    wires, heads = np.arange(4.0, 40.0, 5.0), [0.0, 75.0, 200.0]
+    many = np.arange(0.0, 360.0, 360.0 / configuration_product.RATIONAL_MIN_SLEWS[4])
+    for slews, sample in (([40.0, 150.0, 275.0], [0, 1, 2]), (many, [3, 17, 30])):
+        product = product_utilisation(synthetic_model, pred, sea, settings, slews_deg=slews,
+                                      wire_lengths_m=wires, headings_deg=heads,
+                                      exact_margin=0.0)
+        for i in sample:
+            for k, heading in enumerate(heads):
+                direct = _direct(synthetic_model, pred, sea, settings, slews[i], wires, heading)
+                got = product.utilisation[i, :, k]
+                assert np.array_equal(np.isnan(direct), np.isnan(got))
+                ok = np.isfinite(direct)
+                # single precision, the frequencies under the band left out: 1e-6 seen
+                assert ok.any() and np.abs(got[ok] - direct[ok]).max() <= 1e-5 * direct[ok].max()
 
 
 def _product(util):
@@ -217,3 +250,78 @@ def test_the_advice_works_the_product_out_where_no_single_change_helps(consisten
     else:
         assert advice.sentence.startswith(limit_advice.combination_text(combo))
         assert combo.utilisation < 1.0
+
+
+@pytest.mark.timeout(120)
+def test_the_rational_form_equals_the_update_at_each_slew(synthetic_model):
+    """From RATIONAL_MIN_SLEWS slews on, the maps' rational form: the same utilisations."""
+    model = replace(synthetic_model, formulation='consistent')
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(model, Configuration(150.0), sea, 0.0, settings)
+    slews = np.arange(0.0, 360.0, 360.0 / configuration_product.RATIONAL_MIN_SLEWS[3])
+    grid = {'wire_lengths_m': np.arange(4.0, 40.0, 5.0), 'headings_deg': [0.0, 75.0, 200.0],
+            'exact_margin': 0.0}
+    rational = product_utilisation(model, pred, sea, settings, slews_deg=slews, **grid)
+    half = len(slews) // 2
+    each = np.concatenate([product_utilisation(model, pred, sea, settings, slews_deg=part,
+                                               **grid).utilisation
+                           for part in (slews[:half], slews[half:])])
+    ok = np.isfinite(each)
+    assert np.array_equal(ok, np.isfinite(rational.utilisation)) and ok.sum() > 200
+    # both in single precision, each within 1e-5 relative of double (the test below)
+    assert (np.abs(rational.utilisation[ok] - each[ok]) / each[ok]).max() <= 2e-5
+
+
+@pytest.mark.timeout(120)
+def test_cells_near_one_are_solved_again_in_double(synthetic_model):
+    """
+    The single-precision update within 1e-5 of double; within EXACT_MARGIN of 1: double.
+
+    Which side of 1 a configuration is on must not depend on the computer's
+    single-precision arithmetic (numpy's SIMD paths differ from one CPU to another):
+    a configuration whose single-precision utilisation at any heading is within
+    ``EXACT_MARGIN`` of 1 is solved again directly, in double.
+    """
+    model = replace(synthetic_model, formulation='consistent')
+    settings = ResponseSettings()
+    sea = jonswap(1.0, 9.0)
+    pred = predict(model, Configuration(150.0), sea, 0.0, settings)
+    grid = {'slews_deg': [40.0, 150.0, 275.0], 'wire_lengths_m': np.arange(4.0, 40.0, 5.0),
+            'headings_deg': [0.0, 75.0, 200.0]}
+
+    def product(limits_scale, margin):
+        scaled = replace(settings, limits=tuple(replace(lim, value=lim.value * limits_scale)
+                                                for lim in settings.limits))
+        return product_utilisation(model, pred, sea, scaled, exact_margin=margin,
+                                   **grid).utilisation
+
+    single, double = product(1.0, 0.0), product(1.0, np.inf)
+    ok = np.isfinite(double)
+    assert np.array_equal(ok, np.isfinite(single)) and ok.sum() > 20
+    # the bound the margin is ten times: single against double precision, relative
+    assert (np.abs(single[ok] - double[ok]) / double[ok]).max() <= \
+        configuration_product.EXACT_MARGIN / 10.0
+    # limits that put the configuration farthest from double just over 1 in single
+    i, j, h = np.unravel_index(np.nanargmax(np.abs(single - double)), single.shape)
+    scale = single[i, j, h] / (1.0 + configuration_product.EXACT_MARGIN / 2.0)
+    guarded = product(scale, configuration_product.EXACT_MARGIN)
+    near = (np.abs(single / scale - 1.0) <= configuration_product.EXACT_MARGIN).any(axis=2)
+    assert near[i, j]
+    np.testing.assert_allclose(guarded[near], double[near] / scale, rtol=1e-12)
+    np.testing.assert_allclose(guarded[~near], single[~near] / scale, rtol=1e-12)
+
+
+def test_the_accepted_configurations_are_kept_per_model(synthetic_model):
+    """The mask does not depend on the sea: kept for the same model object, not another."""
+    slews, wires = np.arange(0.0, 360.0, 45.0), np.arange(1.0, 60.0, 4.0)
+    first = configuration_product._accepted(synthetic_model, slews, wires, None)
+    first[:] = False                                       # the caller's copy only
+    again = configuration_product._accepted(synthetic_model, slews, wires, None)
+    assert again.any()
+    assert np.array_equal(again, configuration_product._accepted_mask(synthetic_model, slews,
+                                                                      wires, None))
+    other = replace(synthetic_model, tip_height_m=synthetic_model.tip_height_m / 2.0)
+    mask = configuration_product._accepted_mask(other, slews, wires, None)
+    assert not np.array_equal(mask, again)                 # shorter wires reach the water
+    assert np.array_equal(configuration_product._accepted(other, slews, wires, None), mask)
