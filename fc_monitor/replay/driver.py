@@ -33,6 +33,7 @@ from fc_monitor.model import CraneModel
 from fc_monitor.monitor.advice_cache import LIMITS
 from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.inputs import read_wave_forecast
+from fc_monitor.monitor.measured import MeasuredState
 from fc_monitor.monitor.settings import (BY_NAME, logged_value, MonitorSettings, node_fqn,
                                          read_params_file, settings_from_values)
 from fc_monitor.monitor.weather import WeatherState, work_out_weather
@@ -289,6 +290,8 @@ class _Run:
         self.decisions = 0
         self.levels: Dict[str, int] = {}
         self.written = 0
+        #: the IMU windows the replay works out (issue 24): in /diagnostics as the node's
+        self.measured: Optional[MeasuredState] = None
 
     def record(self, key: str, msg: Any, time_ns: int) -> None:
         if self.log is None:
@@ -324,8 +327,8 @@ class _Run:
         alert = self.monitor.alert(t)
         self._alert(alert, time_ns)
         self.record('resonance_alert', messages.status_message(alert), time_ns)
-        self.record('diagnostics', outputs.diagnostics(self.monitor, t, _stamp(time_ns)),
-                    time_ns)
+        self.record('diagnostics', outputs.diagnostics(
+            self.monitor, t, _stamp(time_ns), measured=self.measured), time_ns)
 
     def handle(self, update: Update, time_ns: int, from_input: bool) -> None:
         if self.advice:
@@ -339,7 +342,8 @@ class _Run:
                     time_ns, update.decision.key_values, update.decision.level))
         if update.modes is not None or update.alert is not None or update.statuses_changed:
             for key, msg in outputs.update_messages(self.monitor, update, _stamp(time_ns),
-                                                    with_diagnostics=from_input):
+                                                    with_diagnostics=from_input,
+                                                    measured=self.measured):
                 self.record(key, msg, time_ns)
         if update.alert is not None:
             self._alert(update.alert, time_ns)
@@ -396,8 +400,8 @@ class _Run:
         self.flush(time_ns)
         t = time_ns * 1e-9
         self.handle(self.monitor.tick(t), time_ns, False)
-        self.record('diagnostics', outputs.diagnostics(self.monitor, t, _stamp(time_ns)),
-                    time_ns)
+        self.record('diagnostics', outputs.diagnostics(
+            self.monitor, t, _stamp(time_ns), measured=self.measured), time_ns)
 
     def _alert(self, status: Any, time_ns: int) -> None:
         level = Level(int(status.level))
@@ -691,6 +695,8 @@ def replay(bags: Union[Bag, str, Path, Sequence[Union[str, Path]]], model: Crane
     run = _Run(monitor, log, topics, bag.topics, ', '.join(str(p) for p in bag.paths),
                limit_advisor=limit_advisor if advice else None,
                notes=notes)
+    if windows is not None:
+        run.measured = windows.state
     counts: Dict[str, int] = {}
     rejected: Dict[str, int] = {}
     undecodable: Dict[str, int] = {}

@@ -50,7 +50,7 @@ from fc_monitor.model import load_model
 from fc_monitor.model.checks import load_mass_warning
 from fc_monitor.monitor.core import flush_all, Monitor, Update
 from fc_monitor.monitor.inputs import read_wave_forecast
-from fc_monitor.monitor.measured import measured_settings, MeasuredState, with_drift
+from fc_monitor.monitor.measured import measured_settings, MeasuredState
 from fc_monitor.monitor.settings import (BY_NAME, check_value, MonitorSettings, resolve,
                                          settings_from_values)
 from fc_monitor.monitor.weather import WeatherState
@@ -728,14 +728,9 @@ class MonitorNode(Node):
             extra += (self._view.status(hw),)
         if self._weather_said is not None:      # issue 23: once a forecast has come
             extra += (self._weather_status(time_s),)
-        state = self._measured
-        if state.last_barge_s is None and not any(state.refused.values()):
-            return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra)
         # issue 24: once an IMU has spoken, its status, and the drift in the model's
-        resonance, inputs, model = self.monitor.statuses(time_s)
-        return messages.diagnostics_message(
-            (resonance, inputs, with_drift(model, state)) + extra
-            + (state.status(time_s, hw, self.monitor.prediction),), self._stamp())
+        return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra,
+                                   measured=self._measured)
 
     # -- outputs and the log --------------------------------------------------------
 

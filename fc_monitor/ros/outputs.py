@@ -7,11 +7,12 @@ says which messages go out on which output (and so into the decision log), so
 that a replay writes exactly what the live node would have published.
 """
 
-from typing import Iterator, NamedTuple, Sequence, Tuple
+from typing import Iterator, NamedTuple, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from fc_monitor.model import ModalResult
 from fc_monitor.monitor.core import Monitor, Status, Update
+from fc_monitor.monitor.measured import MeasuredState, with_drift
 from fc_monitor.ros import messages
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
@@ -78,7 +79,8 @@ def modes_messages(modes: ModalResult) -> Iterator[Tuple[str, object]]:
 
 
 def update_messages(monitor: Monitor, update: Update, stamp,
-                    with_diagnostics: bool = True) -> Iterator[Tuple[str, object]]:
+                    with_diagnostics: bool = True,
+                    measured: Optional[MeasuredState] = None) -> Iterator[Tuple[str, object]]:
     """
     Yield the (output key, message) pairs to publish after ``update``, in order.
 
@@ -96,6 +98,8 @@ def update_messages(monitor: Monitor, update: Update, stamp,
         Header stamp of the /diagnostics message.
     with_diagnostics : bool
         Also /diagnostics when a status changed (the periodic one is the caller's).
+    measured : MeasuredState or None
+        The IMU windows, for /diagnostics (:func:`diagnostics`).
 
     """
     if update.modes is not None:
@@ -107,14 +111,24 @@ def update_messages(monitor: Monitor, update: Update, stamp,
     if update.response is not None:
         yield 'response', messages.response_message(update.response)
     if with_diagnostics and update.statuses_changed:
-        yield 'diagnostics', diagnostics(monitor, update.time_s, stamp)
+        yield 'diagnostics', diagnostics(monitor, update.time_s, stamp, measured=measured)
 
 
-def diagnostics(monitor: Monitor, time_s: float, stamp, extra: Sequence[Status] = ()):
+def diagnostics(monitor: Monitor, time_s: float, stamp, extra: Sequence[Status] = (),
+                measured: Optional[MeasuredState] = None):
     """
     Return the /diagnostics message of the monitor's statuses at ``time_s``.
 
     ``extra``: the adapter's own statuses after the monitor's three (the live node's
-    ``fc_monitor: log``).
+    ``fc_monitor: log``). ``measured``: the IMU windows (issue 24); once an IMU has
+    spoken, ``fc_monitor: model`` says their drift and ``fc_monitor: measured`` comes
+    last, in the live node and in a replay that works the windows out alike.
     """
-    return messages.diagnostics_message(tuple(monitor.statuses(time_s)) + tuple(extra), stamp)
+    statuses = tuple(monitor.statuses(time_s))
+    last: Tuple[Status, ...] = ()
+    if measured is not None and (measured.last_barge_s is not None
+                                 or any(measured.refused.values())):
+        resonance, inputs, model = statuses
+        statuses = (resonance, inputs, with_drift(model, measured))
+        last = (measured.status(time_s, monitor.model.hardware_id, monitor.prediction),)
+    return messages.diagnostics_message(statuses + tuple(extra) + last, stamp)

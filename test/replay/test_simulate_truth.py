@@ -20,6 +20,8 @@ from fc_monitor.response import predict, ResponseSettings
 import numpy as np
 import pytest
 
+from .conftest import decoded_log
+
 pytestmark = pytest.mark.slow
 
 LIFT = {'name': 'true crane', 'duration_s': 1200, 'slew_deg': [[0, 180]],
@@ -87,11 +89,21 @@ def test_the_bag_holds_the_true_cranes_imus_and_they_roll_as_the_truth(model, tm
     np.testing.assert_allclose(np.linalg.norm(load, axis=1), 1.0, atol=1e-9)
     # replay of the bag: no live node's logged window results, so replay works the
     # IMU windows out itself (fc_monitor.replay.windows), and says so
-    summary = replay(bag.path, model, advice=False)
+    summary = replay(bag.path, model, advice=False, out=tmp_path / 'decisions.mcap')
     skipped = {s.topic: s.reason for s in summary.topics_skipped}
     assert '/barge/imu' not in skipped and '/load/imu' not in skipped, skipped
     assert any('worked out by the replay' in note for note in summary.notes), summary.notes
     assert summary.decisions > 0
+    # ... and its /diagnostics say the measured motions as the live node's do: after the
+    # monitor's three (fc_monitor: model with the drift's WARN when there is one), the
+    # measured motions' status last
+    arrays = [m for topic, _, _, _, m in decoded_log(tmp_path / 'decisions.mcap')
+              if topic == '/diagnostics']
+    names = [[s.name for s in a.status] for a in arrays]
+    assert names[0] == ['fc_monitor: resonance', 'fc_monitor: inputs', 'fc_monitor: model']
+    assert names[-1] == names[0] + ['fc_monitor: measured'], names[-1]
+    measured = {kv.key: kv.value for kv in arrays[-1].status[-1].values}
+    assert int(measured['barge_imu_taken']) > 0, measured
 
 
 @pytest.mark.parametrize('change, words', [
