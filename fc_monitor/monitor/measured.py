@@ -240,7 +240,9 @@ class MeasuredState:
                   ('window_s', f'{s.window_s:g}'),
                   ('window_filled_s', f'{self.barge.span_s:.1f}'),
                   ('window_restarts', str(self.barge.restarts)),
-                  ('windows_failed', str(self.failures))]
+                  ('windows_failed', str(self.failures)),
+                  ('window_asked_s', '' if self._asked_s is None else f'{self._asked_s:.3f}'),
+                  ('window_pending', 'true' if self._pending is not None else 'false')]
         if self.last_refusal:
             values.append(('last_refusal', self.last_refusal[:200]))
         r = self.result

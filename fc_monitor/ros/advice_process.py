@@ -19,8 +19,17 @@ slewing through sectors asks faster than advice is worked out, and advice for a
 configuration that has moved on is not said anyway). Results, failures and the death
 of the worker come back through :meth:`AdviceProcess.take`, which the node calls on its
 executor when :meth:`AdviceProcess` has called ``notify`` (from a thread of the pool).
-A worker that dies (killed, out of memory) or computes longer than :data:`TIMEOUT_S`
-is replaced by a new one and counted, and the request it held is submitted once more.
+A worker that dies (killed, out of memory) is replaced by a new one and counted, and the
+request it held is submitted once more. A worker whose computation has used more than
+:data:`TIMEOUT_S` of its own CPU time is taken for hung: it is replaced, counted, and the
+request comes back from :meth:`AdviceProcess.take` as a failure, so that the caller may
+ask again (a request dropped without a word left the measured motions' windows waiting
+for it for ever: issue 24). CPU time, not wall time: the worker is niced, and beside two
+busy processes on two cores it gets a tenth of a core or less, so a window of half a
+CPU second took more than 30 s of wall time and was taken for hung. A worker that uses
+no CPU at all (stopped, deadlocked) is taken for hung after :data:`WALL_FACTOR` times
+the timeout of wall time; where the worker's CPU time cannot be read (no ``/proc``), the
+timeout is wall time, as before.
 Nothing here raises into the node's callbacks: the advice is extra, the alert goes on.
 """
 
@@ -40,8 +49,12 @@ from fc_monitor.assessment import Level
 from fc_monitor.monitor.core import bounded, Status
 
 STATUS_ADVICE = 'fc_monitor: advice'
-#: a computation running longer than this is taken for hung: the worker is replaced, s
+#: a computation that has used more of the worker's CPU time is taken for hung: the worker
+#: is replaced, s
 TIMEOUT_S = 30.0
+#: a computation running this many times its timeout of wall time is taken for hung
+#: whatever CPU it used (a stopped or deadlocked worker uses none)
+WALL_FACTOR = 10.0
 #: a request is submitted at most this many times (once more after its worker died)
 MAX_ATTEMPTS = 2
 #: a restart keeps the status at WARN for this long, s
@@ -78,6 +91,23 @@ def spawn_environment(environment: Mapping[str, str]) -> Iterator[None]:
                     os.environ.pop(k, None)
                 else:
                     os.environ[k] = v
+
+
+def process_cpu_s(pid: Optional[int]) -> Optional[float]:
+    """Return the CPU seconds (user and system) process ``pid`` has used, or None."""
+    if pid is None:
+        return None
+    try:
+        with open(f'/proc/{pid}/stat', 'rb') as f:
+            stat = f.read()
+    except OSError:
+        return None
+    # the command (field 2) is in parentheses and may hold spaces: count after it
+    fields = stat[stat.rindex(b')') + 2:].split()
+    try:
+        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+    except (IndexError, ValueError):
+        return None
 
 
 def _start_worker(model: Any, parent_pid: int, niceness: int = NICENESS) -> None:
@@ -120,6 +150,7 @@ class _Job:
     future: Optional[Future] = None
     started_s: float = 0.0
     attempt: int = 1
+    started_cpu_s: Optional[float] = None      # the worker's CPU time when it started
 
 
 class AdviceProcess:
@@ -142,11 +173,14 @@ class AdviceProcess:
         Variables the worker starts with (``OPENBLAS_NUM_THREADS``: numpy reads it as
         it loads, before any initializer could set it).
     timeout_s : float, optional
-        A computation running longer is taken for hung (default :data:`TIMEOUT_S`; the
-        weather window of 10 days takes 2.6-5 s, longer niced on a busy computer).
+        A computation that has used more of the worker's CPU time is taken for hung
+        (default :data:`TIMEOUT_S`; the weather window of 10 days takes 2.6-5 s).
     niceness : int, optional
         Added to the worker's niceness as it starts (default :data:`NICENESS`; the
         advice on limits :data:`ADVICE_NICENESS`).
+    name, what : str, optional
+        The status's name (default :data:`STATUS_ADVICE`) and what it says is worked out
+        (default 'Advice').
 
     """
 
@@ -154,8 +188,11 @@ class AdviceProcess:
                  warn: Callable[[str], None] = lambda text: None,
                  task: Callable[[Any], Any] = _advise,
                  environment: Optional[dict] = None,
-                 timeout_s: float = TIMEOUT_S, niceness: int = NICENESS) -> None:
+                 timeout_s: float = TIMEOUT_S, niceness: int = NICENESS,
+                 name: str = STATUS_ADVICE, what: str = 'Advice') -> None:
         self._task = task
+        self._name = name
+        self._what = what
         self._niceness = int(niceness)
         self._timeout_s = timeout_s
         self._environment = dict(environment or {})
@@ -164,10 +201,12 @@ class AdviceProcess:
         self._warn = warn
         self._context = multiprocessing.get_context('spawn')
         self._done: deque = deque()
+        self._hung: List[Tuple[Any, Any, str]] = []     # hung requests, for take()
         self._running: Optional[_Job] = None
         self._next: Optional[_Job] = None
         self._closed = False
         self.pid: Optional[int] = None
+        self.asked = 0
         self.computed = 0
         self.failed = 0
         self.restarts = 0
@@ -184,6 +223,7 @@ class AdviceProcess:
         """Ask for the advice of a request (it runs now, or after the current one)."""
         if self._closed:
             return
+        self.asked += 1
         job = _Job(request.key, (request,))
         if self._running is None:
             self._start(job)
@@ -196,7 +236,7 @@ class AdviceProcess:
 
         A worker that died is replaced here, and its request submitted once more.
         """
-        out = []
+        out, self._hung = self._hung, []
         while self._done:
             job = self._done.popleft()
             if job is not self._running:
@@ -226,38 +266,67 @@ class AdviceProcess:
         return out
 
     def check(self) -> None:
-        """Replace a worker whose computation has run longer than its timeout."""
+        """
+        Replace a worker whose computation is hung; :meth:`take` returns it as a failure.
+
+        Hung: it has used more than the timeout of the worker's CPU time, or run
+        :data:`WALL_FACTOR` times the timeout of wall time (the timeout where the
+        worker's CPU time cannot be read).
+        """
         job = self._running
-        if (job is None or self._closed
-                or time.monotonic() - job.started_s <= self._timeout_s):
+        if job is None or self._closed:
             return
+        wall = time.monotonic() - job.started_s
+        cpu = process_cpu_s(self.pid)
+        if job.started_cpu_s is None:
+            job.started_cpu_s = cpu           # the worker's pid was not known at the start
+        if cpu is not None and job.started_cpu_s is not None:
+            used = cpu - job.started_cpu_s
+            if used <= self._timeout_s and wall <= WALL_FACTOR * self._timeout_s:
+                return
+            how = (f'used {used:.3g} s of CPU (more than {self._timeout_s:g} s)'
+                   if used > self._timeout_s else
+                   f'ran {wall:.3g} s using {used:.3g} s of CPU (stopped?)')
+        elif wall <= self._timeout_s:
+            return
+        else:
+            how = f'computed longer than {self._timeout_s:g} s'
         self._running = None
-        self._restart(f'the advice process {self.pid} computed longer than '
-                      f'{self._timeout_s:g} s')
-        self.failed += 1
+        reason = f'the advice process {self.pid} {how} on one request'
+        self._restart(reason)
+        self._hung.append((job.key, None, self._failure(f'{reason}: taken for hung')))
         if self._next is not None:
             job, self._next = self._next, None
             self._start(job)
+        self._notify()                        # the failure is for take()
 
     def status(self, hardware_id: str) -> Status:
-        """Return the ``fc_monitor: advice`` status."""
+        """Say what the worker did, as ``fc_monitor: advice`` or the name it was given."""
+        running = self._running
+        cpu = process_cpu_s(self.pid) if running is not None else None
+        running_cpu = ('' if cpu is None or running.started_cpu_s is None
+                       else f'{cpu - running.started_cpu_s:.3g}')
         values = (('pid', '' if self.pid is None else str(self.pid)),
+                  ('asked', str(self.asked)),
                   ('computed', str(self.computed)), ('failed', str(self.failed)),
                   ('restarts', str(self.restarts)),
-                  ('running', 'true' if self._running is not None else 'false'),
+                  ('running', 'true' if running is not None else 'false'),
+                  ('running_for_s', '' if running is None
+                   else f'{time.monotonic() - running.started_s:.3g}'),
+                  ('running_cpu_s', running_cpu),
                   ('last_duration_s', '' if self.last_duration_s is None
                    else f'{self.last_duration_s:.3g}'),
                   ('last_error', self.last_error), ('last_restart', self.last_restart))
         recent = (self._last_restart_s is not None
                   and time.monotonic() - self._last_restart_s <= RESTART_WARN_S)
         if recent:
-            return Status(Level.WARN, STATUS_ADVICE,
-                          f'Advice: worker restarted {self.restarts} time(s), '
+            return Status(Level.WARN, self._name,
+                          f'{self._what}: worker restarted {self.restarts} time(s), '
                           f'latest: {self.last_restart}; alerts go on.', hardware_id, values)
         took = '' if self.last_duration_s is None else \
             f', the latest in {self.last_duration_s:.2f} s'
         where = 'starting' if self.pid is None else f'process {self.pid}'
-        return Status(Level.OK, STATUS_ADVICE, f'Advice worked out in a process of its own '
+        return Status(Level.OK, self._name, f'{self._what} worked out in a process of its own '
                       f'({where}): {self.computed} so far{took}.', hardware_id, values)
 
     def close(self) -> None:
@@ -295,6 +364,7 @@ class AdviceProcess:
             self._failure('the advice process does not start')
             return
         job.started_s = time.monotonic()
+        job.started_cpu_s = process_cpu_s(self.pid)
         self._running = job
         job.future.add_done_callback(lambda f, j=job: self._finished(j))
 

@@ -103,6 +103,9 @@ HANDOVER_S = 0.002
 #: a console line of one kind (an alert, a decision's failure, the log's trouble) is
 #: printed at most this often, s; what it says is in /diagnostics and the log all along
 CONSOLE_PERIOD_S = 1.0
+#: the status of the measured motions' window worker (issue 24; in /diagnostics once an
+#: IMU has spoken)
+STATUS_WINDOWS = 'fc_monitor: measured windows'
 #: the measured motions' inputs (issue 24), relative to the node's namespace
 IMU_INPUTS = {'barge_imu': 'barge/imu', 'load_imu': 'load/imu'}
 #: an Imu is 300-odd bytes; a larger message is refused unread
@@ -252,7 +255,8 @@ class MonitorNode(Node):
                 lambda: self._decisions.put(('window', self._now(), None, None)))
             self._windows = AdviceProcess(self._model, notify=self._window_guard.trigger,
                                           warn=self._advice_warning, task=work_window,
-                                          environment=ONE_BLAS_THREAD)
+                                          environment=ONE_BLAS_THREAD,
+                                          name=STATUS_WINDOWS, what='Measured-motion windows')
 
     # -- the weather window (issue 23) ----------------------------------------------
 
@@ -730,6 +734,8 @@ class MonitorNode(Node):
             return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra)
         # issue 24: once an IMU has spoken, its status, and the drift in the model's
         resonance, inputs, model = self.monitor.statuses(time_s)
+        if self._windows is not None:      # what the windows' worker did
+            extra += (self._windows.status(hw),)
         return messages.diagnostics_message(
             (resonance, inputs, with_drift(model, state)) + extra
             + (state.status(time_s, hw, self.monitor.prediction),), self._stamp())
