@@ -53,6 +53,14 @@ def imu_messages(rec):
             for q, f in zip(rec.orientation_xyzw, rec.acceleration_m_s2)]
 
 
+#: the node's /clock remapped into its graph's namespace (the peer publishes ``clock``,
+#: relative): /clock is absolute, so two tests on simulated time on one DDS domain (two
+#: runs of one ROS_DOMAIN_ID, or another run's graph on the same domain) read each
+#: other's clocks, which step back and forth and restart the IMU windows (581 restarts
+#: in one such run)
+CLOCK_REMAP = ('-r', '/clock:=clock')
+
+
 def clock_message(time_s):
     """Return the rosgraph_msgs/Clock of ``time_s``."""
     from rosgraph_msgs.msg import Clock

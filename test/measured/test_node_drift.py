@@ -23,7 +23,7 @@ from fc_monitor.model.configuration import Configuration
 from fc_monitor.monitor.alert_gate import words_of
 import pytest
 
-from .conftest import alert_rows, BARGE_MOUNT, clock_message, imu_messages, LOAD_MOUNT
+from .conftest import alert_rows, BARGE_MOUNT, clock_message, CLOCK_REMAP, imu_messages, LOAD_MOUNT
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -60,8 +60,8 @@ def test_the_node_says_a_drift_in_the_alert_and_replay_says_the_same(processes, 
         'barge_imu_x_m': BARGE_MOUNT.position_m[0], 'barge_imu_y_m': BARGE_MOUNT.position_m[1],
         'barge_imu_z_m': BARGE_MOUNT.position_m[2], 'barge_imu_yaw_deg': BARGE_MOUNT.yaw_deg,
         'load_imu_yaw_deg': LOAD_MOUNT.yaw_deg, 'joint_state_max_age_s': 5.0,
-        'wave_heading_deg': 135.0})
-    clock = peer.node.create_publisher(Clock, '/clock', 10)
+        'wave_heading_deg': 135.0}, ros_args=CLOCK_REMAP)
+    clock = peer.node.create_publisher(Clock, 'clock', 10)
     barge_pub = peer.node.create_publisher(Imu, 'barge/imu', 50)
     load_pub = peer.node.create_publisher(Imu, 'load/imu', 50)
     from fc_monitor.ros.outputs import LATCHED

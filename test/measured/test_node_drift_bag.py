@@ -20,13 +20,26 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from fc_monitor.replay.golden import texts_agree
 import pytest
 
-from .conftest import clock_message, REPO
+from .conftest import clock_message, CLOCK_REMAP, REPO
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
 BAG = REPO / 'bags' / 'load_heavier_drift.mcap'
 CLAUSE = 'measured load mass '
+WINDOWS = 'fc_monitor: measured windows'      # the node's window worker's status
 WINDOW_S = 1200.0            # the node's default measured_window_s
+#: the peer looks at the node's intake every PACE IMU samples and waits until it is at
+#: most BEHIND barge samples behind, so that the node never holds more than 4 (2 s of
+#: bag time) untaken: it stamps each IMU sample with its clock as it takes it, and its
+#: /clock subscription keeps only the latest (depth 1), so a node further behind stamps
+#: the samples it still holds with a clock that has jumped ahead, and its IMU queue
+#: (depth 5) drops; either is a gap of more than 4 bins, which restarts the 20 min
+#: window (a peer let 40 samples ahead restarted it twice beside two busy processes, and
+#: no window was ever full: the worker was never asked)
+PACE, BEHIND = 2, 2
+#: the node's diagnostics period in this test, s: how fresh the intake it shows is
+#: (default 1 s; the peer waits for it every PACE samples)
+DIAGNOSTICS_PERIOD_S = 0.1
 
 
 def _bag_messages():
@@ -46,6 +59,14 @@ def _bag_messages():
     return rows
 
 
+def _said(peer, node):
+    """Return what the node said of its windows: the statuses, its worker's, its output."""
+    def line(name):
+        return f'{name}: ' + ' '.join(f'{k}={v}' for k, v in peer.values(name).items())
+    return '\n'.join((line('fc_monitor: measured'), line(WINDOWS),
+                      'node output: ' + node.output()[-3000:]))
+
+
 @pytest.mark.timeout(600)
 def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(processes):
     from rosgraph_msgs.msg import Clock
@@ -54,8 +75,10 @@ def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(proc
         encoding='utf-8'))
     said = [a['message'] for a in golden['alerts'] if CLAUSE in a['message']]
     assert said, golden['alerts']
-    node, peer = processes.graph({'use_sim_time': 'true'})
-    clock = peer.node.create_publisher(Clock, '/clock', 10)
+    node, peer = processes.graph({'use_sim_time': 'true', 'log_enabled': False,
+                                  'diagnostics_period_s': DIAGNOSTICS_PERIOD_S},
+                                 ros_args=CLOCK_REMAP)
+    clock = peer.node.create_publisher(Clock, 'clock', 10)
     imus = {'/barge/imu': peer.node.create_publisher(Imu, 'barge/imu', 50),
             '/load/imu': peer.node.create_publisher(Imu, 'load/imu', 50)}
     publishers = {'/crane/joint_states': peer.joints, '/wave_spectrum': peer.spectra,
@@ -69,19 +92,20 @@ def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(proc
 
     def caught_up():
         taken = peer.values('fc_monitor: measured').get('barge_imu_taken', '0')
-        return int(taken) >= sent - 40
+        return int(taken) >= sent - BEHIND
 
     def window_done(step):
         return lambda: float(peer.values('fc_monitor: measured').get(
             'window_end_s', 'nan')) >= step - 61.0
     for n, step in enumerate(steps):
-        if n % 200 == 199:       # let the node keep up (best-effort IMUs on a loaded host)
-            assert peer.spin_until(caught_up, 30.0), peer.values('fc_monitor: measured')
+        if n % PACE == 0 and not caught_up():     # the node keeps up (see PACE)
+            assert peer.spin_until(caught_up, 60.0), _said(peer, node)
         if step - steps[0] >= WINDOW_S + 60.0 and n % 120 == 0:
             # the node's worker has the window asked for a minute ago: its windows each
             # minute, as replay's (a loaded host would otherwise skip some)
-            assert peer.spin_until(window_done(step), 60.0), (
-                step, peer.values('fc_monitor: measured'), node.output()[-1500:])
+            assert peer.spin_until(window_done(step), 120.0), (
+                f'at {step - steps[0]:g} s of the bag, no window ending after '
+                f'{step - steps[0] - 61.0:g} s within 120 s:\n{_said(peer, node)}')
         # one step: /clock at an IMU sample's time, then the bag's messages up to it
         clock.publish(clock_message(step))
         while i < len(rows) and rows[i][0] <= step:
@@ -95,8 +119,7 @@ def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(proc
 
     def drift_said():
         return peer.alerts and CLAUSE in peer.alerts[-1].message
-    assert peer.spin_until(drift_said, 120.0), ' '.join(
-        f'{k}={v}' for k, v in peer.values('fc_monitor: measured').items())
+    assert peer.spin_until(drift_said, 120.0), _said(peer, node)
     alert = peer.alerts[-1]
     assert texts_agree(alert.message, said[0]), (alert.message, said[0])
     assert texts_agree(alert.message, golden['alerts'][-1]['message'])
@@ -104,4 +127,7 @@ def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(proc
                            == DiagnosticStatus.WARN, 20.0)
     assert CLAUSE in peer.values('fc_monitor: model')['model_drift']
     assert peer.values('fc_monitor: measured')['window_restarts'] == '0'
+    # no window was taken for hung or failed, however slowly the niced worker went
+    worker = peer.values(WINDOWS)
+    assert (worker['restarts'], worker['failed']) == ('0', '0'), _said(peer, node)
     assert node.stop(signal.SIGTERM) == 0, node.output()

@@ -21,7 +21,7 @@ from fc_monitor.model.configuration import Configuration
 from fc_monitor.monitor.alert_gate import words_of
 import pytest
 
-from .conftest import alert_rows, BARGE_MOUNT, clock_message, imu_messages
+from .conftest import alert_rows, BARGE_MOUNT, clock_message, CLOCK_REMAP, imu_messages
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -52,8 +52,8 @@ def test_the_estimated_sea_decides_without_a_wave_sensor_and_replay_says_the_sam
         'barge_imu_x_m': BARGE_MOUNT.position_m[0], 'barge_imu_y_m': BARGE_MOUNT.position_m[1],
         'barge_imu_z_m': BARGE_MOUNT.position_m[2], 'barge_imu_yaw_deg': BARGE_MOUNT.yaw_deg,
         'joint_state_max_age_s': 5.0, 'roll_damping_source': 'measured',
-        'roll_damping_max_std': 0.5, 'wave_heading_deg': 135.0})
-    clock = peer.node.create_publisher(Clock, '/clock', 10)
+        'roll_damping_max_std': 0.5, 'wave_heading_deg': 135.0}, ros_args=CLOCK_REMAP)
+    clock = peer.node.create_publisher(Clock, 'clock', 10)
     imu = peer.node.create_publisher(Imu, 'barge/imu', 50)
     messages = _imu_messages(model)
     sim = {'i': 0}

@@ -20,7 +20,7 @@ from fc_monitor.model.configuration import Configuration
 import numpy as np
 import pytest
 
-from .conftest import BARGE_MOUNT, clock_message, imu_messages
+from .conftest import BARGE_MOUNT, clock_message, CLOCK_REMAP, imu_messages
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -54,8 +54,8 @@ def test_node_identifies_a_window_and_a_stopped_imu_is_stale_alone(processes, mo
         'barge_imu_z_m': BARGE_MOUNT.position_m[2], 'barge_imu_yaw_deg': BARGE_MOUNT.yaw_deg,
         'imu_max_age_s': 2.0, 'joint_state_max_age_s': 5.0,
         'roll_damping_source': 'measured', 'roll_damping_max_std': 0.5,
-        'wave_heading_deg': 135.0})
-    clock = peer.node.create_publisher(Clock, '/clock', 10)
+        'wave_heading_deg': 135.0}, ros_args=CLOCK_REMAP)
+    clock = peer.node.create_publisher(Clock, 'clock', 10)
     imu = peer.node.create_publisher(Imu, 'barge/imu', 50)
     measured, seas = [], []
     peer.node.create_subscription(DiagnosticStatus, 'fc_monitor/measured', measured.append,
