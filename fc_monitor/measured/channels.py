@@ -54,27 +54,33 @@ def read_imu(orientation_xyzw: Sequence[float], linear_acceleration: Sequence[fl
     Read a sensor_msgs/Imu's orientation and specific force (raises InputError, the reason).
 
     ``yaw_deg``: the IMU's x axis from the body's x axis, counter-clockwise.
+
+    Plain floats, not numpy: the node reads every IMU message on its decisions thread,
+    and numpy's overhead on 4-vectors made this 5-10 times slower.
     """
-    q = np.asarray(orientation_xyzw, dtype=float)
-    f = np.asarray(linear_acceleration, dtype=float)
-    if q.shape != (4,) or f.shape != (3,):
+    try:
+        q = [float(v) for v in orientation_xyzw]
+        f = [float(v) for v in linear_acceleration]
+    except (TypeError, ValueError):
+        q = f = []
+    if len(q) != 4 or len(f) != 3:
         raise InputError(f'{topic}: an IMU message needs a quaternion and a 3-vector')
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(f))):
+    if not all(math.isfinite(v) for v in q + f):
         raise InputError(f'{topic}: the orientation or acceleration is not finite')
-    norm = float(np.linalg.norm(q))
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     if abs(norm - 1.0) > QUATERNION_TOLERANCE:
         raise InputError(f'{topic}: the orientation quaternion has norm {norm:.3g}, not 1 '
                          f'(no orientation: this monitor needs one)')
-    x, y, z, w = q / norm
-    # the rotation matrix of the IMU in the level frame (Hamilton, x y z w)
-    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    x, y, z, w = (v / norm for v in q)
+    # the last row of the rotation matrix R of the IMU in the level frame (Hamilton,
+    # x y z w): the level frame's z in the IMU's axes
+    r20, r21, r22 = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
     c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
-    body = r @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])   # R_body = R Rz^T
-    pitch = -math.asin(max(-1.0, min(1.0, body[2, 0])))
-    roll = math.atan2(body[2, 1], body[2, 2])
-    accel_z = float((r @ f)[2]) - gravity_m_s2
+    # the last row of R_body = R Rz^T, Rz^T = [[c, s, 0], [-s, c, 0], [0, 0, 1]]
+    b20, b21 = r20 * c - r21 * s, r20 * s + r21 * c
+    pitch = -math.asin(max(-1.0, min(1.0, b20)))
+    roll = math.atan2(b21, r22)
+    accel_z = r20 * f[0] + r21 * f[1] + r22 * f[2] - gravity_m_s2
     sample = ImuSample(math.degrees(roll), math.degrees(pitch), accel_z)
     if max(abs(sample.roll_deg), abs(sample.pitch_deg)) > MAX_TILT_DEG:
         tilt = max(abs(sample.roll_deg), abs(sample.pitch_deg))
@@ -101,7 +107,9 @@ class MotionWindow:
         self.capacity = int(round(window_s * WINDOW_RATE_HZ))
         self._bins: Deque[Tuple[int, np.ndarray]] = deque(maxlen=self.capacity)
         self._open: Optional[int] = None
-        self._sum = np.zeros(n_channels)
+        # the open bin's sum: plain floats (numpy's overhead on 3-vectors cost more than
+        # the sum, once per IMU message)
+        self._sum = [0.0] * n_channels
         self._count = 0
         self.restarts = 0
 
@@ -126,7 +134,7 @@ class MotionWindow:
                 self.clear()
         if self._open is None:
             self._open = index
-        self._sum += np.asarray(values, dtype=float)
+        self._sum = [a + float(b) for a, b in zip(self._sum, values)]
         self._count += 1
 
     def clear(self) -> None:
@@ -135,7 +143,7 @@ class MotionWindow:
             self.restarts += 1
         self._bins.clear()
         self._open, self._count = None, 0
-        self._sum = np.zeros(self.n_channels)
+        self._sum = [0.0] * self.n_channels
 
     def flush(self) -> None:
         """Close the open bin (the end of a record: its samples are all in)."""
@@ -143,9 +151,9 @@ class MotionWindow:
 
     def _close(self) -> None:
         if self._count:
-            self._bins.append((self._open, self._sum / self._count))
+            self._bins.append((self._open, np.array(self._sum) / self._count))
         self._open, self._count = None, 0
-        self._sum = np.zeros(self.n_channels)
+        self._sum = [0.0] * self.n_channels
 
     @property
     def span_s(self) -> float:

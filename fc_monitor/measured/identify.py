@@ -115,11 +115,10 @@ def ssi_cov(y: np.ndarray, rate_hz: float, block_rows: int = BLOCK_ROWS,
     n, m = z.shape
     i = block_rows
     r = correlations(z, 2 * i)
-    t = np.empty((i * m, i * m))
-    for row in range(i):
-        for col in range(i):
-            t[row * m:(row + 1) * m, col * m:(col + 1) * m] = r[i + row - col]
-    u, s, _ = np.linalg.svd(t)
+    # block (row, col) of the Toeplitz matrix is R_{i + row - col}
+    lag = i + np.arange(i)[:, None] - np.arange(i)[None, :]
+    t = r[lag].transpose(0, 2, 1, 3).reshape(i * m, i * m)
+    u, s = _left_singular(t, min(max(orders), len(t)))
     out = []
     dt = 1.0 / rate_hz
     for order in orders:
@@ -137,6 +136,22 @@ def ssi_cov(y: np.ndarray, rate_hz: float, block_rows: int = BLOCK_ROWS,
                 & (omega <= OMEGA_RANGE_RAD_S[1]) & (zeta > 0.0) & (zeta < MAX_ZETA))
         out.append(Poles(order, omega[keep], zeta[keep], (c[:, keep] * scale[:, None]).T))
     return tuple(out)
+
+
+def _left_singular(t: np.ndarray, k: int) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return the ``k`` largest singular values of ``t`` and their left singular vectors.
+
+    As the eigenpairs of t t^T (symmetric), only the ``k`` largest worked out: for the
+    300 x 300 Toeplitz matrix of five channels and orders up to 52, a fifth of the cost
+    of the full SVD, which was most of SSI-cov's. A vector's sign is arbitrary either
+    way; the poles and their shapes do not depend on it.
+    """
+    from scipy.linalg import eigh
+    n = len(t)
+    lam, u = eigh(t @ t.T, subset_by_index=(n - k, n - 1))
+    order = np.argsort(lam)[::-1]
+    return u[:, order], np.sqrt(np.maximum(lam[order], 0.0))
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> float:
@@ -413,12 +428,17 @@ def random_decrement(values: np.ndarray, rate_hz: float, omega_model: float,
     return idx / rate_hz, segments.mean(axis=0) / a, len(segments)
 
 
-def _rd_model(tau: np.ndarray, omega: np.ndarray, weight2: np.ndarray, omega_n: float,
-              zeta: float) -> np.ndarray:
-    """Return the normalized correlation of a mode seen through the band: R(tau)/R(0)."""
+def _rd_model(cos_tau_omega: np.ndarray, omega: np.ndarray, weight2: np.ndarray,
+              omega_n: float, zeta: float) -> np.ndarray:
+    """
+    Return the normalized correlation of a mode seen through the band: R(tau)/R(0).
+
+    ``cos_tau_omega``: cos(outer(tau, omega)), the same for every (omega_n, zeta) of a
+    fit (worked out once: it was most of the random decrement's cost).
+    """
     d = omega_n ** 2 - omega ** 2 - 2j * zeta * omega_n * omega
     s = weight2 / np.abs(d) ** 2
-    r = np.cos(np.outer(tau, omega)) @ s
+    r = cos_tau_omega @ s
     return r / r[0]
 
 
@@ -437,9 +457,11 @@ def fit_decay(tau: np.ndarray, signature: np.ndarray, omega_model: float,
     weight2 = _rd_band(omega, omega_model) ** 2
     keep = weight2 > 0.0
     omega, weight2 = omega[keep], weight2[keep]
+    cos_tau_omega = np.cos(np.outer(tau, omega))
 
     def residual(x: np.ndarray) -> np.ndarray:
-        return _rd_model(tau, omega, weight2, math.exp(x[0]), math.exp(x[1])) - signature
+        return _rd_model(cos_tau_omega, omega, weight2, math.exp(x[0]),
+                         math.exp(x[1])) - signature
 
     best = None
     for start in (0.02, 0.06, 0.15):
