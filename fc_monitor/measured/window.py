@@ -28,11 +28,16 @@ The order of the work:
    (:func:`fc_monitor.measured.compare.load_mass_factor`): what the drift of a wrong
    load is judged on.
 
-Pure: no clock, no I/O; about 0.3-0.6 s of numpy for a 20 min window.
+Pure: no clock, no I/O; about 0.3-0.4 s of numpy for a 20 min window. What depends only
+on the model and the configuration (the modes, their references and damping, the
+transfer table: a quarter of a window's cost) is kept for the latest
+:data:`SHARED_CONFIGURATIONS` configurations: a crane holds its configuration for many
+windows, each a minute apart.
 """
 
+from collections import OrderedDict
 import math
-from typing import Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 from fc_monitor.assessment.spectrum import jonswap
 from fc_monitor.measured.channels import window_channels, WINDOW_RATE_HZ
@@ -61,6 +66,39 @@ PASSES = 1
 SLOW_RAD_S = 0.5
 #: the least damping ratio a pendulum fit starts from (the model's is near 0 in calm water)
 PENDULUM_ZETA = 0.01
+#: the configurations whose modes, references, damping and transfer table are kept
+SHARED_CONFIGURATIONS = 4
+_SHARED: 'OrderedDict[tuple, tuple]' = OrderedDict()
+
+
+def _configuration_work(model: CraneModel, cfg: Configuration, names: Tuple[str, ...],
+                        roll_damping_ratio: float, formulation: Optional[str]) -> Tuple[Any, ...]:
+    """
+    Return (modes, references, zeta_model, per_unit, grid, table) of a configuration.
+
+    Kept for the latest :data:`SHARED_CONFIGURATIONS` (the model held with it: an id
+    is not reused while its object lives); grid and table None without the barge's
+    radiation damping. The same numbers as working them out again: nothing here reads
+    the window's samples.
+    """
+    key = (id(model), cfg.slew_deg, cfg.wire_length_m, names, roll_damping_ratio, formulation)
+    hit = _SHARED.get(key)
+    if hit is not None and hit[0] is model:
+        _SHARED.move_to_end(key)
+        return hit[1:]
+    modes = solve(model, cfg, formulation)
+    refs = model_references(model, modes, names, formulation)
+    wet = {ref.label: ref.omega_rad_s for ref in refs}
+    zeta_model, per_unit = model_damping(model, cfg, roll_damping_ratio, wet, formulation)
+    grid = table = None
+    if zeta_model:
+        grid = system.frequency_grid(model, np.array([ref.omega_rad_s for ref in refs]))
+        table = transfer(model, cfg, grid, roll_damping_ratio, SEA_CHANNELS,
+                         formulation=formulation)
+    _SHARED[key] = (model, modes, refs, zeta_model, per_unit, grid, table)
+    while len(_SHARED) > SHARED_CONFIGURATIONS:
+        _SHARED.popitem(last=False)
+    return modes, refs, zeta_model, per_unit, grid, table
 
 
 def transfer_at(table: Transfer, heading_deg: float) -> np.ndarray:
@@ -123,20 +161,14 @@ def work_out_window(request: WindowRequest, model: CraneModel) -> WindowResult:
     names = tuple(channels)
     duration = len(r.barge) / WINDOW_RATE_HZ
     cfg = Configuration(slew_deg=r.slew_deg, wire_length_m=r.wire_length_m)
-    modes = solve(model, cfg, r.formulation or None)
-    refs = model_references(model, modes, names, r.formulation or None)
-    wet = {ref.label: ref.omega_rad_s for ref in refs}
-    zeta_model, per_unit = model_damping(model, cfg, r.roll_damping_ratio, wet,
-                                         r.formulation or None)
+    modes, refs, zeta_model, per_unit, grid, table = _configuration_work(
+        model, cfg, names, r.roll_damping_ratio, r.formulation or None)
     omega_spec, spectra, stds = measured_spectra(channels)
     barge_refs = [ref for ref in refs if ref.label in MODE_CHANNELS]
     fitted: Dict[str, tuple] = {}
     sea = None
     rd = None
     if zeta_model:                          # the barge's radiation damping and excitation
-        grid = system.frequency_grid(model, np.array([ref.omega_rad_s for ref in refs]))
-        table = transfer(model, cfg, grid, r.roll_damping_ratio, SEA_CHANNELS,
-                         formulation=r.formulation or None)
         om, phi = cross_spectra(channels, SEA_CHANNELS)
         lines = {c: periodogram(channels[c], WINDOW_RATE_HZ) for c in set(MODE_CHANNELS.values())}
 
