@@ -28,18 +28,20 @@ BAG = REPO / 'bags' / 'load_heavier_drift.mcap'
 CLAUSE = 'measured load mass '
 WINDOWS = 'fc_monitor: measured windows'      # the node's window worker's status
 WINDOW_S = 1200.0            # the node's default measured_window_s
-#: the peer looks at the node's intake every PACE IMU samples and waits until it is at
-#: most BEHIND barge samples behind, so that the node never holds more than 4 (2 s of
-#: bag time) untaken: it stamps each IMU sample with its clock as it takes it, and its
-#: /clock subscription keeps only the latest (depth 1), so a node further behind stamps
-#: the samples it still holds with a clock that has jumped ahead, and its IMU queue
-#: (depth 5) drops; either is a gap of more than 4 bins, which restarts the 20 min
-#: window (a peer let 40 samples ahead restarted it twice beside two busy processes, and
-#: no window was ever full: the worker was never asked)
-PACE, BEHIND = 2, 2
+#: before each IMU sample the peer waits until the node has taken all but BEHIND of the
+#: barge samples sent (as its latest diagnostics say): the node stamps each IMU sample
+#: with its clock as it takes it, and its /clock subscription keeps only the latest
+#: (depth 1), so samples it still holds when a later /clock comes are stamped with that
+#: clock: bins merged and bins skipped (a window of 2400 bins then spans more than
+#: 20 min, window_filled_s 1487 s with 3 samples let ahead, and the windows overlap
+#: more than replay's: no drift said); more than 4 (2 s) behind, a gap of more than 4
+#: bins restarts the window, and its IMU queue (depth 5) drops (a peer let 40 samples
+#: ahead restarted it twice beside two busy processes: no window was ever full)
+BEHIND = 1
 #: the node's diagnostics period in this test, s: how fresh the intake it shows is
-#: (default 1 s; the peer waits for it every PACE samples)
-DIAGNOSTICS_PERIOD_S = 0.1
+#: (default 1 s): the peer sends at most BEHIND + 1 samples per period (a node that
+#: keeps up: 40 a second; 20 diagnostics a second cost the node 2 % of a core)
+DIAGNOSTICS_PERIOD_S = 0.05
 
 
 def _bag_messages():
@@ -98,7 +100,7 @@ def test_the_live_node_says_the_drift_of_the_shipped_bag_as_its_golden_file(proc
         return lambda: float(peer.values('fc_monitor: measured').get(
             'window_end_s', 'nan')) >= step - 61.0
     for n, step in enumerate(steps):
-        if n % PACE == 0 and not caught_up():     # the node keeps up (see PACE)
+        if not caught_up():                       # the node keeps up (see BEHIND)
             assert peer.spin_until(caught_up, 60.0), _said(peer, node)
         if step - steps[0] >= WINDOW_S + 60.0 and n % 120 == 0:
             # the node's worker has the window asked for a minute ago: its windows each
