@@ -684,30 +684,9 @@ def _adjugate(k: np.ndarray) -> tuple:
 
 
 def _inverse(k: np.ndarray) -> np.ndarray:
-    """Invert stacked 3 x 3 or 4 x 4 matrices (elementwise, no loop over them)."""
-    if k.shape[-1] == 3:
-        return _inv3(k)
+    """Invert stacked 3 x 3 or 4 x 4 matrices by their adjugate (elementwise, no loop)."""
     adj, det = _adjugate(k)
     return adj / det[..., None, None]
-
-
-def _inv3(k: np.ndarray) -> np.ndarray:
-    """Invert stacked 3 x 3 matrices (..., 3, 3) by their adjugate (elementwise, no loop)."""
-    a, b, c = k[..., 0, 0], k[..., 0, 1], k[..., 0, 2]
-    d, e, f = k[..., 1, 0], k[..., 1, 1], k[..., 1, 2]
-    g, h, i = k[..., 2, 0], k[..., 2, 1], k[..., 2, 2]
-    out = np.empty_like(k)
-    out[..., 0, 0] = e * i - f * h
-    out[..., 0, 1] = c * h - b * i
-    out[..., 0, 2] = b * f - c * e
-    out[..., 1, 0] = f * g - d * i
-    out[..., 1, 1] = a * i - c * g
-    out[..., 1, 2] = c * d - a * f
-    out[..., 2, 0] = d * h - e * g
-    out[..., 2, 1] = b * g - a * h
-    out[..., 2, 2] = a * e - b * d
-    det = a * out[..., 0, 0] + b * out[..., 1, 0] + c * out[..., 2, 0]
-    return out / det[..., None, None]
 
 
 def _close(a: np.ndarray, b: np.ndarray, scale: Optional[np.ndarray] = None) -> bool:
