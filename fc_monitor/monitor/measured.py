@@ -221,6 +221,11 @@ class MeasuredState:
 
     # -- what it says --------------------------------------------------------------
 
+    @property
+    def spoken(self) -> bool:
+        """Say whether an IMU has taken or refused a sample: its statuses are then said."""
+        return self.last_barge_s is not None or any(self.refused.values())
+
     def _fresh(self, last_s: Optional[float], time_s: float) -> bool:
         return last_s is not None and time_s - last_s <= self.settings.imu_max_age_s
 

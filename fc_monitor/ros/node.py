@@ -735,8 +735,7 @@ class MonitorNode(Node):
         # issue 24: once an IMU has spoken, what the windows' worker did, its status, and
         # the drift in the model's (outputs.diagnostics, as replay writes them)
         state = self._measured
-        if self._windows is not None and (state.last_barge_s is not None
-                                          or any(state.refused.values())):
+        if self._windows is not None and state.spoken:
             extra += (self._windows.status(hw),)
         return outputs.diagnostics(self.monitor, time_s, self._stamp(), extra,
                                    measured=state)

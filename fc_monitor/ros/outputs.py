@@ -126,8 +126,7 @@ def diagnostics(monitor: Monitor, time_s: float, stamp, extra: Sequence[Status] 
     """
     statuses = tuple(monitor.statuses(time_s))
     last: Tuple[Status, ...] = ()
-    if measured is not None and (measured.last_barge_s is not None
-                                 or any(measured.refused.values())):
+    if measured is not None and measured.spoken:
         resonance, inputs, model = statuses
         statuses = (resonance, inputs, with_drift(model, measured))
         last = (measured.status(time_s, monitor.model.hardware_id, monitor.prediction),)
