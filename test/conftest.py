@@ -272,6 +272,11 @@ def _children(pid: int) -> list:
 def no_process_outlives_the_tests():
     """At the end of the run, end (and name) any process a test left running."""
     yield
+    # multiprocessing's resource tracker, started in this process by the first spawn or
+    # semaphore of whichever test ran here first, lives until this process ends (its pipe
+    # closes): it is multiprocessing's own helper, not a process a test left behind
+    from multiprocessing import resource_tracker
+    resource_tracker._resource_tracker._stop()
     left = _children(os.getpid())
     for pid, _ in left:
         try:

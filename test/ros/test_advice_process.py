@@ -26,7 +26,3 @@ def test_a_worker_not_started_now_starts_at_its_first_request(paper_model):
         assert workers.restarts == 0
     finally:
         workers.close()
-        # the spawn start method's resource tracker, started in this process by the spawn,
-        # ends with it (its pipe closes); ended here, or the suite's last check names it
-        from multiprocessing import resource_tracker
-        resource_tracker._resource_tracker._stop()
