@@ -57,6 +57,20 @@ def _fill(folder: Path, leave_bytes: int) -> Path:
     return filler
 
 
+def _chunks_on_disk(logs: Path) -> int:
+    """Return how many whole MCAP chunk records the bag's first file holds on disk."""
+    files = sorted(logs.glob('fc_monitor_*/*.mcap'))
+    data = files[0].read_bytes() if files else b''
+    at, chunks = 8, 0                                   # after the magic
+    while at + 9 <= len(data):
+        opcode, length = data[at], int.from_bytes(data[at + 1:at + 9], 'little')
+        if at + 9 + length > len(data):
+            break
+        chunks += opcode == 0x06
+        at += 9 + length
+    return chunks
+
+
 @pytest.mark.dds
 @pytest.mark.slow
 @pytest.mark.timeout(150)
@@ -65,6 +79,10 @@ def test_a_full_then_read_only_disk_is_survived_and_the_log_resumes(small_fs, pr
     node, peer = processes.graph({'model_file': PAPER, 'log_dir': str(logs),
                                   'log_sync_period_s': 0.5})
     try:
+        # the bag's first file holds a chunk of messages before the disk fills (a disk full
+        # before the first chunk leaves a first file of no messages: a race of this test)
+        assert peer.spin_until(lambda: _chunks_on_disk(logs) > 0, 20.0,
+                               publish=lambda: peer.joint_state(180.0)), node.output()
         filler = _fill(small_fs, 150 * 1024)
         rng = np.random.default_rng(8)
 
