@@ -67,6 +67,7 @@ from fc_monitor.ros.transport import Transport
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.logging import LoggingSeverity
@@ -168,7 +169,7 @@ class MonitorNode(Node):
         self.monitor.config_warnings = tuple(self._warnings)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self._outputs = {key: self.create_publisher(out.msg_class, out.name, out.qos)
+        self._outputs = {key: self._publisher(out.msg_class, out.name, out.qos)
                          for key, out in OUTPUTS.items()}
         self.transport = Transport(self, self.get_parameter('joint_state_expected_hz').value)
         for key, topic in INPUTS.items():
@@ -216,6 +217,19 @@ class MonitorNode(Node):
 
         self._view = self._start_view()     # issue 25: None unless view_port is set
 
+    def _publisher(self, msg_class: Any, name: str, qos: Any) -> Any:
+        """
+        Return a publisher without rclpy's default QoS event handlers.
+
+        By default each publisher gets two (an incompatible QoS and an incompatible type
+        seen on the subscribers' side, logged): each is one more entity the executor's
+        Python loop puts in its wait set at every turn (the node's 9 publishers: 18 of
+        its 37, 0.36 ms of a turn with nothing ready, 0.27 ms without them). A
+        subscriber that asks for what the node does not offer says so in its own log.
+        """
+        return self.create_publisher(msg_class, name, qos, event_callbacks=PublisherEventCallbacks(
+            use_default_callbacks=False))
+
     def start_monitoring(self) -> None:
         """
         Publish the first alert and diagnostics, and start the decisions.
@@ -244,11 +258,9 @@ class MonitorNode(Node):
             self.create_subscription(Imu, name, lambda data, k=key: self._on_imu(k, data),
                                      qos_profile_sensor_data, raw=True)
             self.topics[key] = self.resolve_topic_name(name)
-        self._measured_pub = self.create_publisher(DiagnosticStatus, '~/measured',
-                                                   outputs.LATCHED)
+        self._measured_pub = self._publisher(DiagnosticStatus, '~/measured', outputs.LATCHED)
         self.topics['measured'] = self._measured_pub.topic_name
-        self._sea_pub = self.create_publisher(Float64MultiArray, '~/estimated_sea',
-                                              outputs.LATCHED)
+        self._sea_pub = self._publisher(Float64MultiArray, '~/estimated_sea', outputs.LATCHED)
         self.topics['estimated_sea'] = self._sea_pub.topic_name
         self._windows: Optional[AdviceProcess] = None
         if has_excitation(self._model):
@@ -265,8 +277,7 @@ class MonitorNode(Node):
         """Make ``~/weather_window`` and the guard of the windows' results (worker: later)."""
         self._weather = WeatherState(self.topics['wave_forecast'],
                                      self.get_parameter('forecast_max_age_s').value)
-        self._weather_pub = self.create_publisher(DiagnosticStatus, '~/weather_window',
-                                                  outputs.LATCHED)
+        self._weather_pub = self._publisher(DiagnosticStatus, '~/weather_window', outputs.LATCHED)
         self.topics['weather_window'] = self._weather_pub.topic_name
         self._weather_said: Any = None            # the status last published
         self._weather_guard = self.create_guard_condition(
