@@ -224,7 +224,7 @@ class MonitorNode(Node):
         By default each publisher gets two (an incompatible QoS and an incompatible type
         seen on the subscribers' side, logged): each is one more entity the executor's
         Python loop puts in its wait set at every turn (the node's 9 publishers: 18 of
-        its 37, 0.36 ms of a turn with nothing ready, 0.27 ms without them). A
+        its 37; a turn with nothing ready 0.37-0.41 ms with them, 0.28-0.29 ms without). A
         subscriber that asks for what the node does not offer says so in its own log.
         """
         return self.create_publisher(msg_class, name, qos, event_callbacks=PublisherEventCallbacks(
